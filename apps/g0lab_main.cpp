@@ -1,0 +1,86 @@
+// The g0lab command line: one subcommand per stage of the pipeline.
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/results.hpp"
+#include "g0lab/io/toml_reader.hpp"
+#include "g0lab/protocol/pour_benchmark.hpp"
+#include "g0lab/study/specimen_job.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace {
+
+void set_threads(int threads) {
+#ifdef _OPENMP
+  if (threads > 0) omp_set_num_threads(threads);
+#else
+  (void)threads;
+#endif
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"g0lab: small-strain stiffness of granular specimens by DEM"};
+  app.require_subcommand(1);
+  int threads = 0;
+  app.add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+
+  std::string prepare_file, prepare_dir;
+  auto* prepare = app.add_subcommand("prepare", "Generate and isotropically compress one specimen");
+  prepare->add_option("SPECIMEN", prepare_file, "specimen TOML file")->required()->check(CLI::ExistingFile);
+  prepare->add_option("-o,--output", prepare_dir, "result folder")->required();
+
+  std::string bench_case;
+  std::int64_t settle_steps = 90000, timed_steps = 10000;
+  auto* bench = app.add_subcommand("bench", "Run a throughput case of shared/bench (one JSON line)");
+  bench->add_option("CASE", bench_case, "pour-spheres | pour-clumps-ar1.5")->required();
+  bench->add_option("--settle-steps", settle_steps, "steps before timing (default 90000)");
+  bench->add_option("--timed-steps", timed_steps, "timed steps (default 10000)");
+  for (auto* sub : {prepare, bench})
+    sub->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+
+  CLI11_PARSE(app, argc, argv);
+  set_threads(threads);
+  try {
+    if (*prepare) {
+      const toml::table root = g0lab::io::parse_toml_file(prepare_file);
+      g0lab::io::check_sections(root, {"specimen", "material", "preparation"}, prepare_file);
+      const auto input = g0lab::io::read_prepare_input(root);
+      const auto summary = g0lab::study::prepare_to_directory(input, prepare_dir, "prepare");
+      fmt::print("prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, CN-sphere {:.3f}, "
+                 "{} steps in {:.1f} s -> {}\n",
+                 summary["clumps"].get<int>(), summary["e0"].get<double>(),
+                 summary["p_mean_kPa"].get<double>(), summary["cn_particle"].get<double>(),
+                 summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
+                 summary["wall_time_s"].get<double>(), prepare_dir);
+    } else if (*bench) {
+      const auto r = g0lab::run_pour_benchmark(bench_case, settle_steps, timed_steps);
+      const nlohmann::json j = {{"code", "g0lab"},
+                                {"case", r.name},
+                                {"threads", r.threads},
+                                {"clumps", r.clumps},
+                                {"spheres", r.spheres},
+                                {"steps", r.timed_steps},
+                                {"seconds", r.seconds},
+                                {"steps_per_s", std::round(r.steps_per_second * 10) / 10},
+                                {"sphere_steps_per_s", std::round(r.sphere_steps_per_second)},
+                                {"neighbours_per_sphere", r.neighbours_per_sphere},
+                                {"kinetic_energy_J", r.kinetic_energy}};
+      fmt::print("{}\n", j.dump());
+    }
+  } catch (const g0lab::InputError& e) {
+    std::fprintf(stderr, "g0lab: input error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "g0lab: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

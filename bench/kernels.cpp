@@ -1,0 +1,58 @@
+// Kernel benchmarks: neighbour-list build and one force evaluation on a compressed packing of
+// AR 1.5 clumps, the two costs of a step. Run: build/g0lab_kernels
+#include "g0lab/contact/contact_forces.hpp"
+#include "g0lab/integrate/leapfrog.hpp"
+#include "g0lab/protocol/generation.hpp"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+// 4000 AR 1.5 clumps placed at solid fraction 0.3, then pulled 12 % towards the centre so that
+// most subspheres overlap their neighbours (a dense contact network for the force kernel).
+g0lab::Specimen packed_clumps() {
+  g0lab::Specimen s;
+  s.templates.push_back(g0lab::shape::protocol_template(1.5));
+  g0lab::GenerationSettings g;
+  g.particles = 4000;
+  g0lab::generate_specimen(s, g);
+  const g0lab::Vec3 centre = 0.5 * g0lab::Vec3::Constant(s.box.length(0));
+  for (auto& x : s.clumps.position) x = centre + 0.88 * (x - centre);
+  s.update_sphere_positions();
+  return s;
+}
+
+void BM_NeighborBuild(benchmark::State& state) {
+  const auto s = packed_clumps();
+  g0lab::NeighborList list(0.1e-3);
+  for (auto _ : state) {
+    list.build(s);
+    benchmark::DoNotOptimize(list.partner.data());
+  }
+  state.counters["entries_per_sphere"] = double(list.pair_entries()) / s.spheres.size();
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_NeighborBuild)->Unit(benchmark::kMillisecond);
+
+void BM_ContactForces(benchmark::State& state) {
+  auto s = packed_clumps();
+  g0lab::NeighborList list(0.1e-3);
+  list.build(s);
+  g0lab::ContactForces forces;
+  g0lab::ForceStats stats;
+  for (auto _ : state) stats = forces.compute(s, list, 1e-7);
+  state.counters["contacts_per_sphere"] = double(stats.contacts) / s.spheres.size();
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_ContactForces)->Unit(benchmark::kMillisecond);
+
+void BM_AdvanceClumps(benchmark::State& state) {
+  auto s = packed_clumps();
+  for (auto _ : state) g0lab::advance_clumps(s, 1e-9);
+  state.SetItemsProcessed(state.iterations() * s.clumps.size());
+}
+BENCHMARK(BM_AdvanceClumps)->Unit(benchmark::kMillisecond);
+
+} // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,132 @@
+#include "g0lab/contact/contact_forces.hpp"
+
+#include "g0lab/contact/contact_geometry.hpp"
+#include "g0lab/core/parallel.hpp"
+#include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/neighbor/pair_traversal.hpp"
+
+
+namespace g0lab {
+
+ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt) {
+  auto& clumps = specimen.clumps;
+  const auto& sph = specimen.spheres;
+  const int nc = static_cast<int>(clumps.size());
+  const int threads = thread_count();
+  thread_force_.resize(static_cast<std::size_t>(threads) * nc);
+  thread_torque_.resize(static_cast<std::size_t>(threads) * nc);
+  const double e_star = specimen.material.effective_young();
+  const double g_star = specimen.material.effective_shear();
+  const double mu = specimen.material.friction;
+  const double mu_wall = specimen.material.wall_friction;
+  thread_wall_force_.assign(6 * threads, 0.0);
+  thread_wall_stiffness_.assign(6 * threads, 0.0);
+  thread_wall_contacts_.assign(6 * threads, 0);
+  ForceStats stats;
+  int contacts = 0, sliding = 0, wall_contacts = 0;
+  std::vector<double>& force_sum = thread_force_sum_;
+  force_sum.assign(threads, 0.0);
+
+#pragma omp parallel reduction(+ : contacts, sliding, wall_contacts)
+  {
+    const int t = thread_id();
+    Vec3* force = thread_force_.data() + static_cast<std::size_t>(t) * nc;
+    Vec3* torque = thread_torque_.data() + static_cast<std::size_t>(t) * nc;
+    std::fill(force, force + nc, Vec3::Zero());
+    std::fill(torque, torque + nc, Vec3::Zero());
+    double local_force_sum = 0.0;
+
+    // Cost per touching pair: ~250 flops, two clump gathers (pos, vel, omega), one shear
+    // read-modify-write; untouched entries cost one distance test.
+    for_each_pair(list, [&](int i, int j, int e) {
+      const auto g = contact::sphere_pair_geometry(sph, i, j);
+      if (!g.touching()) {
+        list.shear[e] = Vec3::Zero();
+        return;
+      }
+      const int a = sph.clump[i], b = sph.clump[j];
+      const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
+      const double kt = contact::mindlin_stiffness(g_star, normal.contact_radius);
+      const Vec3 wa = clumps.angular_velocity[a], wb = clumps.angular_velocity[b];
+      const Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1) - clumps.velocity[b] - wb.cross(g.arm2);
+      const Vec3 du = v_rel * dt;
+      const Vec3 du_t = du - du.dot(g.normal) * g.normal;
+      const double twist = 0.5 * (wa + wb).dot(g.normal) * dt;
+      const auto shear = contact::mindlin_update(contact::carry_shear(list.shear[e], g.normal, twist),
+                                                 du_t, kt, mu, normal.force);
+      list.shear[e] = shear.force;
+      const Vec3 f = shear.force - normal.force * g.normal; // on clump a
+      force[a] += f;
+      torque[a] += g.arm1.cross(f);
+      force[b] -= f;
+      torque[b] -= g.arm2.cross(f);
+      ++contacts;
+      sliding += shear.sliding;
+      local_force_sum += f.norm();
+    });
+
+    for_each_wall_pair(list, [&](int i, int w, int e) {
+      const Wall& wall = specimen.box.walls[w];
+      const auto g = contact::sphere_wall_geometry(sph, i, wall);
+      if (!g.touching()) {
+        list.wall_shear[e] = Vec3::Zero();
+        return;
+      }
+      const int a = sph.clump[i];
+      const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
+      Vec3 shear = Vec3::Zero();
+      if (mu_wall > 0.0) {
+        const double kt = contact::mindlin_stiffness(g_star, normal.contact_radius);
+        const Vec3 wa = clumps.angular_velocity[a];
+        Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1);
+        v_rel[wall.axis] -= wall.velocity;
+        const Vec3 du = v_rel * dt;
+        const Vec3 du_t = du - du.dot(g.normal) * g.normal;
+        const double twist = wa.dot(g.normal) * dt;
+        const auto upd = contact::mindlin_update(
+            contact::carry_shear(list.wall_shear[e], g.normal, twist), du_t, kt, mu_wall, normal.force);
+        shear = upd.force;
+      }
+      list.wall_shear[e] = shear;
+      const Vec3 f = shear - normal.force * g.normal;
+      force[a] += f;
+      torque[a] += g.arm1.cross(f);
+      thread_wall_force_[6 * t + w] += normal.force;
+      thread_wall_stiffness_[6 * t + w] += normal.stiffness;
+      ++thread_wall_contacts_[6 * t + w];
+      ++wall_contacts;
+      local_force_sum += f.norm();
+    });
+    force_sum[t] = local_force_sum;
+#pragma omp barrier
+
+    // Reduce the thread buffers in thread order: same result for the same thread count.
+#pragma omp for schedule(static)
+    for (int c = 0; c < nc; ++c) {
+      Vec3 f = clumps.mass[c] * specimen.gravity, m = Vec3::Zero();
+      for (int k = 0; k < threads; ++k) {
+        f += thread_force_[static_cast<std::size_t>(k) * nc + c];
+        m += thread_torque_[static_cast<std::size_t>(k) * nc + c];
+      }
+      clumps.force[c] = f;
+      clumps.torque[c] = m;
+    }
+  }
+  for (int w = 0; w < 6; ++w) {
+    Wall& wall = specimen.box.walls[w];
+    wall.force = wall.stiffness = 0.0;
+    wall.contacts = 0;
+    for (int k = 0; k < threads; ++k) {
+      wall.force += thread_wall_force_[6 * k + w];
+      wall.stiffness += thread_wall_stiffness_[6 * k + w];
+      wall.contacts += thread_wall_contacts_[6 * k + w];
+    }
+  }
+  stats.contacts = contacts;
+  stats.sliding = sliding;
+  stats.wall_contacts = wall_contacts;
+  for (double s : force_sum) stats.contact_force_sum += s;
+  return stats;
+}
+
+} // namespace g0lab

@@ -1,0 +1,36 @@
+// Evaluates every contact of a step: subsphere pairs and subsphere-wall pairs. Writes the net
+// force and torque of each clump and the measured force and stiffness of each wall.
+#pragma once
+
+#include "g0lab/neighbor/neighbor_list.hpp"
+#include "g0lab/state/specimen.hpp"
+
+#include <vector>
+
+namespace g0lab {
+
+struct ForceStats {
+  int contacts = 0;             // touching subsphere pairs
+  int sliding = 0;              // of which at the Coulomb cap
+  int wall_contacts = 0;
+  double contact_force_sum = 0; // sum of |F| over all touching pairs, walls included
+  double mean_contact_force() const {
+    const int all = contacts + wall_contacts;
+    return all > 0 ? contact_force_sum / all : 0.0;
+  }
+};
+
+class ContactForces {
+public:
+  // Advances the tangential history by one step of length dt using the leapfrog velocities
+  // (the motion over the last step), then accumulates forces, torques and gravity.
+  ForceStats compute(Specimen& specimen, NeighborList& list, double dt);
+
+private:
+  // Per-thread accumulators, so the half list needs no atomics and sums are reproducible.
+  std::vector<Vec3> thread_force_, thread_torque_;
+  std::vector<double> thread_wall_force_, thread_wall_stiffness_, thread_force_sum_;
+  std::vector<int> thread_wall_contacts_;
+};
+
+} // namespace g0lab

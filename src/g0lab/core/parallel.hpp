@@ -1,0 +1,45 @@
+// OpenMP helpers. Floating-point sums go through per-thread partials added in thread order,
+// so a run with the same seed and thread count is bit-for-bit reproducible (an OpenMP
+// `reduction(+)` combines partials in an unspecified order).
+#pragma once
+
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace g0lab {
+
+inline int thread_count() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+inline int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+// Sum of term(i) for i in [0, n), reproducible for a given thread count.
+template <class Term> double ordered_sum(int n, Term&& term) {
+  std::vector<double> partial(thread_count(), 0.0);
+#pragma omp parallel
+  {
+    double s = 0.0;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) s += term(i);
+    partial[thread_id()] = s;
+  }
+  double total = 0.0;
+  for (double p : partial) total += p;
+  return total;
+}
+
+} // namespace g0lab

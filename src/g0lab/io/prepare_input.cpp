@@ -1,0 +1,134 @@
+#include "g0lab/io/prepare_input.hpp"
+
+#include "g0lab/io/toml_reader.hpp"
+
+#include <cmath>
+
+namespace g0lab::io {
+
+namespace {
+
+const toml::table* section(const toml::table& root, const char* name) {
+  const toml::node* node = root.get(name);
+  if (node && !node->is_table()) throw InputError(name, "must be a [section]");
+  return node ? node->as_table() : nullptr;
+}
+
+} // namespace
+
+PrepareInput read_prepare_input(const toml::table& root) {
+  PrepareInput in;
+  {
+    TableReader r(section(root, "specimen"), "specimen");
+    auto& s = in.specimen;
+    s.generation.particles = static_cast<int>(r.integer("particles", 4000, 1, 2'000'000));
+    s.aspect_ratio = r.number("aspect_ratio", 1.5, 1.0, 10.0);
+    s.subspheres = static_cast<int>(r.integer("subspheres", 0, 0, 100));
+    s.spheres = r.rows("template_spheres_mm", 4);
+    const std::string orientation = r.choice("orientation", "random", {"random", "deposition"});
+    const auto angle = r.optional_number("deposition_angle_deg", 0.0, 90.0, "degrees");
+    if (orientation == "random" && angle && r.has("orientation"))
+      throw InputError("specimen.deposition_angle_deg",
+                       "given together with orientation = \"random\"; remove one of them");
+    if (orientation == "deposition" && !angle)
+      throw InputError("specimen.deposition_angle_deg",
+                       "orientation = \"deposition\" needs deposition_angle_deg (0 to 90)");
+    if (angle) s.generation.deposition_angle = *angle * pi / 180.0;
+    s.generation.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
+    s.generation.initial_solid_fraction = r.number("initial_solid_fraction", 0.25, 0.01, 0.45);
+    s.generation.attempts_per_clump =
+        static_cast<int>(r.integer("placement_attempts", 20000, 1, 100'000'000));
+    s.equivalent_radius = 1e-3 * r.number("equivalent_radius_mm", 1.0, 1e-3, 1e3, "mm");
+    r.finish();
+    make_template(s); // shape errors surface now, before anything runs
+  }
+  {
+    TableReader r(section(root, "material"), "material");
+    auto& m = in.material;
+    m.density = r.number("density_kg_m3", 2500.0, 1.0, 1e5, "kg/m^3");
+    m.shear_modulus = 1e9 * r.number("shear_modulus_GPa", 29.0, 1e-6, 1e4, "GPa");
+    m.poisson_ratio = r.number("poisson_ratio", 0.15, 0.0, 0.49);
+    m.wall_friction = r.number("wall_friction", 0.0, 0.0, 10.0);
+    m.local_damping = r.number("local_damping", 0.7, 0.0, 0.99);
+    m.density_scaling = r.number("density_scaling", 1.0, 1.0, 1e8);
+    r.finish();
+  }
+  {
+    TableReader r(section(root, "preparation"), "preparation");
+    auto& p = in.preparation;
+    p.friction = r.number("friction", 0.0, 0.0, 10.0);
+    p.confining_pressure = 1e3 * r.number("confining_pressure_kPa", 500.0, 1e-3, 1e6, "kPa");
+    p.rotation_lock_pressure = 1e3 * r.number("rotation_lock_pressure_kPa", 0.0, 0.0, 1e6, "kPa");
+    p.probe_friction = r.number("probe_friction", 0.5, 0.0, 10.0);
+    p.rotation_free_ratio = r.number("rotation_free_ratio", 1e-3, 1e-12, 1.0);
+    p.equilibrium_ratio = r.number("equilibrium_ratio", 1e-5, 1e-12, 1.0);
+    p.stress_tolerance = r.number("stress_tolerance", 0.005, 1e-8, 0.5);
+    p.timestep_fraction = r.number("timestep_fraction", 0.25, 1e-4, 0.7);
+    p.skin = 1e-3 * r.number("skin_mm", 0.1, 1e-6, 10.0, "mm");
+    p.servo.gain = r.number("servo_gain", 0.1, 1e-6, 1.0);
+    p.servo.max_strain_rate = r.number("max_strain_rate_per_s", 5.0, 1e-6, 1e4, "1/s");
+    p.servo.approach_strain_rate = r.number("approach_strain_rate_per_s", 50.0, 1e-6, 1e5, "1/s");
+    p.servo.approach_stress_fraction = r.number("approach_stress_fraction", 0.05, 0.0, 1.0);
+    p.limits.max_steps = r.integer("max_steps", 10'000'000, 1, INT64_MAX);
+    p.limits.log_interval = static_cast<int>(r.integer("log_interval", 2000, 1, 100'000'000));
+    r.finish();
+  }
+  return in;
+}
+
+shape::ClumpTemplate make_template(const SpecimenInput& s) {
+  if (!s.spheres.empty()) {
+    std::vector<Vec3> centres;
+    std::vector<double> radii;
+    for (const auto& row : s.spheres) {
+      centres.emplace_back(1e-3 * row[0], 1e-3 * row[1], 1e-3 * row[2]);
+      radii.push_back(1e-3 * row[3]);
+    }
+    const double volume = 4.0 / 3.0 * pi * std::pow(s.equivalent_radius, 3);
+    return shape::union_template(centres, radii, volume);
+  }
+  if (s.subspheres > 0) return shape::collinear_template(s.aspect_ratio, s.subspheres, s.equivalent_radius);
+  return shape::protocol_template(s.aspect_ratio, s.equivalent_radius);
+}
+
+nlohmann::json to_json(const PrepareInput& in) {
+  const auto& s = in.specimen;
+  const auto& m = in.material;
+  const auto& p = in.preparation;
+  nlohmann::json spec = {{"particles", s.generation.particles},
+                         {"aspect_ratio", s.aspect_ratio},
+                         {"subspheres", s.subspheres},
+                         {"orientation", s.generation.deposition_angle ? "deposition" : "random"},
+                         {"seed", s.generation.seed},
+                         {"initial_solid_fraction", s.generation.initial_solid_fraction},
+                         {"placement_attempts", s.generation.attempts_per_clump},
+                         {"equivalent_radius_mm", s.equivalent_radius * 1e3}};
+  if (s.generation.deposition_angle) spec["deposition_angle_deg"] = *s.generation.deposition_angle * 180.0 / pi;
+  if (!s.spheres.empty()) spec["template_spheres_mm"] = s.spheres;
+  return {{"specimen", spec},
+          {"material",
+           {{"density_kg_m3", m.density},
+            {"shear_modulus_GPa", m.shear_modulus / 1e9},
+            {"poisson_ratio", m.poisson_ratio},
+            {"wall_friction", m.wall_friction},
+            {"local_damping", m.local_damping},
+            {"density_scaling", m.density_scaling}}},
+          {"preparation",
+           {{"friction", p.friction},
+            {"confining_pressure_kPa", p.confining_pressure / 1e3},
+            {"rotation_lock_pressure_kPa", p.rotation_lock_pressure / 1e3},
+            {"probe_friction", p.probe_friction},
+            {"rotation_free_ratio", p.rotation_free_ratio},
+            {"equilibrium_ratio", p.equilibrium_ratio},
+            {"stress_tolerance", p.stress_tolerance},
+            {"timestep_fraction", p.timestep_fraction},
+            {"skin_mm", p.skin * 1e3},
+            {"servo_gain", p.servo.gain},
+            {"max_strain_rate_per_s", p.servo.max_strain_rate},
+            {"approach_strain_rate_per_s", p.servo.approach_strain_rate},
+            {"approach_stress_fraction", p.servo.approach_stress_fraction},
+            {"max_steps", p.limits.max_steps},
+            {"log_interval", p.limits.log_interval}}}};
+}
+
+} // namespace g0lab::io

@@ -1,0 +1,34 @@
+// The [specimen], [material] and [preparation] sections: parsed, validated and resolved to SI.
+#pragma once
+
+#include "g0lab/protocol/generation.hpp"
+#include "g0lab/protocol/preparation.hpp"
+#include "g0lab/shape/clump_template.hpp"
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+namespace g0lab::io {
+
+struct SpecimenInput {
+  GenerationSettings generation;
+  double aspect_ratio = 1.5;
+  int subspheres = 0;                        // 0: the protocol's count for the aspect ratio
+  std::vector<std::vector<double>> spheres;  // user template [x, y, z, r] in mm (overrides AR)
+  double equivalent_radius = 1e-3;           // m
+};
+
+struct PrepareInput {
+  SpecimenInput specimen;
+  Material material;
+  PreparationSettings preparation;
+};
+
+// Reads the three sections of `root` (other top-level sections are the caller's business).
+PrepareInput read_prepare_input(const toml::table& root);
+// The clump template the specimen section asks for.
+shape::ClumpTemplate make_template(const SpecimenInput& specimen);
+// Every resolved setting, in the units of the input keys (written beside the results).
+nlohmann::json to_json(const PrepareInput& input);
+
+} // namespace g0lab::io

@@ -1,0 +1,121 @@
+#include "g0lab/io/results.hpp"
+
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/atomic_file.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+namespace g0lab::io {
+
+void write_history_csv(const std::vector<HistoryRow>& rows, const std::filesystem::path& path) {
+  std::string out = "stage,step,time_s,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,void_ratio,"
+                    "unbalanced_ratio,cn_sphere,steps_per_s\n";
+  for (const auto& r : rows)
+    out += fmt::format("{},{},{:.9g},{:.6g},{:.6g},{:.6g},{:.8g},{:.4g},{:.5g},{:.1f}\n", r.stage,
+                       r.step, r.time, r.wall_stress[0] / 1e3, r.wall_stress[1] / 1e3,
+                       r.wall_stress[2] / 1e3, r.void_ratio, r.unbalanced_ratio, r.cn_sphere,
+                       r.steps_per_second);
+  write_atomically(path, out);
+}
+
+void write_vtu(const Specimen& s, const std::filesystem::path& path) {
+  const auto& sph = s.spheres;
+  const std::size_t n = sph.size();
+  std::string out;
+  out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n";
+  out += fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n<Points>\n", n, n);
+  out += "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const Vec3& p : sph.position) out += fmt::format("{:.9g} {:.9g} {:.9g}\n", p[0], p[1], p[2]);
+  out += "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+         "format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{}\n", i);
+  out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{}\n", i + 1);
+  out += "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out += "1\n";
+  out += "</DataArray>\n</Cells>\n<PointData Scalars=\"radius\">\n";
+  out += "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
+  for (double r : sph.radius) out += fmt::format("{:.9g}\n", r);
+  out += "</DataArray>\n<DataArray type=\"Int32\" Name=\"clump_id\" format=\"ascii\">\n";
+  for (int c : sph.clump) out += fmt::format("{}\n", c);
+  out += "</DataArray>\n<DataArray type=\"Float64\" Name=\"long_axis\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
+  for (int c : sph.clump) {
+    const Vec3 a = s.clumps.orientation[c] * Vec3::UnitX();
+    out += fmt::format("{:.6f} {:.6f} {:.6f}\n", a[0], a[1], a[2]);
+  }
+  out += "</DataArray>\n<DataArray type=\"Float64\" Name=\"orientation_wxyz\" "
+         "NumberOfComponents=\"4\" format=\"ascii\">\n";
+  for (int c : sph.clump) {
+    const Quat& q = s.clumps.orientation[c];
+    out += fmt::format("{:.9f} {:.9f} {:.9f} {:.9f}\n", q.w(), q.x(), q.y(), q.z());
+  }
+  out += "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  write_atomically(path, out);
+}
+
+nlohmann::json to_json(const Mat3& m) {
+  return {{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}, {m(2, 0), m(2, 1), m(2, 2)}};
+}
+
+nlohmann::json to_json(const StateMeasures& m) {
+  const auto cn = [](const CoordinationNumber& c) {
+    return nlohmann::json{{"raw", c.raw}, {"mechanical", c.mechanical}, {"contacts", c.contacts},
+                          {"N0", c.n0}, {"N1", c.n1}};
+  };
+  return {{"wall_stress_kPa", {m.wall_stress[0] / 1e3, m.wall_stress[1] / 1e3, m.wall_stress[2] / 1e3}},
+          {"p_mean_kPa", m.mean_stress / 1e3},
+          {"q_kPa", m.deviatoric_stress / 1e3},
+          {"love_weber_stress_kPa", to_json(Mat3(m.love_weber / 1e3))},
+          {"love_weber_p_kPa", m.love_weber.trace() / 3e3},
+          {"e0", m.void_ratio},
+          {"solid_fraction", m.solid_fraction},
+          {"cn_particle", m.cn_particle.raw},
+          {"cn_sphere", m.cn_sphere.raw},
+          {"cn_particle_mech", m.cn_particle.mechanical},
+          {"cn_sphere_mech", m.cn_sphere.mechanical},
+          {"coordination_particle", cn(m.cn_particle)},
+          {"coordination_sphere", cn(m.cn_sphere)},
+          {"wall_contacts", m.wall_contacts},
+          {"contact_normal_fabric", to_json(m.contact_normal_fabric)},
+          {"contact_normal_anisotropy", deviatoric_intensity(m.contact_normal_fabric)},
+          {"orientation_fabric", to_json(m.orientation_fabric)},
+          {"orientation_anisotropy", deviatoric_intensity(m.orientation_fabric)}};
+}
+
+void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
+  write_atomically(path, j.dump(2) + "\n");
+}
+
+nlohmann::json read_json(const std::filesystem::path& path) {
+  std::ifstream f(path);
+  if (!f) throw RunError(fmt::format("cannot read {}", path.string()));
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw RunError(fmt::format("{}: not valid JSON ({})", path.string(), e.what()));
+  }
+}
+
+ProgressDisplay::ProgressDisplay(std::string label)
+    : label_(std::move(label)), enabled_(::isatty(::fileno(stderr)) != 0) {}
+
+void ProgressDisplay::operator()(const HistoryRow& row) const {
+  if (!enabled_) return;
+  const double p = (row.wall_stress[0] + row.wall_stress[1] + row.wall_stress[2]) / 3e3;
+  std::fprintf(stderr, "\r\033[K%s %-16s step %9lld  p %9.2f kPa  e %.4f  ratio %.2e  %6.0f steps/s",
+               label_.c_str(), row.stage.c_str(), static_cast<long long>(row.step), p,
+               row.void_ratio, row.unbalanced_ratio, row.steps_per_second);
+  std::fflush(stderr);
+}
+
+void ProgressDisplay::done() const {
+  if (enabled_) std::fprintf(stderr, "\n");
+}
+
+} // namespace g0lab::io

@@ -1,0 +1,33 @@
+// Result files beside each specimen: history.csv, specimen.vtu and the JSON of the measures.
+#pragma once
+
+#include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/protocol/stage.hpp"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace g0lab::io {
+
+void write_history_csv(const std::vector<HistoryRow>& rows, const std::filesystem::path& path);
+// Subspheres as VTK points (radius, clump id, clump long axis, orientation quaternion).
+void write_vtu(const Specimen& specimen, const std::filesystem::path& path);
+nlohmann::json to_json(const StateMeasures& m);
+nlohmann::json to_json(const Mat3& m);
+void write_json(const nlohmann::json& j, const std::filesystem::path& path);
+nlohmann::json read_json(const std::filesystem::path& path);
+
+// Terminal progress line (stage, pressure, ratio, steps/s), silent when stderr is not a terminal.
+class ProgressDisplay {
+public:
+  explicit ProgressDisplay(std::string label);
+  void operator()(const HistoryRow& row) const;
+  void done() const;
+
+private:
+  std::string label_;
+  bool enabled_;
+};
+
+} // namespace g0lab::io

@@ -1,0 +1,164 @@
+#include "g0lab/io/specimen_file.hpp"
+
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/atomic_file.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <type_traits>
+
+#include <fmt/format.h>
+
+namespace g0lab::io {
+
+namespace {
+
+constexpr char magic[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
+
+class Writer {
+public:
+  template <class T> void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  template <class T> void vec(const std::vector<T>& v) {
+    pod<std::uint64_t>(v.size());
+    for (const auto& x : v) item(x);
+  }
+  void item(const Vec3& v) { pod(std::array<double, 3>{v[0], v[1], v[2]}); }
+  void item(const Quat& q) { pod(std::array<double, 4>{q.w(), q.x(), q.y(), q.z()}); }
+  template <class T> void item(const T& v) { pod(v); }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    out += s;
+  }
+  std::string out;
+};
+
+class Reader {
+public:
+  Reader(std::string data, std::string name) : in(std::move(data)), file(std::move(name)) {}
+  template <class T> T pod() {
+    if (at + sizeof(T) > in.size()) throw RunError(fmt::format("{}: truncated specimen file", file));
+    T v;
+    std::memcpy(&v, in.data() + at, sizeof(T));
+    at += sizeof(T);
+    return v;
+  }
+  template <class T> void vec(std::vector<T>& v) {
+    const auto n = pod<std::uint64_t>();
+    if (n > in.size()) throw RunError(fmt::format("{}: corrupt specimen file", file));
+    v.resize(n);
+    for (auto& x : v) item(x);
+  }
+  void item(Vec3& v) {
+    const auto a = pod<std::array<double, 3>>();
+    v = Vec3(a[0], a[1], a[2]);
+  }
+  void item(Quat& q) {
+    const auto a = pod<std::array<double, 4>>();
+    q = Quat(a[0], a[1], a[2], a[3]);
+  }
+  template <class T> void item(T& v) { v = pod<T>(); }
+  std::string str() {
+    const auto n = pod<std::uint64_t>();
+    if (at + n > in.size()) throw RunError(fmt::format("{}: truncated specimen file", file));
+    std::string s = in.substr(at, n);
+    at += n;
+    return s;
+  }
+  std::string in, file;
+  std::size_t at = 0;
+};
+
+} // namespace
+
+void save_specimen(const Specimen& s, const std::filesystem::path& path) {
+  Writer w;
+  w.out.append(magic, sizeof(magic));
+  w.pod(s.material);
+  w.pod<std::uint64_t>(s.templates.size());
+  for (const auto& t : s.templates) {
+    w.str(t.name);
+    w.pod(t.aspect_ratio);
+    w.vec(t.sphere_centres);
+    w.vec(t.sphere_radii);
+    w.pod(t.volume);
+    w.item(t.inertia_per_density);
+    w.pod(t.bounding_radius);
+    w.pod(t.volume_relative_error);
+  }
+  const auto& c = s.clumps;
+  w.vec(c.position);
+  w.vec(c.orientation);
+  w.vec(c.velocity);
+  w.vec(c.angular_velocity);
+  w.vec(c.force);
+  w.vec(c.torque);
+  w.vec(c.template_id);
+  for (const Wall& wall : s.box.walls) w.pod(wall);
+  w.item(s.gravity);
+  w.pod(s.rotation_locked);
+  w.pod(s.time);
+  w.pod(s.step);
+  w.vec(s.pair_history.pair);
+  w.vec(s.pair_history.shear);
+  w.vec(s.wall_history.pair);
+  w.vec(s.wall_history.shear);
+  write_atomically(path, w.out);
+}
+
+Specimen load_specimen(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw RunError(fmt::format("cannot open specimen file {}", path.string()));
+  Reader r(std::string(std::istreambuf_iterator<char>(f), {}), path.string());
+  if (r.in.size() < sizeof(magic) || std::memcmp(r.in.data(), magic, sizeof(magic)) != 0)
+    throw RunError(fmt::format("{} is not a g0lab specimen file (version 1)", path.string()));
+  r.at = sizeof(magic);
+  Specimen s;
+  s.material = r.pod<Material>();
+  s.templates.resize(r.pod<std::uint64_t>());
+  for (auto& t : s.templates) {
+    t.name = r.str();
+    t.aspect_ratio = r.pod<double>();
+    r.vec(t.sphere_centres);
+    r.vec(t.sphere_radii);
+    t.volume = r.pod<double>();
+    r.item(t.inertia_per_density);
+    t.bounding_radius = r.pod<double>();
+    t.volume_relative_error = r.pod<double>();
+  }
+  ClumpArrays saved;
+  r.vec(saved.position);
+  r.vec(saved.orientation);
+  r.vec(saved.velocity);
+  r.vec(saved.angular_velocity);
+  r.vec(saved.force);
+  r.vec(saved.torque);
+  r.vec(saved.template_id);
+  for (std::size_t k = 0; k < saved.position.size(); ++k) {
+    if (saved.template_id[k] < 0 || saved.template_id[k] >= static_cast<int>(s.templates.size()))
+      throw RunError(fmt::format("{}: corrupt specimen file (template id)", path.string()));
+    s.add_clump(saved.template_id[k], saved.position[k], saved.orientation[k]);
+  }
+  // add_clump normalises the quaternion; keep the stored bits.
+  s.clumps.orientation = saved.orientation;
+  s.clumps.velocity = saved.velocity;
+  s.clumps.angular_velocity = saved.angular_velocity;
+  s.clumps.force = saved.force;
+  s.clumps.torque = saved.torque;
+  for (Wall& wall : s.box.walls) wall = r.pod<Wall>();
+  r.item(s.gravity);
+  s.rotation_locked = r.pod<bool>();
+  s.time = r.pod<double>();
+  s.step = r.pod<std::int64_t>();
+  r.vec(s.pair_history.pair);
+  r.vec(s.pair_history.shear);
+  r.vec(s.wall_history.pair);
+  r.vec(s.wall_history.shear);
+  s.update_sphere_positions();
+  return s;
+}
+
+} // namespace g0lab::io

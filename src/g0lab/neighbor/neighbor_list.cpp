@@ -1,0 +1,210 @@
+#include "g0lab/neighbor/neighbor_list.hpp"
+
+#include "g0lab/core/parallel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+
+namespace g0lab {
+
+namespace {
+
+// Uniform grid of cubic cells over the subspheres' bounding box, filled by a counting sort.
+struct CellGrid {
+  Vec3 origin;
+  double cell = 0.0;
+  std::array<int, 3> dims{};
+  std::vector<int> cell_of;    // per subsphere
+  std::vector<int> cell_start; // CSR over cells
+  std::vector<int> members;
+
+  CellGrid(const std::vector<Vec3>& points, double cell_size) : cell(cell_size) {
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const Vec3& p : points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    origin = lo;
+    for (int a = 0; a < 3; ++a)
+      dims[a] = std::max(1, std::min(1024, static_cast<int>((hi[a] - lo[a]) / cell) + 1));
+    const std::size_t n = points.size();
+    cell_of.resize(n);
+    cell_start.assign(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2] + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      cell_of[i] = index(coord(points[i]));
+      ++cell_start[cell_of[i] + 1];
+    }
+    std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
+    members.resize(n);
+    std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[fill[cell_of[i]]++] = static_cast<int>(i);
+  }
+
+  std::array<int, 3> coord(const Vec3& p) const {
+    std::array<int, 3> c;
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp(static_cast<int>((p[a] - origin[a]) / cell), 0, dims[a] - 1);
+    return c;
+  }
+  int index(const std::array<int, 3>& c) const { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; }
+};
+
+// Position of j in the sorted range [first, last) of `keys`, or -1.
+int find_sorted(const std::vector<int>& keys, int first, int last, int j) {
+  const auto begin = keys.begin() + first, end = keys.begin() + last;
+  const auto it = std::lower_bound(begin, end, j);
+  return (it != end && *it == j) ? static_cast<int>(it - keys.begin()) : -1;
+}
+
+} // namespace
+
+bool NeighborList::needs_rebuild(const Specimen& specimen) const {
+  if (force_rebuild_ || position_at_build_.size() != specimen.spheres.size()) return true;
+  const auto& pos = specimen.spheres.position;
+  const int n = static_cast<int>(pos.size());
+  double max_move2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_move2)
+  for (int i = 0; i < n; ++i) max_move2 = std::max(max_move2, (pos[i] - position_at_build_[i]).squaredNorm());
+  double max_wall_move = 0.0;
+  for (int w = 0; w < 6; ++w)
+    max_wall_move = std::max(max_wall_move, std::abs(specimen.box.walls[w].position - wall_at_build_[w]));
+  const double max_move = std::sqrt(max_move2);
+  // Two subspheres approach by at most 2 max_move; a subsphere and a wall by max_move + wall move.
+  return 2.0 * max_move > skin_ || max_move + max_wall_move > skin_;
+}
+
+void NeighborList::build(const Specimen& specimen) {
+  const auto& sph = specimen.spheres;
+  const int n = static_cast<int>(sph.size());
+  const double max_radius = n > 0 ? *std::max_element(sph.radius.begin(), sph.radius.end()) : 0.0;
+  const CellGrid grid(sph.position, 2.0 * max_radius + skin_);
+
+  // Pass 1: each thread collects the partners of a contiguous block of subspheres.
+  const int threads = thread_count();
+  std::vector<std::vector<int>> local_partner(threads);
+  std::vector<int> count(n, 0);
+#pragma omp parallel
+  {
+    auto& mine = local_partner[thread_id()];
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Vec3 pi_ = sph.position[i];
+      const auto c = grid.coord(pi_);
+      const std::size_t row_begin = mine.size();
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::array<int, 3> nc{c[0] + dx, c[1] + dy, c[2] + dz};
+            if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.dims[0] ||
+                nc[1] >= grid.dims[1] || nc[2] >= grid.dims[2])
+              continue;
+            const int cell = grid.index(nc);
+            for (int m = grid.cell_start[cell]; m < grid.cell_start[cell + 1]; ++m) {
+              const int j = grid.members[m];
+              if (j <= i || sph.clump[j] == sph.clump[i]) continue; // no intra-clump contacts
+              const double cut = sph.radius[i] + sph.radius[j] + skin_;
+              if ((sph.position[j] - pi_).squaredNorm() < cut * cut) mine.push_back(j);
+            }
+          }
+      std::sort(mine.begin() + row_begin, mine.end());
+      count[i] = static_cast<int>(mine.size() - row_begin);
+    }
+  }
+  std::vector<int> new_start(n + 1, 0);
+  for (int i = 0; i < n; ++i) new_start[i + 1] = new_start[i] + count[i];
+  std::vector<int> new_partner;
+  new_partner.reserve(new_start[n]);
+  for (const auto& block : local_partner) new_partner.insert(new_partner.end(), block.begin(), block.end());
+
+  // Pass 2: carry the tangential history of entries that survive.
+  std::vector<Vec3> new_shear(new_partner.size(), Vec3::Zero());
+  // Rows of the old list (a seeded list may have fewer rows than there are subspheres).
+  const int old_rows = std::min(n, row_start.empty() ? 0 : static_cast<int>(row_start.size()) - 1);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < old_rows; ++i)
+    for (int e = new_start[i]; e < new_start[i + 1]; ++e) {
+      const int old = find_sorted(partner, row_start[i], row_start[i + 1], new_partner[e]);
+      if (old >= 0) new_shear[e] = shear[old];
+    }
+  row_start = std::move(new_start);
+  partner = std::move(new_partner);
+  shear = std::move(new_shear);
+
+  // Wall list: subspheres within radius + skin of an active wall.
+  std::vector<int> ws, wi;
+  std::vector<Vec3> wsh;
+  std::size_t old = 0;
+  for (int i = 0; i < n; ++i)
+    for (int w = 0; w < 6; ++w) {
+      const Wall& wall = specimen.box.walls[w];
+      if (!wall.active) continue;
+      const double gap = wall.inward_sign() * (sph.position[i][wall.axis] - wall.position);
+      if (gap >= sph.radius[i] + skin_) continue;
+      ws.push_back(i);
+      wi.push_back(w);
+      while (old < wall_sphere.size() &&
+             (wall_sphere[old] < i || (wall_sphere[old] == i && wall_index[old] < w)))
+        ++old;
+      const bool kept = old < wall_sphere.size() && wall_sphere[old] == i && wall_index[old] == w;
+      wsh.push_back(kept ? wall_shear[old] : Vec3::Zero());
+    }
+  wall_sphere = std::move(ws);
+  wall_index = std::move(wi);
+  wall_shear = std::move(wsh);
+
+  position_at_build_ = sph.position;
+  for (int w = 0; w < 6; ++w) wall_at_build_[w] = specimen.box.walls[w].position;
+  force_rebuild_ = false;
+  ++builds_;
+}
+
+void NeighborList::seed_history(const PairHistory& pairs, const WallHistory& walls) {
+  // Lay the stored records out as an "old" list; build() then matches them like any history.
+  int n = 0;
+  for (const auto& p : pairs.pair) n = std::max(n, p[0] + 1);
+  std::vector<std::size_t> order(pairs.pair.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return pairs.pair[a] < pairs.pair[b]; });
+  row_start.assign(1, 0);
+  partner.clear();
+  shear.clear();
+  for (std::size_t k : order) {
+    while (static_cast<int>(row_start.size()) <= pairs.pair[k][0]) row_start.push_back(static_cast<int>(partner.size()));
+    partner.push_back(pairs.pair[k][1]);
+    shear.push_back(pairs.shear[k]);
+  }
+  while (static_cast<int>(row_start.size()) <= n) row_start.push_back(static_cast<int>(partner.size()));
+  std::vector<std::size_t> worder(walls.pair.size());
+  std::iota(worder.begin(), worder.end(), 0);
+  std::sort(worder.begin(), worder.end(), [&](auto a, auto b) { return walls.pair[a] < walls.pair[b]; });
+  wall_sphere.clear();
+  wall_index.clear();
+  wall_shear.clear();
+  for (std::size_t k : worder) {
+    wall_sphere.push_back(walls.pair[k][0]);
+    wall_index.push_back(walls.pair[k][1]);
+    wall_shear.push_back(walls.shear[k]);
+  }
+  force_rebuild_ = true;
+}
+
+void NeighborList::export_history(PairHistory& pairs, WallHistory& walls) const {
+  pairs = {};
+  walls = {};
+  const int n = static_cast<int>(row_start.size()) - 1;
+  for (int i = 0; i < n; ++i)
+    for (int e = row_start[i]; e < row_start[i + 1]; ++e)
+      if (shear[e].squaredNorm() > 0.0) {
+        pairs.pair.push_back({i, partner[e]});
+        pairs.shear.push_back(shear[e]);
+      }
+  for (std::size_t e = 0; e < wall_sphere.size(); ++e)
+    if (wall_shear[e].squaredNorm() > 0.0) {
+      walls.pair.push_back({wall_sphere[e], wall_index[e]});
+      walls.shear.push_back(wall_shear[e]);
+    }
+}
+
+} // namespace g0lab

@@ -1,0 +1,46 @@
+// Verlet lists with a skin for subsphere pairs and subsphere-wall pairs, built on a cell grid,
+// with the tangential contact history stored flat beside each entry and carried over rebuilds.
+#pragma once
+
+#include "g0lab/state/specimen.hpp"
+
+#include <vector>
+
+namespace g0lab {
+
+class NeighborList {
+public:
+  explicit NeighborList(double skin) : skin_(skin) {}
+
+  double skin() const { return skin_; }
+  // True once a subsphere or wall may have moved far enough for a contact to be missed.
+  bool needs_rebuild(const Specimen& specimen) const;
+  // Rebuilds both lists from the current positions, keeping the history of surviving entries.
+  void build(const Specimen& specimen);
+  // Starts the history from a stored copy; the next build() picks it up.
+  void seed_history(const PairHistory& pairs, const WallHistory& walls);
+  // Flat copy of every entry with a non-zero tangential force (what specimen files store).
+  void export_history(PairHistory& pairs, WallHistory& walls) const;
+
+  int builds() const { return builds_; }
+  std::size_t pair_entries() const { return partner.size(); }
+
+  // Half list in CSR form: subsphere i's partners j > i are partner[row_start[i] .. row_start[i+1]).
+  std::vector<int> row_start;
+  std::vector<int> partner;
+  std::vector<Vec3> shear; // tangential force on i, one per entry
+
+  // Wall list, sorted by subsphere then wall.
+  std::vector<int> wall_sphere;
+  std::vector<int> wall_index;
+  std::vector<Vec3> wall_shear;
+
+private:
+  double skin_;
+  int builds_ = 0;
+  bool force_rebuild_ = true;
+  std::vector<Vec3> position_at_build_;
+  std::array<double, 6> wall_at_build_{};
+};
+
+} // namespace g0lab

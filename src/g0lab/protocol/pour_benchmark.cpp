@@ -1,0 +1,53 @@
+#include "g0lab/protocol/pour_benchmark.hpp"
+
+#include "g0lab/core/error.hpp"
+#include "g0lab/core/parallel.hpp"
+#include "g0lab/protocol/generation.hpp"
+#include "g0lab/protocol/simulation.hpp"
+
+#include <chrono>
+
+namespace g0lab {
+
+PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t settle_steps,
+                                       std::int64_t timed_steps) {
+  Specimen s;
+  if (name == "pour-spheres")
+    s.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
+  else if (name == "pour-clumps-ar1.5")
+    s.templates.push_back(shape::protocol_template(1.5, 1e-3));
+  else
+    throw InputError("CASE", "unknown benchmark; the cases are pour-spheres and pour-clumps-ar1.5");
+  // Young's modulus 66.7 GPa with nu = 0.15 is G = 29 GPa; friction 0.5 everywhere.
+  s.material.friction = 0.5;
+  s.material.wall_friction = 0.5;
+  s.gravity = Vec3(0.0, 0.0, -981.0);
+  s.box = WallBox::cube(Vec3::Zero(), Vec3(0.0305, 0.0305, 0.125));
+  s.box.upper(2).active = false;
+  GenerationSettings g;
+  g.particles = 4000;
+  g.seed = 49979687;
+  place_clumps(s, g, Vec3(0.001, 0.001, 0.001), Vec3(0.0295, 0.0295, 0.124));
+
+  Simulation sim(s, 0.2e-3, 2e-7); // walls fixed: the default drive
+  sim.run(settle_steps);
+  const auto start = std::chrono::steady_clock::now();
+  sim.run(timed_steps);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  PourBenchmarkResult r;
+  r.name = name;
+  r.clumps = static_cast<int>(s.clumps.size());
+  r.spheres = static_cast<int>(s.spheres.size());
+  r.timed_steps = timed_steps;
+  r.seconds = seconds;
+  r.steps_per_second = timed_steps / seconds;
+  r.sphere_steps_per_second = r.steps_per_second * r.spheres;
+  r.neighbours_per_sphere = static_cast<double>(sim.neighbors().pair_entries()) / r.spheres;
+  for (std::size_t c = 0; c < s.clumps.size(); ++c)
+    r.kinetic_energy += 0.5 * s.clumps.mass[c] * s.clumps.velocity[c].squaredNorm();
+  r.threads = thread_count();
+  return r;
+}
+
+} // namespace g0lab

@@ -1,0 +1,44 @@
+// Steps 2-4 of the protocol: isotropic compression by six servo walls with rotation locked
+// until the unbalanced ratio falls below rotation_free_ratio, equilibrium at p0, then the
+// friction switched to the probe value and the specimen re-equilibrated.
+#pragma once
+
+#include "g0lab/protocol/stage.hpp"
+
+#include <vector>
+
+namespace g0lab {
+
+struct PreparationSettings {
+  double friction = 0.0;                 // mu during compression (0 dense ... 0.5 loose)
+  double confining_pressure = 500e3;     // p0, Pa
+  double rotation_lock_pressure = 0.0;   // Pa; 0 = p0
+  double probe_friction = 0.5;
+  double rotation_free_ratio = 1e-3;
+  double equilibrium_ratio = 1e-5;
+  double stress_tolerance = 0.005;
+  double timestep_fraction = 0.25;       // of the Rayleigh time step
+  double skin = 0.1e-3;                  // m, neighbour-list skin
+  ServoSettings servo;
+  StageLimits limits;
+};
+
+struct PreparationResult {
+  std::vector<StageResult> stages;
+  double time_step = 0.0;
+  std::int64_t steps = 0;
+  double wall_time = 0.0;
+};
+
+double preparation_time_step(const Specimen& specimen, const PreparationSettings& settings);
+
+// Compresses a freshly generated specimen to p0 and re-equilibrates at the probe friction.
+PreparationResult prepare_specimen(Specimen& specimen, const PreparationSettings& settings,
+                                   const RowSink& sink);
+
+// Continues the compression of a prepared specimen (probe friction, rotation free) from its
+// present pressure to settings.confining_pressure (the pressure series of a study).
+PreparationResult recompress_specimen(Specimen& specimen, const PreparationSettings& settings,
+                                      const RowSink& sink);
+
+} // namespace g0lab

@@ -1,0 +1,44 @@
+// One time-stepping loop over a specimen: neighbour search, contact forces, clump integration
+// and wall motion, in that order. Every protocol stage drives a Simulation.
+#pragma once
+
+#include "g0lab/boundary/wall_drive.hpp"
+#include "g0lab/contact/contact_forces.hpp"
+#include "g0lab/neighbor/neighbor_list.hpp"
+
+namespace g0lab {
+
+class Simulation {
+public:
+  // Starts from the specimen's stored contact history.
+  Simulation(Specimen& specimen, double skin, double time_step);
+
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t k = 0; k < steps; ++k) step();
+  }
+
+  Specimen& specimen() { return specimen_; }
+  const Specimen& specimen() const { return specimen_; }
+  NeighborList& neighbors() { return list_; }
+  const NeighborList& neighbors() const { return list_; }
+  const ForceStats& stats() const { return stats_; }
+  double time_step() const { return dt_; }
+
+  // Mean unbalanced force on the clumps over the mean contact force (infinite without contacts).
+  double unbalanced_ratio() const;
+  // Copies the live contact history into the specimen (before saving it).
+  void store_history();
+
+  WallDrives drives;
+  ServoSettings servo;
+
+private:
+  Specimen& specimen_;
+  NeighborList list_;
+  ContactForces forces_;
+  ForceStats stats_;
+  double dt_;
+};
+
+} // namespace g0lab

@@ -1,0 +1,76 @@
+#include "g0lab/protocol/stage.hpp"
+
+#include "g0lab/core/error.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace g0lab {
+
+bool criteria_met(const Simulation& sim, const EquilibriumCriteria& criteria, double ratio) {
+  if (!(ratio < criteria.max_ratio)) return false;
+  const auto& box = sim.specimen().box;
+  for (const Wall& wall : box.walls) {
+    const double stress = wall.force / box.area(wall.axis);
+    if (std::abs(stress - criteria.target_stress) > criteria.stress_tolerance * criteria.target_stress)
+      return false;
+  }
+  return true;
+}
+
+HistoryRow history_row(const Simulation& sim, const std::string& stage, double ratio) {
+  const Specimen& s = sim.specimen();
+  HistoryRow row;
+  row.stage = stage;
+  row.step = s.step;
+  row.time = s.time;
+  for (int a = 0; a < 3; ++a) row.wall_stress[a] = s.box.stress(a);
+  row.void_ratio = s.void_ratio();
+  row.unbalanced_ratio = ratio;
+  row.cn_sphere = 2.0 * sim.stats().contacts / static_cast<double>(s.clumps.size());
+  return row;
+}
+
+StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
+                               const EquilibriumCriteria& criteria, const StageLimits& limits,
+                               const RowSink& sink) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto last_log = start;
+  std::int64_t last_log_step = 0;
+  StageResult result{name};
+  for (std::int64_t k = 1;; ++k) {
+    sim.step();
+    const bool check = k % limits.check_interval == 0;
+    const bool log = k % limits.log_interval == 0;
+    if (!check && !log) continue;
+    const double ratio = sim.unbalanced_ratio();
+    const bool done = check && criteria_met(sim, criteria, ratio);
+    if (log || done) {
+      const auto now = clock::now();
+      HistoryRow row = history_row(sim, name, ratio);
+      row.steps_per_second = (k - last_log_step) / std::chrono::duration<double>(now - last_log).count();
+      last_log = now;
+      last_log_step = k;
+      if (sink) sink(row);
+    }
+    if (done) {
+      result.steps = k;
+      result.unbalanced_ratio = ratio;
+      result.wall_time = std::chrono::duration<double>(clock::now() - start).count();
+      return result;
+    }
+    if (k >= limits.max_steps)
+      throw RunError(fmt::format(
+          "stage '{}' did not reach equilibrium in {} steps (unbalanced ratio {:.3g}, target "
+          "{:.3g}; wall stresses {:.1f}, {:.1f}, {:.1f} kPa, target {:.1f} kPa); raise "
+          "preparation.max_steps or relax the criteria",
+          name, k, ratio, criteria.max_ratio, sim.specimen().box.stress(0) / 1e3,
+          sim.specimen().box.stress(1) / 1e3, sim.specimen().box.stress(2) / 1e3,
+          criteria.target_stress / 1e3));
+  }
+}
+
+} // namespace g0lab

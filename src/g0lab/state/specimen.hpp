@@ -1,0 +1,110 @@
+// Structure-of-arrays storage of clumps, subspheres and walls: the whole mechanical state.
+#pragma once
+
+#include "g0lab/core/types.hpp"
+#include "g0lab/shape/clump_template.hpp"
+#include "g0lab/state/material.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace g0lab {
+
+// Rigid clumps. Velocities are leapfrog half-step values v(t - dt/2); angular velocity is in
+// the world frame. Inertia is the body-frame principal inertia (already density-scaled).
+struct ClumpArrays {
+  std::vector<Vec3> position;
+  std::vector<Quat> orientation;
+  std::vector<Vec3> velocity;
+  std::vector<Vec3> angular_velocity;
+  std::vector<Vec3> force;  // net force of the last force evaluation (before damping)
+  std::vector<Vec3> torque; // net torque about the centroid, world frame
+  std::vector<double> mass;
+  std::vector<Vec3> inertia;
+  std::vector<int> template_id;
+  std::vector<int> first_sphere; // subspheres of clump c are first_sphere[c] .. first_sphere[c+1]-1
+
+  std::size_t size() const { return position.size(); }
+};
+
+// Subspheres: geometry relative to their clump, plus world positions refreshed every step.
+struct SphereArrays {
+  std::vector<int> clump;
+  std::vector<Vec3> body_offset; // centre in the clump's body frame
+  std::vector<double> radius;
+  std::vector<Vec3> position;    // world centre
+  std::vector<Vec3> arm;         // world centre minus clump centroid
+
+  std::size_t size() const { return clump.size(); }
+};
+
+// One rigid planar wall of the box, normal to `axis`, facing inward. Walls are bodies: their
+// position is driven (servo or prescribed velocity) and their contact force is measured.
+struct Wall {
+  int axis = 0;             // 0 = x, 1 = y, 2 = z
+  int side = -1;            // -1: lower wall (inward normal +axis), +1: upper wall (normal -axis)
+  double position = 0.0;    // coordinate of the plane along `axis`
+  double velocity = 0.0;    // along +axis
+  bool active = true;       // inactive walls exert no force (the open top of a pour)
+  double force = 0.0;       // measured compressive normal force on the wall, N
+  double stiffness = 0.0;   // sum of contact normal stiffnesses on the wall, N/m
+  int contacts = 0;
+
+  double inward_sign() const { return side < 0 ? 1.0 : -1.0; }
+};
+
+// The six walls, ordered x-, x+, y-, y+, z-, z+.
+struct WallBox {
+  std::array<Wall, 6> walls;
+
+  static WallBox cube(const Vec3& lower, const Vec3& upper);
+  Wall& lower(int axis) { return walls[2 * axis]; }
+  Wall& upper(int axis) { return walls[2 * axis + 1]; }
+  const Wall& lower(int axis) const { return walls[2 * axis]; }
+  const Wall& upper(int axis) const { return walls[2 * axis + 1]; }
+  double length(int axis) const { return upper(axis).position - lower(axis).position; }
+  double volume() const { return length(0) * length(1) * length(2); }
+  double area(int axis) const { return length((axis + 1) % 3) * length((axis + 2) % 3); }
+  // Compressive normal stress on the two walls normal to `axis` (mean of both walls), Pa.
+  double stress(int axis) const {
+    return 0.5 * (lower(axis).force + upper(axis).force) / area(axis);
+  }
+};
+
+// Tangential contact history: one record per touching pair. Owned while stepping by the
+// neighbour list; this flat copy is what specimen files store and what a new list starts from.
+struct PairHistory {
+  std::vector<std::array<int, 2>> pair; // subsphere indices i < j
+  std::vector<Vec3> shear;              // tangential force on i, world frame
+};
+struct WallHistory {
+  std::vector<std::array<int, 2>> pair; // subsphere index, wall index
+  std::vector<Vec3> shear;              // tangential force on the subsphere
+};
+
+struct Specimen {
+  Material material;
+  std::vector<shape::ClumpTemplate> templates;
+  ClumpArrays clumps;
+  SphereArrays spheres;
+  WallBox box;
+  Vec3 gravity = Vec3::Zero();
+  bool rotation_locked = false;
+  double time = 0.0;
+  std::int64_t step = 0;
+  PairHistory pair_history;
+  WallHistory wall_history;
+
+  // Appends a clump of template `template_id` at rest; keeps sphere arrays in sync.
+  void add_clump(int template_id, const Vec3& position, const Quat& orientation);
+  // World positions and arms of all subspheres from the clump poses.
+  void update_sphere_positions();
+  // Recomputes mass and inertia of every clump from its template, density and density scaling.
+  void update_mass_properties();
+  // Total solid volume of the clumps (union volumes), m^3.
+  double solid_volume() const;
+  double void_ratio() const { return box.volume() / solid_volume() - 1.0; }
+};
+
+} // namespace g0lab
