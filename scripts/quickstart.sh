@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Quick start 1: set up, build and run the default job into runs/quick.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+build/g0lab prepare studies/quick-specimen.toml -o runs/quick

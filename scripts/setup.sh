@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs g0lab's build and plotting dependencies from Debian packages (when missing) and
+# builds it into build/. Used by both quick-start commands.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+packages=(build-essential cmake libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
+          libfmt-dev libgtest-dev libbenchmark-dev libomp-dev libsuitesparse-dev python3-matplotlib)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "installing: ${missing[*]}"
+  sudo=""; [[ $(id -u) == 0 ]] || sudo=sudo
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j "$(nproc)"

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Quick start 2: set up, build and run the whole test suite (C++ and the plotting scripts).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+(cd build && OMP_NUM_THREADS=2 ctest --output-on-failure -j 1)
+if [[ -d tests/plots ]] && ls tests/plots/test_*.py >/dev/null 2>&1; then
+  python3 -m unittest discover -s tests/plots -p 'test_*.py'
+fi

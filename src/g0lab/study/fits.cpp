@@ -1,0 +1,273 @@
+#include "g0lab/study/fits.hpp"
+
+#include "g0lab/core/error.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace g0lab::study {
+namespace {
+
+using nlohmann::json;
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", v);
+  return text;
+}
+
+void check_points(const std::vector<double>& xs, const std::vector<double>& ys,
+                  const std::string& fit) {
+  if (xs.size() != ys.size())
+    throw RunError(fit + ": " + std::to_string(xs.size()) + " x values but " +
+                   std::to_string(ys.size()) + " y values");
+  if (xs.size() < 2)
+    throw RunError(fit + ": needs at least 2 points, got " + std::to_string(xs.size()));
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    if (!std::isfinite(xs[i]) || !std::isfinite(ys[i]))
+      throw RunError(fit + ": point " + std::to_string(i) + " is not finite (x = " +
+                     number(xs[i]) + ", y = " + number(ys[i]) + ")");
+}
+
+double r_squared(double ss_res, double ss_tot) {
+  // Constant data is reproduced exactly by a flat line, so the fit explains all of it.
+  return ss_tot > 0 ? 1 - ss_res / ss_tot : 1.0;
+}
+
+// Least squares on checked points, with centred sums to keep the slope accurate far from x = 0.
+LinearFit least_squares(const std::vector<double>& xs, const std::vector<double>& ys,
+                        const std::string& fit) {
+  bool distinct = false;
+  for (double x : xs)
+    distinct = distinct || x != xs.front();
+  if (!distinct)
+    throw RunError(fit + ": all " + std::to_string(xs.size()) +
+                   " x values are equal; a fit needs at least two distinct x");
+  const double n = static_cast<double>(xs.size());
+  double x_mean = 0, y_mean = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    x_mean += xs[i] / n;
+    y_mean += ys[i] / n;
+  }
+  double sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    sxx += (xs[i] - x_mean) * (xs[i] - x_mean);
+    sxy += (xs[i] - x_mean) * (ys[i] - y_mean);
+  }
+  LinearFit result{};
+  result.slope = sxy / sxx;
+  result.intercept = y_mean - result.slope * x_mean;
+  double ss_res = 0, ss_tot = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const double residual = ys[i] - (result.slope * xs[i] + result.intercept);
+    ss_res += residual * residual;
+    ss_tot += (ys[i] - y_mean) * (ys[i] - y_mean);
+  }
+  result.r2 = r_squared(ss_res, ss_tot);
+  result.points = static_cast<int>(xs.size());
+  return result;
+}
+
+// Numeric field of a row; NaN when it is missing or null (e.g. a measurement that failed).
+double field(const json& row, const char* key) {
+  const auto it = row.find(key);
+  return it != row.end() && it->is_number() ? it->get<double>() : std::nan("");
+}
+
+std::string text(const json& row, const char* key, const std::string& fallback) {
+  const auto it = row.find(key);
+  return it != row.end() && it->is_string() ? it->get<std::string>() : fallback;
+}
+
+double p0(const json& row) { return field(row, "p0_kPa"); }
+double g0(const json& row) { return field(row, "G0_MPa"); }
+double nu0(const json& row) { return field(row, "nu0"); }
+double cn_particle(const json& row) { return field(row, "cn_particle"); }
+double cn_sphere(const json& row) { return field(row, "cn_sphere"); }
+
+// G0 / p0^(1/3) in MPa / kPa^(1/3): the pressure-normalised stiffness of the protocol.
+double g0_norm(const json& row) {
+  const double p = p0(row);
+  return p > 0 ? g0(row) / std::cbrt(p) : std::nan("");
+}
+
+using Getter = double (*)(const json&);
+
+// Rows grouped by a label, groups in order of first appearance.
+struct Groups {
+  std::vector<std::string> labels;
+  std::vector<std::vector<const json*>> rows;
+
+  void add(const std::string& label, const json* row) {
+    std::size_t i = 0;
+    while (i < labels.size() && labels[i] != label)
+      ++i;
+    if (i == labels.size()) {
+      labels.push_back(label);
+      rows.emplace_back();
+    }
+    rows[i].push_back(row);
+  }
+};
+
+struct Series {
+  std::vector<double> xs, ys;
+  int skipped = 0;
+};
+
+// Points of the rows that have both values; with skip_nonpositive_y, rows whose y is not positive
+// cannot enter a log-space fit and are counted instead.
+Series collect(const std::vector<const json*>& rows, Getter x, Getter y, bool skip_nonpositive_y) {
+  Series series;
+  for (const json* row : rows) {
+    const double xv = x(*row), yv = y(*row);
+    if (std::isnan(xv) || std::isnan(yv))
+      continue;
+    if (skip_nonpositive_y && yv <= 0) {
+      ++series.skipped;
+      continue;
+    }
+    series.xs.push_back(xv);
+    series.ys.push_back(yv);
+  }
+  return series;
+}
+
+json linear_json(const Series& s, const std::string& name, const std::string& y_name,
+                 const std::string& x_name, const std::string& units) {
+  try {
+    const LinearFit f = fit_linear(s.xs, s.ys);
+    const std::string sign = f.intercept < 0 ? " - " : " + ";
+    return {{"slope", f.slope},
+            {"intercept", f.intercept},
+            {"r2", f.r2},
+            {"points", f.points},
+            {"units", units},
+            {"equation", y_name + " = " + number(f.slope) + " " + x_name + sign +
+                             number(std::abs(f.intercept))}};
+  } catch (const RunError& e) {
+    return {{"error", name + ": " + e.what()}};
+  }
+}
+
+json power_json(const Series& s, const std::string& name, const std::string& y_name,
+                const std::string& x_term, const std::string& units, bool report_skipped) {
+  json result;
+  try {
+    const PowerFit f = fit_power(s.xs, s.ys);
+    result = {{"coefficient", f.coefficient},
+              {"exponent", f.exponent},
+              {"r2", f.r2},
+              {"r2_linear", f.r2_linear},
+              {"points", f.points},
+              {"units", units},
+              {"equation", y_name + " = " + number(f.coefficient) + " " + x_term + "^" +
+                               number(f.exponent)}};
+  } catch (const RunError& e) {
+    result = {{"error", name + ": " + e.what()}};
+  }
+  if (report_skipped)
+    result["skipped"] = s.skipped;
+  return result;
+}
+
+json g0_vs_p0(const std::vector<const json*>& rows) {
+  Groups densities;
+  for (const json* row : rows)
+    if (text(*row, "sweep", "") == "p0")
+      densities.add(text(*row, "density", "unlabelled"), row);
+  if (densities.labels.empty())
+    return {{"error", "G0_vs_p0: no rows with sweep \"p0\""}};
+  json result = json::object();
+  for (std::size_t i = 0; i < densities.labels.size(); ++i) {
+    const std::string& density = densities.labels[i];
+    result[density] = power_json(collect(densities.rows[i], p0, g0, false), "G0_vs_p0 " + density,
+                                 "G0", "p0", "G0 in MPa, p0 in kPa", false);
+  }
+  return result;
+}
+
+json fits_of(const std::vector<const json*>& rows) {
+  const std::string norm_units = "G0/p0^(1/3) in MPa/kPa^(1/3)";
+  json fits;
+  fits["G0_vs_p0"] = g0_vs_p0(rows);
+  fits["G0norm_vs_cn_particle"] =
+      linear_json(collect(rows, cn_particle, g0_norm, false), "G0norm_vs_cn_particle",
+                  "G0/p0^(1/3)", "CN_particle", norm_units);
+  fits["G0norm_vs_cn_sphere"] =
+      linear_json(collect(rows, cn_sphere, g0_norm, false), "G0norm_vs_cn_sphere", "G0/p0^(1/3)",
+                  "CN_sphere", norm_units);
+  fits["nu0_vs_cn_particle"] = power_json(collect(rows, cn_particle, nu0, true),
+                                          "nu0_vs_cn_particle", "nu0", "CN_particle", "", true);
+  fits["nu0_vs_G0norm"] = power_json(collect(rows, g0_norm, nu0, true), "nu0_vs_G0norm", "nu0",
+                                     "(G0/p0^(1/3))", norm_units, true);
+  return fits;
+}
+
+} // namespace
+
+LinearFit fit_linear(const std::vector<double>& xs, const std::vector<double>& ys) {
+  check_points(xs, ys, "linear fit");
+  return least_squares(xs, ys, "linear fit");
+}
+
+PowerFit fit_power(const std::vector<double>& xs, const std::vector<double>& ys) {
+  const std::string fit = "power fit";
+  check_points(xs, ys, fit);
+  std::vector<double> log_x, log_y;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    if (xs[i] <= 0 || ys[i] <= 0)
+      throw RunError(fit + ": needs positive values, point " + std::to_string(i) + " has x = " +
+                     number(xs[i]) + ", y = " + number(ys[i]));
+    log_x.push_back(std::log(xs[i]));
+    log_y.push_back(std::log(ys[i]));
+  }
+  const LinearFit log_fit = least_squares(log_x, log_y, fit);
+  PowerFit result{};
+  result.coefficient = std::exp(log_fit.intercept);
+  result.exponent = log_fit.slope;
+  result.r2 = log_fit.r2;
+  result.points = log_fit.points;
+  double y_mean = 0;
+  for (double y : ys)
+    y_mean += y / static_cast<double>(ys.size());
+  double ss_res = 0, ss_tot = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const double residual = ys[i] - result.coefficient * std::pow(xs[i], result.exponent);
+    ss_res += residual * residual;
+    ss_tot += (ys[i] - y_mean) * (ys[i] - y_mean);
+  }
+  result.r2_linear = r_squared(ss_res, ss_tot);
+  return result;
+}
+
+json study_fits(const json& rows) {
+  if (!rows.is_array())
+    throw RunError("study fits: the result rows must be a JSON array");
+  Groups measurements;
+  for (const json& row : rows) {
+    if (!row.is_object())
+      throw RunError("study fits: every result row must be a JSON object");
+    // The dynamic probe is the protocol's measurement, so an unnamed one is a probe.
+    measurements.add(text(row, "measurement", "probe"), &row);
+  }
+  if (measurements.labels.empty()) {
+    json result = fits_of({});
+    result["measurement"] = "probe";
+    return result;
+  }
+  std::size_t primary = 0;
+  for (std::size_t i = 0; i < measurements.labels.size(); ++i)
+    if (measurements.labels[i] == "probe")
+      primary = i;
+  json result = fits_of(measurements.rows[primary]);
+  result["measurement"] = measurements.labels[primary];
+  if (measurements.labels.size() > 1)
+    for (std::size_t i = 0; i < measurements.labels.size(); ++i)
+      result["by_measurement"][measurements.labels[i]] = fits_of(measurements.rows[i]);
+  return result;
+}
+
+} // namespace g0lab::study

@@ -1,0 +1,106 @@
+// Time integration against analytical answers: a head-on Hertz collision and free rotation of
+// an asymmetric rigid body.
+#include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/integrate/leapfrog.hpp"
+#include "g0lab/protocol/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+namespace g0lab {
+namespace {
+
+double kinetic_energy(const Specimen& s) {
+  double e = 0.0;
+  for (std::size_t c = 0; c < s.clumps.size(); ++c) {
+    e += 0.5 * s.clumps.mass[c] * s.clumps.velocity[c].squaredNorm();
+    const Vec3 wb = s.clumps.orientation[c].conjugate() * s.clumps.angular_velocity[c];
+    e += 0.5 * wb.dot(s.clumps.inertia[c].cwiseProduct(wb));
+  }
+  return e;
+}
+
+TEST(Collision, HeadOnHertzConservesEnergyAndLastsTheHertzTime) {
+  const double r = 1e-3, v = 0.1; // approach speed
+  Specimen s;
+  s.templates.push_back(shape::collinear_template(1.0, 1, r));
+  s.box = WallBox::cube(Vec3::Constant(-1.0), Vec3::Constant(1.0));
+  for (auto& w : s.box.walls) w.active = false;
+  s.material.local_damping = 0.0;
+  s.add_clump(0, Vec3(-r - 1e-6, 0, 0), Quat::Identity());
+  s.add_clump(0, Vec3(r + 1e-6, 0, 0), Quat::Identity());
+  s.clumps.velocity[0] = Vec3(v / 2, 0, 0);
+  s.clumps.velocity[1] = Vec3(-v / 2, 0, 0);
+  // Hertz: m* d'' = -k d^1.5 with k = (4/3) E* sqrt(R*), m* = m/2. Maximum overlap
+  // (5 m* v^2 / 4k)^(2/5); duration 2 (d_max/v) int_0^1 (1 - x^2.5)^(-1/2) dx, the integral
+  // being (2/5) B(2/5, 1/2).
+  const double m_star = s.clumps.mass[0] / 2;
+  const double k = 4.0 / 3.0 * s.material.effective_young() * std::sqrt(r / 2);
+  const double d_max = std::pow(5.0 * m_star * v * v / (4.0 * k), 0.4);
+  const double beta = std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
+  const double t_contact = 2.0 * d_max / v * 0.4 * beta;
+  const double dt = t_contact / 4000;
+  const double e0 = kinetic_energy(s);
+  Simulation sim(s, 1e-4, dt);
+  int in_contact = 0;
+  for (int step = 0; step < 20000; ++step) {
+    sim.step();
+    in_contact += sim.stats().contacts;
+  }
+  EXPECT_NEAR(in_contact * dt, t_contact, 0.01 * t_contact);
+  EXPECT_NEAR(kinetic_energy(s), e0, 1e-6 * e0);
+  EXPECT_NEAR(s.clumps.velocity[0].x(), -v / 2, 1e-6 * v);
+}
+
+// Euler's equations of free rotation, body frame, integrated by RK4 with a tiny step.
+Vec3 euler_rk4(Vec3 l, const Vec3& inertia, double t, int steps) {
+  const auto rate = [&](const Vec3& m) { return Vec3(m.cross(m.cwiseQuotient(inertia))); };
+  const double h = t / steps;
+  for (int k = 0; k < steps; ++k) {
+    const Vec3 k1 = rate(l), k2 = rate(l + 0.5 * h * k1), k3 = rate(l + 0.5 * h * k2),
+               k4 = rate(l + h * k3);
+    l += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return l;
+}
+
+TEST(FreeRotation, AsymmetricBodyConservesMomentumAndEnergyAndFollowsEuler) {
+  const Vec3 inertia(1.0, 2.0, 3.0);
+  const Vec3 l0(0.3, 2.0, 0.5); // near the unstable middle axis: a demanding case
+  Quat q = Quat::Identity();
+  Vec3 l = l0;
+  const auto energy = [&](const Vec3& m) { return 0.5 * m.cwiseProduct(m).cwiseQuotient(inertia).sum(); };
+  const double e0 = energy(l0), dt = 1e-3;
+  const int steps = 20000; // ~ 13 periods of the body's tumbling
+  double worst_energy = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    rotate_free_body(q, l, inertia, dt);
+    worst_energy = std::max(worst_energy, std::abs(energy(l) - e0) / e0);
+    EXPECT_NEAR((q * l - l0).norm(), 0.0, 1e-11) << "world angular momentum at step " << k;
+    if (HasFailure()) break;
+  }
+  // Second-order splitting: energy error O(dt^2) with no drift.
+  EXPECT_LT(worst_energy, 1e-5);
+  const Vec3 reference = euler_rk4(l0, inertia, steps * dt, 200000);
+  EXPECT_LT((l - reference).norm() / l0.norm(), 1e-3);
+}
+
+TEST(FreeRotation, AdvanceClumpsTumblesAClumpWithoutTorque) {
+  Specimen s;
+  s.templates.push_back(shape::protocol_template(2.5));
+  s.add_clump(0, Vec3::Zero(), Quat::Identity());
+  s.material.local_damping = 0.0;
+  s.clumps.angular_velocity[0] = Vec3(5.0, 30.0, -10.0);
+  const auto world_l = [&] {
+    const Quat& q = s.clumps.orientation[0];
+    const Vec3 wb = q.conjugate() * s.clumps.angular_velocity[0];
+    return Vec3(q * s.clumps.inertia[0].cwiseProduct(wb));
+  };
+  const Vec3 l0 = world_l();
+  const double e0 = kinetic_energy(s);
+  for (int k = 0; k < 5000; ++k) advance_clumps(s, 1e-5);
+  EXPECT_NEAR((world_l() - l0).norm() / l0.norm(), 0.0, 1e-10);
+  EXPECT_NEAR(kinetic_energy(s), e0, 1e-6 * e0);
+}
+
+} // namespace
+} // namespace g0lab

@@ -1,0 +1,121 @@
+// The Verlet list against brute force on random clumps, the rebuild criterion, and the
+// contact history carried across rebuilds.
+#include "g0lab/neighbor/neighbor_list.hpp"
+#include "g0lab/protocol/generation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+namespace g0lab {
+namespace {
+
+// 400 AR 1.75 clumps placed at random, then pulled 10 % together so many overlap.
+Specimen random_clumps() {
+  Specimen s;
+  s.templates.push_back(shape::protocol_template(1.75));
+  GenerationSettings g;
+  g.particles = 400;
+  g.seed = 7;
+  generate_specimen(s, g);
+  const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
+  for (auto& x : s.clumps.position) x = centre + 0.9 * (x - centre);
+  s.update_sphere_positions();
+  return s;
+}
+
+std::set<std::pair<int, int>> listed(const NeighborList& list) {
+  std::set<std::pair<int, int>> out;
+  for (int i = 0; i + 1 < static_cast<int>(list.row_start.size()); ++i)
+    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) out.insert({i, list.partner[e]});
+  return out;
+}
+
+std::set<std::pair<int, int>> brute_force(const Specimen& s, double reach) {
+  std::set<std::pair<int, int>> out;
+  const auto& sp = s.spheres;
+  for (int i = 0; i < static_cast<int>(sp.size()); ++i)
+    for (int j = i + 1; j < static_cast<int>(sp.size()); ++j) {
+      if (sp.clump[i] == sp.clump[j]) continue;
+      const double cut = sp.radius[i] + sp.radius[j] + reach;
+      if ((sp.position[i] - sp.position[j]).squaredNorm() < cut * cut) out.insert({i, j});
+    }
+  return out;
+}
+
+TEST(NeighborList, MatchesBruteForceAndNeverPairsSpheresOfOneClump) {
+  const Specimen s = random_clumps();
+  const double skin = 0.1e-3;
+  NeighborList list(skin);
+  list.build(s);
+  const auto expected = brute_force(s, skin);
+  EXPECT_GT(brute_force(s, 0.0).size(), 100u); // the case has real contacts
+  EXPECT_EQ(listed(list), expected);
+}
+
+TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
+  Specimen s = random_clumps();
+  const double skin = 0.1e-3;
+  NeighborList list(skin);
+  list.build(s);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> step(0.0, 0.02 * skin);
+  int rebuilds = 0;
+  for (int k = 0; k < 200; ++k) {
+    for (auto& x : s.clumps.position) x += Vec3(step(rng), step(rng), step(rng));
+    for (auto& q : s.clumps.orientation)
+      q = (q * Quat(Eigen::AngleAxisd(step(rng) / 1e-3, Vec3::UnitZ()))).normalized();
+    s.update_sphere_positions();
+    if (list.needs_rebuild(s)) {
+      list.build(s);
+      ++rebuilds;
+    }
+    // Every touching pair must be listed, rebuilt or not.
+    const auto have = listed(list);
+    for (const auto& p : brute_force(s, 0.0)) ASSERT_TRUE(have.count(p)) << "step " << k;
+  }
+  EXPECT_GT(rebuilds, 0);
+  EXPECT_LT(rebuilds, 100);
+}
+
+TEST(NeighborList, CarriesTheShearHistoryOfSurvivingPairsAcrossRebuilds) {
+  Specimen s = random_clumps();
+  NeighborList list(0.1e-3);
+  list.build(s);
+  std::map<std::pair<int, int>, Vec3> stored;
+  for (int i = 0; i + 1 < static_cast<int>(list.row_start.size()); ++i)
+    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
+      list.shear[e] = Vec3(i, list.partner[e], 1.0);
+      stored[{i, list.partner[e]}] = list.shear[e];
+    }
+  for (auto& x : s.clumps.position) x *= 1.0001; // small move, forced rebuild
+  s.update_sphere_positions();
+  list.build(s);
+  int survivors = 0;
+  for (int i = 0; i + 1 < static_cast<int>(list.row_start.size()); ++i)
+    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
+      const auto it = stored.find({i, list.partner[e]});
+      if (it == stored.end()) {
+        EXPECT_EQ(list.shear[e], Vec3::Zero());
+      } else {
+        EXPECT_EQ(list.shear[e], it->second);
+        ++survivors;
+      }
+    }
+  EXPECT_GT(survivors, 100);
+  // Export and seed into a fresh list: the same records come back.
+  PairHistory pairs;
+  WallHistory walls;
+  list.export_history(pairs, walls);
+  NeighborList fresh(0.1e-3);
+  fresh.seed_history(pairs, walls);
+  fresh.build(s);
+  PairHistory again;
+  fresh.export_history(again, walls);
+  EXPECT_EQ(again.pair, pairs.pair);
+  EXPECT_EQ(again.shear, pairs.shear);
+}
+
+} // namespace
+} // namespace g0lab

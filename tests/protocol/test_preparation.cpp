@@ -1,0 +1,110 @@
+// Generation and the isotropic compression protocol on small specimens.
+#include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/specimen_file.hpp"
+#include "g0lab/protocol/generation.hpp"
+#include "g0lab/protocol/preparation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace g0lab {
+namespace {
+
+Specimen generated(int particles, double ar, std::uint64_t seed,
+                   std::optional<double> angle = std::nullopt) {
+  Specimen s;
+  s.templates.push_back(shape::protocol_template(ar));
+  GenerationSettings g;
+  g.particles = particles;
+  g.seed = seed;
+  g.deposition_angle = angle;
+  generate_specimen(s, g);
+  return s;
+}
+
+TEST(Generation, PlacesClumpsWithoutOverlapInsideTheWalls) {
+  const Specimen s = generated(300, 2.0, 11);
+  EXPECT_EQ(s.clumps.size(), 300u);
+  EXPECT_NEAR(s.solid_volume() / s.box.volume(), 0.25, 1e-12);
+  NeighborList list(0.0);
+  list.build(s);
+  EXPECT_TRUE(touching_contacts(s, list).empty());
+}
+
+TEST(Generation, DepositionAngleSetsEveryLongAxis) {
+  const double angle = 30.0 * pi / 180.0;
+  const Specimen s = generated(100, 1.5, 2, angle);
+  for (const Quat& q : s.clumps.orientation) {
+    const Vec3 axis = q * Vec3::UnitX();
+    EXPECT_NEAR((axis - Vec3(std::cos(angle), 0, std::sin(angle))).norm(), 0.0, 1e-12);
+  }
+}
+
+TEST(Generation, AnImpossibleRequestFailsWithTheKeyToChange) {
+  Specimen s;
+  s.templates.push_back(shape::protocol_template(2.5));
+  GenerationSettings g;
+  g.particles = 500;
+  g.initial_solid_fraction = 0.45;
+  g.attempts_per_clump = 2000;
+  try {
+    generate_specimen(s, g);
+    FAIL() << "expected a RunError";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("specimen.initial_solid_fraction"), std::string::npos);
+  }
+}
+
+TEST(Preparation, SmallFrictionalSpecimenReachesTheCriteria) {
+  Specimen s = generated(250, 1.5, 5);
+  PreparationSettings p;
+  p.friction = 0.3;
+  p.confining_pressure = 200e3;
+  const auto result = prepare_specimen(s, p, nullptr);
+  ASSERT_EQ(result.stages.size(), 3u);
+  EXPECT_LT(result.stages.back().unbalanced_ratio, p.equilibrium_ratio);
+  EXPECT_EQ(s.material.friction, p.probe_friction);
+  EXPECT_FALSE(s.rotation_locked);
+  const auto m = measure_specimen(s, p.skin);
+  for (double sigma : m.wall_stress) EXPECT_NEAR(sigma, 200e3, 0.005 * 200e3);
+  // The Love-Weber stress of the contact forces is an independent measure of the same state:
+  // in equilibrium it equals the wall stress (only the unbalanced forces separate them).
+  EXPECT_NEAR(m.love_weber.trace() / 3, m.mean_stress, 0.005 * m.mean_stress);
+  EXPECT_GT(m.cn_particle.raw, 3.0);
+  EXPECT_GT(m.cn_sphere.raw, m.cn_particle.raw); // some clump pairs touch at two subspheres
+  EXPECT_GT(m.void_ratio, 0.4);
+  EXPECT_LT(m.void_ratio, 1.2);
+
+  // The stored state is lossless: reloading it and stepping on matches stepping on directly.
+  const auto file = std::filesystem::temp_directory_path() / "g0lab_test_specimen";
+  io::save_specimen(s, file);
+  Specimen copy = io::load_specimen(file);
+  std::filesystem::remove(file);
+  const double dt = preparation_time_step(s, p);
+  Simulation a(s, p.skin, dt), b(copy, p.skin, dt);
+  a.drives = b.drives = servo_all(200e3);
+  a.run(300);
+  b.run(300);
+  for (std::size_t c = 0; c < s.clumps.size(); ++c) {
+    ASSERT_EQ(s.clumps.position[c], copy.clumps.position[c]);
+    ASSERT_EQ(s.clumps.angular_velocity[c], copy.clumps.angular_velocity[c]);
+  }
+}
+
+TEST(Preparation, SameSeedAndThreadsGiveTheSameRunBitForBit) {
+  std::vector<Vec3> final_positions[2];
+  for (auto& out : final_positions) {
+    Specimen s = generated(150, 1.25, 9);
+    s.material.friction = 0.5;
+    Simulation sim(s, 0.1e-3, 2e-7);
+    sim.drives = servo_all(100e3);
+    sim.run(3000);
+    out = s.clumps.position;
+  }
+  EXPECT_EQ(final_positions[0], final_positions[1]);
+}
+
+} // namespace
+} // namespace g0lab
