@@ -3,6 +3,7 @@
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/toml_reader.hpp"
 #include "g0lab/protocol/pour_benchmark.hpp"
+#include "g0lab/study/measure_jobs.hpp"
 #include "g0lab/study/specimen_job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -37,13 +38,27 @@ int main(int argc, char** argv) {
   prepare->add_option("SPECIMEN", prepare_file, "specimen TOML file")->required()->check(CLI::ExistingFile);
   prepare->add_option("-o,--output", prepare_dir, "result folder")->required();
 
+  std::string probe_dir, axis_name = "z";
+  g0lab::study::ProbeOptions probe_options;
+  auto* probe = app.add_subcommand("probe", "Drained triaxial small-strain probe of a prepared specimen");
+  probe->add_option("DIR", probe_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
+  probe->add_option("--axis", axis_name, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
+  probe->add_option("--strain-rate", probe_options.strain_rate, "axial strain rate, 1/s (default 2e-3)");
+  probe->add_option("--gamma", probe_options.gamma_levels, "shear strain level(s) to reach (default 1e-6)")
+      ->delimiter(',');
+  probe->add_flag("--check-rate", probe_options.check_rate, "repeat at half the rate and compare G0");
+
+  std::string analyse_dir;
+  auto* analyse = app.add_subcommand("analyse", "Microstructure of a prepared specimen (analysis.json)");
+  analyse->add_option("DIR", analyse_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
+
   std::string bench_case;
   std::int64_t settle_steps = 90000, timed_steps = 10000;
   auto* bench = app.add_subcommand("bench", "Run a throughput case of shared/bench (one JSON line)");
   bench->add_option("CASE", bench_case, "pour-spheres | pour-clumps-ar1.5")->required();
   bench->add_option("--settle-steps", settle_steps, "steps before timing (default 90000)");
   bench->add_option("--timed-steps", timed_steps, "timed steps (default 10000)");
-  for (auto* sub : {prepare, bench})
+  for (auto* sub : {prepare, probe, analyse, bench})
     sub->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
@@ -60,6 +75,27 @@ int main(int argc, char** argv) {
                  summary["p_mean_kPa"].get<double>(), summary["cn_particle"].get<double>(),
                  summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
                  summary["wall_time_s"].get<double>(), prepare_dir);
+    } else if (*probe) {
+      probe_options.axis = axis_name == "x" ? 0 : (axis_name == "y" ? 1 : 2);
+      const auto j = g0lab::study::probe_directory(probe_dir, probe_options);
+      fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, sliding {:.4f}, "
+                 "drift {:.3g} 1/s, {} steps in {:.1f} s\n",
+                 axis_name, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),
+                 j["nu0"].get<double>(), j["gamma_final"].get<double>(),
+                 j["sliding_fraction"].get<double>(), j["drift_rate"].get<double>(),
+                 j["steps"].get<long>(), j["wall_time_s"].get<double>());
+      if (j.contains("rate_check"))
+        fmt::print("rate check: G0 at half rate {:.2f} MPa, change {:.3f} %\n",
+                   j["rate_check"]["G0_half_rate_MPa"].get<double>(),
+                   100 * j["rate_check"]["relative_change"].get<double>());
+    } else if (*analyse) {
+      const auto j = g0lab::study::analyse_directory(analyse_dir);
+      fmt::print("CN-particle {:.3f} (mech {:.3f}), CN-sphere {:.3f} (mech {:.3f}), orientation "
+                 "anisotropy {:.3f}, Love-Weber p {:.2f} kPa vs walls {:.2f} kPa\n",
+                 j["cn_particle"].get<double>(), j["cn_particle_mech"].get<double>(),
+                 j["cn_sphere"].get<double>(), j["cn_sphere_mech"].get<double>(),
+                 j["orientation_anisotropy"].get<double>(), j["love_weber_p_kPa"].get<double>(),
+                 j["p_mean_kPa"].get<double>());
     } else if (*bench) {
       const auto r = g0lab::run_pour_benchmark(bench_case, settle_steps, timed_steps);
       const nlohmann::json j = {{"code", "g0lab"},

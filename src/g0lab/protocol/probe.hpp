@@ -1,0 +1,63 @@
+// The drained triaxial small-strain probe (DESIGN.md section 1): the two axial walls move
+// inward at a constant strain rate while the four lateral walls are servo-controlled at p0,
+// until gamma = d_eps1 - (d_eps2 + d_eps3)/2 reaches the last strain level. Before it, a hold
+// at p0 measures the strain drift (creep) rate, which must be far below the probe's rate.
+#pragma once
+
+#include "g0lab/protocol/stage.hpp"
+
+#include <vector>
+
+namespace g0lab {
+
+struct ProbeSettings {
+  int axis = 2;                            // 0 = x, 1 = y, 2 = z
+  double strain_rate = 2e-3;               // axial strain rate, 1/s
+  std::vector<double> gamma_levels{1e-6};  // stop at the largest; report each
+  double confining_pressure = 500e3;       // p0, Pa (lateral servo target)
+  double skin = 0.1e-3;
+  double time_step = 0.0;                  // s; the preparation's
+  ServoSettings servo;
+  double creep_margin = 100.0;             // probe rate / drift rate must exceed this
+  std::int64_t hold_steps = 4000;          // length of one drift measurement
+  int max_holds = 10;                      // extra equilibration allowed before failing
+  int record_interval = 10;                // steps between probe.csv rows
+};
+
+struct ProbePoint {
+  std::int64_t step = 0;
+  double time = 0.0;
+  std::array<double, 3> strain{};  // compression positive, from wall positions
+  std::array<double, 3> stress{};  // wall stresses, Pa
+  double gamma = 0.0;
+  double sliding_fraction = 0.0;
+  double unbalanced_ratio = 0.0;
+};
+
+struct LevelResult {
+  double gamma = 0.0;
+  double g0 = 0.0, nu0 = 0.0;               // least-squares slopes up to this level
+  double g0_secant = 0.0, nu0_secant = 0.0; // secant values at this level
+};
+
+struct ProbeResult {
+  std::vector<ProbePoint> curve;
+  std::vector<LevelResult> levels; // one per gamma level, ascending
+  double drift_rate = 0.0;         // max over axes of |d eps / dt| during the last hold, 1/s
+  int holds = 0;
+  double initial_sliding_fraction = 0.0;
+  double max_sliding_fraction = 0.0;
+  double residual_ratio = 0.0;     // unbalanced ratio at the end of the probe
+  std::int64_t steps = 0;
+  double wall_time = 0.0;
+};
+
+// Runs the hold and the probe on `specimen` (changed in place). Throws RunError when the drift
+// never falls below strain_rate / creep_margin.
+ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const RowSink& sink);
+
+// Least-squares G0 and nu0 over the probe points with gamma <= gamma_max, and the secant values
+// at the last such point.
+LevelResult fit_probe(const std::vector<ProbePoint>& curve, int axis, double gamma_max);
+
+} // namespace g0lab

@@ -1,0 +1,137 @@
+#include "g0lab/study/measure_jobs.hpp"
+
+#include "g0lab/analysis/orientation.hpp"
+#include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/core/error.hpp"
+#include "g0lab/core/parallel.hpp"
+#include "g0lab/io/atomic_file.hpp"
+#include "g0lab/io/results.hpp"
+#include "g0lab/io/specimen_file.hpp"
+#include "g0lab/protocol/probe.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace g0lab::study {
+
+namespace {
+
+const char* axis_name(int axis) { return axis == 0 ? "x" : (axis == 1 ? "y" : "z"); }
+
+nlohmann::json microstructure(const Specimen& s, double skin) {
+  nlohmann::json j = io::to_json(measure_specimen(s, skin));
+  const auto h = orientation_histogram(s);
+  std::vector<double> edges90, edges180;
+  for (std::size_t k = 0; k <= h.angle_to_x.size(); ++k) edges90.push_back(k * h.bin_width_deg);
+  for (std::size_t k = 0; k <= h.xz_projection.size(); ++k) edges180.push_back(k * h.bin_width_deg);
+  j["orientation_histogram"] = {{"bin_edges_deg", edges90},
+                                {"angle_to_x", h.angle_to_x},
+                                {"xz_projection_edges_deg", edges180},
+                                {"xz_projection", h.xz_projection}};
+  return j;
+}
+
+// Settings the preparation used, as the probe must step the specimen the same way.
+ProbeSettings probe_settings(const std::filesystem::path& dir, const ProbeOptions& o) {
+  const auto summary = io::read_json(dir / "summary.json");
+  const auto input = io::read_json(dir / "input.json");
+  const auto& prep = input.at("preparation");
+  ProbeSettings p;
+  p.axis = o.axis;
+  p.strain_rate = o.strain_rate;
+  p.gamma_levels = o.gamma_levels;
+  p.confining_pressure = summary.at("p0_kPa").get<double>() * 1e3;
+  p.time_step = summary.at("time_step_s").get<double>();
+  p.skin = prep.at("skin_mm").get<double>() * 1e-3;
+  p.servo.gain = prep.at("servo_gain").get<double>();
+  p.servo.max_strain_rate = prep.at("max_strain_rate_per_s").get<double>();
+  p.servo.approach_strain_rate = p.servo.max_strain_rate; // no approach phase in a probe
+  return p;
+}
+
+void write_probe_csv(const ProbeResult& r, const std::filesystem::path& path) {
+  std::string out = "step,time_s,eps_x,eps_y,eps_z,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,gamma,"
+                    "sliding_fraction,unbalanced_ratio\n";
+  for (const auto& p : r.curve)
+    out += fmt::format("{},{:.9g},{:.9e},{:.9e},{:.9e},{:.9f},{:.9f},{:.9f},{:.9e},{:.5f},{:.4g}\n",
+                       p.step, p.time, p.strain[0], p.strain[1], p.strain[2], p.stress[0] / 1e3,
+                       p.stress[1] / 1e3, p.stress[2] / 1e3, p.gamma, p.sliding_fraction,
+                       p.unbalanced_ratio);
+  io::write_atomically(path, out);
+}
+
+} // namespace
+
+nlohmann::json analyse_directory(const std::filesystem::path& dir) {
+  const Specimen s = io::load_specimen(dir / "specimen");
+  const auto input = io::read_json(dir / "input.json");
+  nlohmann::json j = microstructure(s, input.at("preparation").at("skin_mm").get<double>() * 1e-3);
+  j["clumps"] = s.clumps.size();
+  j["subspheres"] = s.spheres.size();
+  io::write_json(j, dir / "analysis.json");
+  return j;
+}
+
+nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& o) {
+  if (o.axis < 0 || o.axis > 2) throw InputError("--axis", "must be x, y or z");
+  if (!(o.strain_rate > 0.0)) throw InputError("--strain-rate", "must be positive");
+  for (double g : o.gamma_levels)
+    if (!(g > 0.0 && g < 1e-2)) throw InputError("--gamma", "levels must be in (0, 1e-2)");
+  const ProbeSettings settings = probe_settings(dir, o);
+  const io::ProgressDisplay progress(fmt::format("probe {}", axis_name(o.axis)));
+  const auto sink = [&](const HistoryRow& row) { progress(row); };
+
+  Specimen s = io::load_specimen(dir / "specimen");
+  nlohmann::json j;
+  j["microstructure"] = microstructure(s, settings.skin);
+  const ProbeResult r = run_probe(s, settings, sink);
+  progress.done();
+  const LevelResult& last = r.levels.back();
+  j["axis"] = axis_name(o.axis);
+  j["G0_MPa"] = last.g0 / 1e6;
+  j["nu0"] = last.nu0;
+  j["G0_secant_MPa"] = last.g0_secant / 1e6;
+  j["nu0_secant"] = last.nu0_secant;
+  j["gamma_final"] = r.curve.back().gamma - r.curve.front().gamma;
+  j["strain_rate"] = settings.strain_rate;
+  j["sliding_fraction"] = r.max_sliding_fraction;
+  j["sliding_fraction_initial"] = r.initial_sliding_fraction;
+  j["residual_unbalanced_ratio"] = r.residual_ratio;
+  j["drift_rate"] = r.drift_rate;
+  j["drift_holds"] = r.holds;
+  j["p0_kPa"] = settings.confining_pressure / 1e3;
+  j["e0"] = j["microstructure"]["e0"];
+  for (const char* key : {"cn_particle", "cn_sphere", "cn_particle_mech", "cn_sphere_mech"})
+    j[key] = j["microstructure"][key];
+  j["steps"] = r.steps;
+  j["time_step_s"] = settings.time_step;
+  j["wall_time_s"] = r.wall_time;
+  j["threads"] = thread_count();
+  for (const auto& l : r.levels)
+    j["levels"].push_back({{"gamma", l.gamma}, {"G0_MPa", l.g0 / 1e6}, {"nu0", l.nu0},
+                           {"G0_secant_MPa", l.g0_secant / 1e6}, {"nu0_secant", l.nu0_secant}});
+  if (o.check_rate) {
+    ProbeSettings half = settings;
+    half.strain_rate *= 0.5;
+    Specimen again = io::load_specimen(dir / "specimen");
+    const ProbeResult slow = run_probe(again, half, sink);
+    progress.done();
+    const double g_half = slow.levels.back().g0;
+    const double change = std::abs(g_half - last.g0) / last.g0;
+    j["rate_check"] = {{"G0_half_rate_MPa", g_half / 1e6},
+                       {"nu0_half_rate", slow.levels.back().nu0},
+                       {"relative_change", change},
+                       {"quasi_static", change <= o.rate_tolerance}};
+    if (change > o.rate_tolerance)
+      std::fprintf(stderr,
+                   "g0lab: warning: halving the probe rate changed G0 by %.2f %% (> %.1f %%): the "
+                   "probe is not quasi-static; lower --strain-rate\n",
+                   100 * change, 100 * o.rate_tolerance);
+  }
+  const std::string suffix = o.axis == 2 ? "" : fmt::format("_{}", axis_name(o.axis));
+  write_probe_csv(r, dir / ("probe" + suffix + ".csv"));
+  io::write_json(j, dir / ("probe" + suffix + ".json"));
+  return j;
+}
+
+} // namespace g0lab::study

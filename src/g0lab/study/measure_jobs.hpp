@@ -1,0 +1,26 @@
+// The measurements of a prepared specimen folder: `analyse` (microstructure) and `probe`
+// (dynamic small-strain probe). Both read DIR/specimen, DIR/summary.json and DIR/input.json
+// and write their JSON atomically beside them.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace g0lab::study {
+
+struct ProbeOptions {
+  int axis = 2;
+  double strain_rate = 2e-3;          // 1/s
+  std::vector<double> gamma_levels{1e-6};
+  bool check_rate = false;            // repeat at half the rate and compare G0
+  double rate_tolerance = 0.01;       // warn above this relative G0 change
+};
+
+// Microstructure of the specimen as prepared -> DIR/analysis.json.
+nlohmann::json analyse_directory(const std::filesystem::path& dir);
+
+// Probe -> DIR/probe.json (probe_<axis>.json for x and y) and DIR/probe.csv (probe_<axis>.csv).
+nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& options);
+
+} // namespace g0lab::study
