@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   auto* probe = app.add_subcommand("probe", "Drained triaxial small-strain probe of a prepared specimen");
   probe->add_option("DIR", probe_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
   probe->add_option("--axis", axis_name, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
-  probe->add_option("--strain-rate", probe_options.strain_rate, "axial strain rate, 1/s (default 2e-3)");
+  probe->add_option("--strain-rate", probe_options.strain_rate, "axial strain rate, 1/s (default 5e-4)");
   probe->add_option("--gamma", probe_options.gamma_levels, "shear strain level(s) to reach (default 1e-6)")
       ->delimiter(',');
   probe->add_flag("--check-rate", probe_options.check_rate, "repeat at half the rate and compare G0");

@@ -12,7 +12,7 @@ namespace g0lab {
 
 struct ProbeSettings {
   int axis = 2;                            // 0 = x, 1 = y, 2 = z
-  double strain_rate = 2e-3;               // axial strain rate, 1/s
+  double strain_rate = 5e-4;               // axial strain rate, 1/s
   std::vector<double> gamma_levels{1e-6};  // stop at the largest; report each
   double confining_pressure = 500e3;       // p0, Pa (lateral servo target)
   double skin = 0.1e-3;

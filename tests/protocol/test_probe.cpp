@@ -1,0 +1,97 @@
+// The dynamic probe on a random sphere packing: quasi-static (two rates agree within 1 %) and
+// between the smooth and rough effective-medium values at its own CN and solid fraction.
+#include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/protocol/generation.hpp"
+#include "g0lab/protocol/preparation.hpp"
+#include "g0lab/protocol/probe.hpp"
+
+#include <gtest/gtest.h>
+
+namespace g0lab {
+namespace {
+
+struct Packing {
+  Specimen specimen;
+  PreparationSettings prep;
+  double time_step;
+};
+
+const Packing& sphere_packing() {
+  static const Packing packing = [] {
+    Packing p;
+    p.specimen.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
+    GenerationSettings g;
+    g.particles = 400;
+    g.seed = 21;
+    generate_specimen(p.specimen, g);
+    p.prep.friction = 0.2;
+    p.prep.confining_pressure = 300e3;
+    p.time_step = prepare_specimen(p.specimen, p.prep, nullptr).time_step;
+    return p;
+  }();
+  return packing;
+}
+
+ProbeResult probe(double rate) {
+  const Packing& p = sphere_packing();
+  Specimen s = p.specimen; // each probe starts from the same prepared state
+  ProbeSettings settings;
+  settings.strain_rate = rate;
+  settings.confining_pressure = p.prep.confining_pressure;
+  settings.time_step = p.time_step;
+  settings.skin = p.prep.skin;
+  settings.servo = p.prep.servo;
+  return run_probe(s, settings, nullptr);
+}
+
+// Walton (1987) effective-medium shear moduli of a random packing of identical Hertz-Mindlin
+// spheres at pressure p, solid fraction phi, coordination c: rough (no slip) and smooth
+// (frictionless) contacts. A = (1/G - 1/(G+lambda))/(4 pi), B = (1/G + 1/(G+lambda))/(4 pi).
+struct EffectiveMedium {
+  double smooth, rough;
+};
+EffectiveMedium walton(const Material& m, double p, double phi, double c) {
+  const double g = m.shear_modulus, lambda = 2 * g * m.poisson_ratio / (1 - 2 * m.poisson_ratio);
+  const double a = (1 / g - 1 / (g + lambda)) / (4 * pi), b = (1 / g + 1 / (g + lambda)) / (4 * pi);
+  const double k = std::cbrt(3 * phi * phi * c * c * p / (std::pow(pi, 4) * b * b)) / 6;
+  return {0.6 * k, 0.6 * k * (5 * b + a) / (2 * b + a)};
+}
+
+TEST(Probe, RandomSpherePackingIsQuasiStaticAndWithinEffectiveMediumBounds) {
+  const ProbeResult fast = probe(5e-4), slow = probe(2.5e-4);
+  const double g_fast = fast.levels.back().g0, g_slow = slow.levels.back().g0;
+  EXPECT_NEAR(g_fast, g_slow, 0.01 * g_slow);
+  EXPECT_LE(fast.max_sliding_fraction, 0.01); // a small-strain probe: (almost) nothing slides
+  EXPECT_GE(fast.curve.back().gamma - fast.curve.front().gamma, 1e-6 * 0.999);
+  EXPECT_LT(fast.drift_rate, 5e-4 / 100);
+
+  const Packing& p = sphere_packing();
+  const auto m = measure_specimen(p.specimen, p.prep.skin);
+  const auto emt = walton(p.specimen.material, m.mean_stress, m.solid_fraction, m.cn_sphere.raw);
+  EXPECT_GT(g_slow, emt.smooth) << "CN " << m.cn_sphere.raw << ", phi " << m.solid_fraction;
+  EXPECT_LT(g_slow, emt.rough) << "CN " << m.cn_sphere.raw << ", phi " << m.solid_fraction;
+  const double nu = slow.levels.back().nu0;
+  EXPECT_GT(nu, 0.0);
+  EXPECT_LT(nu, 0.5);
+}
+
+TEST(Probe, FitRecoversSlopesOfASyntheticLinearCurve) {
+  std::vector<ProbePoint> curve;
+  const double g0 = 250e6, nu = 0.2;
+  for (int k = 0; k <= 50; ++k) {
+    ProbePoint p;
+    p.strain[2] = 2e-8 * k;
+    p.strain[0] = p.strain[1] = -nu * p.strain[2];
+    p.gamma = p.strain[2] * (1 + nu);
+    p.stress[2] = 500e3 + 2 * g0 * p.gamma;
+    p.stress[0] = p.stress[1] = 500e3;
+    curve.push_back(p);
+  }
+  const auto r = fit_probe(curve, 2, 1.0);
+  EXPECT_NEAR(r.g0, g0, 1e-6 * g0);
+  EXPECT_NEAR(r.nu0, nu, 1e-9);
+  EXPECT_NEAR(r.g0_secant, g0, 1e-6 * g0);
+}
+
+} // namespace
+} // namespace g0lab
