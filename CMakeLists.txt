@@ -17,17 +17,23 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+# SuiteSparse's CHOLMOD (Debian libsuitesparse-dev) for the linear-response solve, through Eigen.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 file(GLOB_RECURSE G0LAB_SOURCES CONFIGURE_DEPENDS src/g0lab/*.cpp)
 add_library(g0lab_core STATIC ${G0LAB_SOURCES})
-target_include_directories(g0lab_core PUBLIC src)
+target_include_directories(g0lab_core PUBLIC src ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(g0lab_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                                        nlohmann_json::nlohmann_json fmt::fmt)
+                                        nlohmann_json::nlohmann_json fmt::fmt ${CHOLMOD_LIBRARY})
 target_compile_options(g0lab_core PUBLIC -Wall -Wextra)
 if(G0LAB_NATIVE)
   target_compile_options(g0lab_core PUBLIC -march=native)
 endif()
-target_compile_definitions(g0lab_core PUBLIC G0LAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Scalar code for fixed-size 3-vectors: Eigen's mixed packet+scalar Vector3d code stalls store
+# forwarding in the contact kernel (measured ~12 % slower there).
+target_compile_definitions(g0lab_core PUBLIC G0LAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             EIGEN_UNALIGNED_VECTORIZE=0)
 
 add_executable(g0lab apps/g0lab_main.cpp)
 target_link_libraries(g0lab PRIVATE g0lab_core CLI11::CLI11)

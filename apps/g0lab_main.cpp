@@ -54,9 +54,13 @@ int main(int argc, char** argv) {
 
   std::string bench_case;
   std::int64_t settle_steps = 90000, timed_steps = 10000;
+  double settle_energy = 2e-4;
   auto* bench = app.add_subcommand("bench", "Run a throughput case of shared/bench (one JSON line)");
   bench->add_option("CASE", bench_case, "pour-spheres | pour-clumps-ar1.5")->required();
-  bench->add_option("--settle-steps", settle_steps, "steps before timing (default 90000)");
+  bench->add_option("--settle-steps", settle_steps, "least steps before timing (default 90000)");
+  bench->add_option("--settle-energy", settle_energy,
+                    "then settle until the kinetic energy is below this, J (default 2e-4, the "
+                    "peer's after its settle)");
   bench->add_option("--timed-steps", timed_steps, "timed steps (default 10000)");
   for (auto* sub : {prepare, probe, analyse, bench})
     sub->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
@@ -97,7 +101,7 @@ int main(int argc, char** argv) {
                  j["orientation_anisotropy"].get<double>(), j["love_weber_p_kPa"].get<double>(),
                  j["p_mean_kPa"].get<double>());
     } else if (*bench) {
-      const auto r = g0lab::run_pour_benchmark(bench_case, settle_steps, timed_steps);
+      const auto r = g0lab::run_pour_benchmark(bench_case, settle_steps, settle_energy, timed_steps);
       const nlohmann::json j = {{"code", "g0lab"},
                                 {"case", r.name},
                                 {"threads", r.threads},
@@ -108,6 +112,8 @@ int main(int argc, char** argv) {
                                 {"steps_per_s", std::round(r.steps_per_second * 10) / 10},
                                 {"sphere_steps_per_s", std::round(r.sphere_steps_per_second)},
                                 {"neighbours_per_sphere", r.neighbours_per_sphere},
+                                {"settle_steps", r.settle_steps},
+                                {"settled_energy_J", r.settled_energy},
                                 {"kinetic_energy_J", r.kinetic_energy}};
       fmt::print("{}\n", j.dump());
     }

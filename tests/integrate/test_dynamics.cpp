@@ -73,7 +73,8 @@ TEST(FreeRotation, AsymmetricBodyConservesMomentumAndEnergyAndFollowsEuler) {
   const int steps = 20000; // ~ 13 periods of the body's tumbling
   double worst_energy = 0.0;
   for (int k = 0; k < steps; ++k) {
-    rotate_free_body(q, l, inertia, dt);
+    rotate_free_body(q, l, inertia.cwiseInverse(), dt);
+    q.normalize();
     worst_energy = std::max(worst_energy, std::abs(energy(l) - e0) / e0);
     EXPECT_NEAR((q * l - l0).norm(), 0.0, 1e-11) << "world angular momentum at step " << k;
     if (HasFailure()) break;

@@ -24,7 +24,7 @@ const Packing& sphere_packing() {
     g.particles = 400;
     g.seed = 21;
     generate_specimen(p.specimen, g);
-    p.prep.friction = 0.2;
+    p.prep.friction = 0.0; // dense: the effective-medium bounds hold away from the isostatic limit
     p.prep.confining_pressure = 300e3;
     p.time_step = prepare_specimen(p.specimen, p.prep, nullptr).time_step;
     return p;

@@ -41,7 +41,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     for_each_pair(list, [&](int i, int j, int e) {
       const auto g = contact::sphere_pair_geometry(sph, i, j);
       if (!g.touching()) {
-        list.shear[e] = Vec3::Zero();
+        if (list.shear[e][0] != 0.0 || list.shear[e][1] != 0.0 || list.shear[e][2] != 0.0)
+          list.shear[e] = Vec3::Zero(); // a broken contact forgets its history
         return;
       }
       const int a = sph.clump[i], b = sph.clump[j];

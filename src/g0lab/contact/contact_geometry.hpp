@@ -26,7 +26,7 @@ inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, int i, int j)
     return g;
   }
   const double dist = std::sqrt(dist2);
-  g.normal = d / dist;
+  g.normal = d * (1.0 / dist); // one division, not three
   g.overlap = reach - dist;
   g.radius = s.radius[i] * s.radius[j] / reach;
   g.arm1 = s.arm[i] + (s.radius[i] - 0.5 * g.overlap) * g.normal;

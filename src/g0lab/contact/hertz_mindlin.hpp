@@ -2,6 +2,7 @@
 // stepper, the diagnostics and the linear-response solver all take kn and kt from here.
 #pragma once
 
+#include "g0lab/core/small_angle.hpp"
 #include "g0lab/core/types.hpp"
 
 #include <cmath>
@@ -38,8 +39,11 @@ inline Vec3 carry_shear(const Vec3& old_shear, const Vec3& normal, double twist_
   const double new_norm2 = shear.squaredNorm();
   if (new_norm2 == 0.0) return Vec3::Zero();
   shear *= std::sqrt(old_norm2 / new_norm2);
-  if (twist_angle != 0.0)
-    shear = std::cos(twist_angle) * shear + std::sin(twist_angle) * normal.cross(shear);
+  if (twist_angle != 0.0) {
+    double s, c;
+    sin_cos(twist_angle, s, c);
+    shear = c * shear + s * normal.cross(shear);
+  }
   return shear;
 }
 

@@ -8,6 +8,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 
 namespace g0lab {
 
@@ -24,6 +27,16 @@ inline int thread_id() {
   return omp_get_thread_num();
 #else
   return 0;
+#endif
+}
+
+// Sets flush-to-zero and denormals-are-zero on every OpenMP thread. Damped velocities of resting
+// clumps decay geometrically into the subnormal range, where x86 arithmetic is ~100x slower;
+// values below 1e-308 carry no physics.
+inline void enable_flush_to_zero() {
+#if defined(__SSE__)
+#pragma omp parallel
+  _mm_setcsr(_mm_getcsr() | 0x8040);
 #endif
 }
 

@@ -1,6 +1,7 @@
 #include "g0lab/integrate/leapfrog.hpp"
 
 #include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/core/small_angle.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,23 +10,10 @@ namespace g0lab {
 
 namespace {
 
-// sin and cos of x, exact to double precision; the per-step angles are tiny, where the Taylor
-// series is several times cheaper than libm (truncation error below x^11/11! < 1e-21).
-inline void sin_cos(double x, double& s, double& c) {
-  if (std::abs(x) < 0.05) {
-    const double x2 = x * x;
-    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
-    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0))));
-  } else {
-    s = std::sin(x);
-    c = std::cos(x);
-  }
-}
-
 // Rotation about body axis k by the angle theta the body turns in h; the body-frame angular
 // momentum turns by -theta about the same axis (its k component is unchanged).
-inline void rotate_about_axis(Quat& q, Vec3& l, const Vec3& inertia, int k, double h) {
-  const double half = 0.5 * l[k] / inertia[k] * h;
+inline void rotate_about_axis(Quat& q, Vec3& l, const Vec3& inverse_inertia, int k, double h) {
+  const double half = 0.5 * l[k] * inverse_inertia[k] * h;
   if (half == 0.0) return;
   double s, c;
   sin_cos(half, s, c);
@@ -39,55 +27,66 @@ inline void rotate_about_axis(Quat& q, Vec3& l, const Vec3& inertia, int k, doub
   l[b] = ct * lb - st * la;
 }
 
-// A body with equal principal moments turns about its fixed angular velocity.
+// A body with equal principal moments turns about its fixed angular velocity: q <- exp(w dt/2) q.
 inline void rotate_isotropic(Quat& q, const Vec3& omega, double dt) {
-  const double rate = omega.norm();
-  if (rate == 0.0) return;
-  double s, c;
-  sin_cos(0.5 * rate * dt, s, c);
-  const Vec3 v = (s / rate) * omega;
+  const double x2 = 0.25 * dt * dt * omega.squaredNorm(); // (half angle)^2
+  if (x2 == 0.0) return;
+  double sinc, c;
+  sinc_cos_from_square(x2, sinc, c);
+  const Vec3 v = (0.5 * dt * sinc) * omega;
   q = Quat(c, v[0], v[1], v[2]) * q;
 }
 
 } // namespace
 
-void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inertia, double dt) {
-  rotate_about_axis(orientation, l_body, inertia, 0, 0.5 * dt);
-  rotate_about_axis(orientation, l_body, inertia, 1, 0.5 * dt);
-  rotate_about_axis(orientation, l_body, inertia, 2, dt);
-  rotate_about_axis(orientation, l_body, inertia, 1, 0.5 * dt);
-  rotate_about_axis(orientation, l_body, inertia, 0, 0.5 * dt);
-  orientation.normalize();
+void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inverse_inertia, double dt) {
+  rotate_about_axis(orientation, l_body, inverse_inertia, 0, 0.5 * dt);
+  rotate_about_axis(orientation, l_body, inverse_inertia, 1, 0.5 * dt);
+  rotate_about_axis(orientation, l_body, inverse_inertia, 2, dt);
+  rotate_about_axis(orientation, l_body, inverse_inertia, 1, 0.5 * dt);
+  rotate_about_axis(orientation, l_body, inverse_inertia, 0, 0.5 * dt);
 }
 
 void advance_clumps(Specimen& specimen, double dt) {
   auto& c = specimen.clumps;
   const double alpha = specimen.material.local_damping;
   const bool locked = specimen.rotation_locked;
+  const Vec3 gravity = specimen.gravity;
   const int n = static_cast<int>(c.size());
+  // Cost per clump: ~60 flops for translation and damping, one sincos-free rotation for
+  // spheres or five axis rotations for clumps, then its subspheres are placed (fused so each
+  // clump's pose is read once).
 #pragma omp parallel for schedule(static)
   for (int k = 0; k < n; ++k) {
-    c.velocity[k] += local_damping(c.force[k], c.velocity[k], alpha) * (dt / c.mass[k]);
+    const Vec3 contact = c.force[k] - c.mass[k] * gravity;
+    c.velocity[k] += local_damping(c.force[k], contact, c.velocity[k], alpha) * (dt * c.inverse_mass[k]);
     c.position[k] += c.velocity[k] * dt;
     if (locked) {
       c.angular_velocity[k].setZero();
-      continue;
+    } else {
+      const Vec3 torque = local_damping(c.torque[k], c.torque[k], c.angular_velocity[k], alpha);
+      const Vec3& inertia = c.inertia[k];
+      const Vec3& inverse_inertia = c.inverse_inertia[k];
+      if (inertia[0] == inertia[1] && inertia[1] == inertia[2]) {
+        c.angular_velocity[k] += torque * (dt * inverse_inertia[0]);
+        if (c.is_sphere[k]) { // spin without orientation: see ClumpArrays::is_sphere
+          specimen.place_spheres(k);
+          continue;
+        }
+        rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);
+      } else {
+        const Mat3 rotation = c.orientation[k].toRotationMatrix();
+        Vec3 l_body = inertia.cwiseProduct(rotation.transpose() * c.angular_velocity[k]) +
+                      rotation.transpose() * torque * dt;
+        rotate_free_body(c.orientation[k], l_body, inverse_inertia, dt);
+        c.angular_velocity[k] = c.orientation[k] * l_body.cwiseProduct(inverse_inertia);
+      }
+      // First-order renormalisation: the rotations are unit to rounding, so this suffices.
+      Quat& q = c.orientation[k];
+      q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
     }
-    const Vec3 torque = local_damping(c.torque[k], c.angular_velocity[k], alpha);
-    const Vec3& inertia = c.inertia[k];
-    if (inertia[0] == inertia[1] && inertia[1] == inertia[2]) {
-      c.angular_velocity[k] += torque * (dt / inertia[0]);
-      rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);
-      c.orientation[k].normalize();
-      continue;
-    }
-    const Mat3 rotation = c.orientation[k].toRotationMatrix();
-    Vec3 l_body = c.inertia[k].cwiseProduct(rotation.transpose() * c.angular_velocity[k]) +
-                  rotation.transpose() * torque * dt;
-    rotate_free_body(c.orientation[k], l_body, c.inertia[k], dt);
-    c.angular_velocity[k] = c.orientation[k] * l_body.cwiseQuotient(c.inertia[k]);
+    specimen.place_spheres(k);
   }
-  specimen.update_sphere_positions();
 }
 
 double rayleigh_time_step(const Specimen& specimen) {

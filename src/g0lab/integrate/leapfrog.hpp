@@ -9,19 +9,20 @@
 
 namespace g0lab {
 
-// Local non-viscous damping per degree of freedom: F_k - alpha |F_k| sign(v_k).
-inline Vec3 local_damping(const Vec3& f, const Vec3& v, double alpha) {
-  Vec3 d;
-  for (int k = 0; k < 3; ++k) {
-    const double s = v[k] > 0.0 ? 1.0 : (v[k] < 0.0 ? -1.0 : 0.0);
-    d[k] = f[k] - alpha * std::abs(f[k]) * s;
-  }
-  return d;
+// Local non-viscous damping per degree of freedom: F_k - alpha |C_k| sign(v_k), where C is the
+// contact part of the force F (F without gravity). Without gravity C = F, the classic form;
+// with it, free flight is not slowed (damping the weight would make a pour fall at 0.3 g).
+// Written as one array expression: element-wise scalar stores read back as a packet stall
+// store forwarding, which cost more than the arithmetic here.
+inline Vec3 local_damping(const Vec3& f, const Vec3& contact, const Vec3& v, double alpha) {
+  const auto sign = (v.array() > 0.0).cast<double>() - (v.array() < 0.0).cast<double>();
+  return (f.array() - alpha * contact.array().abs() * sign).matrix();
 }
 
-// Free rotation of a body with principal inertia `inertia` over dt: updates the orientation and
-// the body-frame angular momentum `l_body`.
-void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inertia, double dt);
+// Free rotation over dt of a body with principal inertia 1 / inverse_inertia: updates the
+// orientation and the body-frame angular momentum `l_body`. The quaternion stays unit to
+// rounding; callers renormalise.
+void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inverse_inertia, double dt);
 
 // One leapfrog step for every clump, from the forces and torques already in `specimen.clumps`:
 // v(t+dt/2) = v(t-dt/2) + F_damped/m dt, x(t+dt) = x(t) + v dt; likewise for rotation unless

@@ -9,8 +9,19 @@
 
 namespace g0lab {
 
-PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t settle_steps,
-                                       std::int64_t timed_steps) {
+namespace {
+
+double kinetic_energy(const Specimen& s) {
+  double e = 0.0;
+  for (std::size_t c = 0; c < s.clumps.size(); ++c)
+    e += 0.5 * s.clumps.mass[c] * s.clumps.velocity[c].squaredNorm();
+  return e;
+}
+
+} // namespace
+
+PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t min_settle_steps,
+                                       double settle_energy, std::int64_t timed_steps) {
   Specimen s;
   if (name == "pour-spheres")
     s.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
@@ -30,12 +41,18 @@ PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t set
   place_clumps(s, g, Vec3(0.001, 0.001, 0.001), Vec3(0.0295, 0.0295, 0.124));
 
   Simulation sim(s, 0.2e-3, 2e-7); // walls fixed: the default drive
-  sim.run(settle_steps);
+  PourBenchmarkResult r;
+  sim.run(min_settle_steps);
+  r.settle_steps = min_settle_steps;
+  while (kinetic_energy(s) > settle_energy && r.settle_steps < 2'000'000) {
+    sim.run(10000);
+    r.settle_steps += 10000;
+  }
+  r.settled_energy = kinetic_energy(s);
   const auto start = std::chrono::steady_clock::now();
   sim.run(timed_steps);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  PourBenchmarkResult r;
   r.name = name;
   r.clumps = static_cast<int>(s.clumps.size());
   r.spheres = static_cast<int>(s.spheres.size());
@@ -44,8 +61,7 @@ PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t set
   r.steps_per_second = timed_steps / seconds;
   r.sphere_steps_per_second = r.steps_per_second * r.spheres;
   r.neighbours_per_sphere = static_cast<double>(sim.neighbors().pair_entries()) / r.spheres;
-  for (std::size_t c = 0; c < s.clumps.size(); ++c)
-    r.kinetic_energy += 0.5 * s.clumps.mass[c] * s.clumps.velocity[c].squaredNorm();
+  r.kinetic_energy = kinetic_energy(s);
   r.threads = thread_count();
   return r;
 }

@@ -16,12 +16,17 @@ struct PourBenchmarkResult {
   double steps_per_second = 0.0;
   double sphere_steps_per_second = 0.0;
   double neighbours_per_sphere = 0.0; // half-list entries per subsphere
-  double kinetic_energy = 0.0;        // J, after the timed stretch (shows it settled)
+  std::int64_t settle_steps = 0;      // steps actually taken to settle
+  double settled_energy = 0.0;        // J, kinetic energy when timing started
+  double kinetic_energy = 0.0;        // J, after the timed stretch
   int threads = 1;
 };
 
-// `name` is "pour-spheres" or "pour-clumps-ar1.5"; throws InputError otherwise.
-PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t settle_steps,
-                                       std::int64_t timed_steps);
+// `name` is "pour-spheres" or "pour-clumps-ar1.5"; throws InputError otherwise. Settles for at
+// least min_settle_steps and then until the kinetic energy is below settle_energy (J): local
+// damping dissipates collisions more slowly than the peer's e = 0.5 dashpot, so the same resting
+// state takes more steps (at most 2 million).
+PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t min_settle_steps,
+                                       double settle_energy, std::int64_t timed_steps);
 
 } // namespace g0lab

@@ -19,7 +19,7 @@ struct ProbeSettings {
   double time_step = 0.0;                  // s; the preparation's
   ServoSettings servo;
   double creep_margin = 100.0;             // probe rate / drift rate must exceed this
-  std::int64_t hold_steps = 4000;          // length of one drift measurement
+  std::int64_t hold_steps = 10000;         // length of one drift measurement
   int max_holds = 10;                      // extra equilibration allowed before failing
   int record_interval = 10;                // steps between probe.csv rows
 };

@@ -9,6 +9,7 @@ namespace g0lab {
 
 Simulation::Simulation(Specimen& specimen, double skin, double time_step)
     : specimen_(specimen), list_(skin), dt_(time_step) {
+  enable_flush_to_zero();
   specimen_.update_sphere_positions();
   list_.seed_history(specimen_.pair_history, specimen_.wall_history);
 }

@@ -23,7 +23,10 @@ void Specimen::add_clump(int template_id, const Vec3& position, const Quat& orie
   const double scaled_density = material.density * material.density_scaling;
   clumps.mass.push_back(t.mass(scaled_density));
   clumps.inertia.push_back(t.inertia(scaled_density));
+  clumps.inverse_mass.push_back(1.0 / clumps.mass.back());
+  clumps.inverse_inertia.push_back(clumps.inertia.back().cwiseInverse());
   clumps.template_id.push_back(template_id);
+  clumps.is_sphere.push_back(t.sphere_radii.size() == 1 && t.sphere_centres[0].isZero(0.0));
   const int c = static_cast<int>(clumps.size()) - 1;
   const Mat3 rotation = orientation.normalized().toRotationMatrix();
   for (std::size_t k = 0; k < t.sphere_radii.size(); ++k) {
@@ -40,14 +43,7 @@ void Specimen::add_clump(int template_id, const Vec3& position, const Quat& orie
 void Specimen::update_sphere_positions() {
   const int n = static_cast<int>(clumps.size());
 #pragma omp parallel for schedule(static)
-  for (int c = 0; c < n; ++c) {
-    const Mat3 rotation = clumps.orientation[c].toRotationMatrix();
-    const Vec3 centre = clumps.position[c];
-    for (int s = clumps.first_sphere[c]; s < clumps.first_sphere[c + 1]; ++s) {
-      spheres.arm[s] = rotation * spheres.body_offset[s];
-      spheres.position[s] = centre + spheres.arm[s];
-    }
-  }
+  for (int c = 0; c < n; ++c) place_spheres(c);
 }
 
 void Specimen::update_mass_properties() {
@@ -56,6 +52,8 @@ void Specimen::update_mass_properties() {
     const auto& t = templates[clumps.template_id[c]];
     clumps.mass[c] = t.mass(scaled_density);
     clumps.inertia[c] = t.inertia(scaled_density);
+    clumps.inverse_mass[c] = 1.0 / clumps.mass[c];
+    clumps.inverse_inertia[c] = clumps.inertia[c].cwiseInverse();
   }
 }
 

@@ -22,7 +22,12 @@ struct ClumpArrays {
   std::vector<Vec3> torque; // net torque about the centroid, world frame
   std::vector<double> mass;
   std::vector<Vec3> inertia;
+  std::vector<double> inverse_mass;   // the stepper multiplies: no division per step
+  std::vector<Vec3> inverse_inertia;
   std::vector<int> template_id;
+  // 1 for a single centred sphere: it looks the same in every orientation, so its orientation
+  // carries no physics and the stepper does not integrate it (its spin it does).
+  std::vector<std::uint8_t> is_sphere;
   std::vector<int> first_sphere; // subspheres of clump c are first_sphere[c] .. first_sphere[c+1]-1
 
   std::size_t size() const { return position.size(); }
@@ -100,6 +105,20 @@ struct Specimen {
   void add_clump(int template_id, const Vec3& position, const Quat& orientation);
   // World positions and arms of all subspheres from the clump poses.
   void update_sphere_positions();
+  // The same for the subspheres of clump c (a single centred sphere needs no rotation).
+  void place_spheres(int c) {
+    const int first = clumps.first_sphere[c], last = clumps.first_sphere[c + 1];
+    const Vec3 centre = clumps.position[c];
+    if (clumps.is_sphere[c]) {
+      spheres.position[first] = centre;
+      return;
+    }
+    const Mat3 rotation = clumps.orientation[c].toRotationMatrix();
+    for (int s = first; s < last; ++s) {
+      spheres.arm[s] = rotation * spheres.body_offset[s];
+      spheres.position[s] = centre + spheres.arm[s];
+    }
+  }
   // Recomputes mass and inertia of every clump from its template, density and density scaling.
   void update_mass_properties();
   // Total solid volume of the clumps (union volumes), m^3.
