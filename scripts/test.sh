@@ -5,5 +5,5 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 (cd build && OMP_NUM_THREADS=2 ctest --output-on-failure -j 1)
 if [[ -d tests/plots ]] && ls tests/plots/test_*.py >/dev/null 2>&1; then
-  python3 -m unittest discover -s tests/plots -p 'test_*.py'
+  /usr/bin/python3 -m unittest discover -s tests/plots -p "test_*.py"
 fi

@@ -27,8 +27,8 @@ void check_points(const std::vector<double>& xs, const std::vector<double>& ys,
     throw RunError(fit + ": needs at least 2 points, got " + std::to_string(xs.size()));
   for (std::size_t i = 0; i < xs.size(); ++i)
     if (!std::isfinite(xs[i]) || !std::isfinite(ys[i]))
-      throw RunError(fit + ": point " + std::to_string(i) + " is not finite (x = " +
-                     number(xs[i]) + ", y = " + number(ys[i]) + ")");
+      throw RunError(fit + ": point " + std::to_string(i) + " is not finite (x = " + number(xs[i]) +
+                     ", y = " + number(ys[i]) + ")");
 }
 
 double r_squared(double ss_res, double ss_tot) {
@@ -81,11 +81,21 @@ std::string text(const json& row, const char* key, const std::string& fallback) 
   return it != row.end() && it->is_string() ? it->get<std::string>() : fallback;
 }
 
-double p0(const json& row) { return field(row, "p0_kPa"); }
-double g0(const json& row) { return field(row, "G0_MPa"); }
-double nu0(const json& row) { return field(row, "nu0"); }
-double cn_particle(const json& row) { return field(row, "cn_particle"); }
-double cn_sphere(const json& row) { return field(row, "cn_sphere"); }
+double p0(const json& row) {
+  return field(row, "p0_kPa");
+}
+double g0(const json& row) {
+  return field(row, "G0_MPa");
+}
+double nu0(const json& row) {
+  return field(row, "nu0");
+}
+double cn_particle(const json& row) {
+  return field(row, "cn_particle");
+}
+double cn_sphere(const json& row) {
+  return field(row, "cn_sphere");
+}
 
 // G0 / p0^(1/3) in MPa / kPa^(1/3): the pressure-normalised stiffness of the protocol.
 double g0_norm(const json& row) {
@@ -163,8 +173,8 @@ json power_json(const Series& s, const std::string& name, const std::string& y_n
               {"r2_linear", f.r2_linear},
               {"points", f.points},
               {"units", units},
-              {"equation", y_name + " = " + number(f.coefficient) + " " + x_term + "^" +
-                               number(f.exponent)}};
+              {"equation",
+               y_name + " = " + number(f.coefficient) + " " + x_term + "^" + number(f.exponent)}};
   } catch (const RunError& e) {
     result = {{"error", name + ": " + e.what()}};
   }
@@ -219,8 +229,8 @@ PowerFit fit_power(const std::vector<double>& xs, const std::vector<double>& ys)
   std::vector<double> log_x, log_y;
   for (std::size_t i = 0; i < xs.size(); ++i) {
     if (xs[i] <= 0 || ys[i] <= 0)
-      throw RunError(fit + ": needs positive values, point " + std::to_string(i) + " has x = " +
-                     number(xs[i]) + ", y = " + number(ys[i]));
+      throw RunError(fit + ": needs positive values, point " + std::to_string(i) +
+                     " has x = " + number(xs[i]) + ", y = " + number(ys[i]));
     log_x.push_back(std::log(xs[i]));
     log_y.push_back(std::log(ys[i]));
   }

@@ -1,0 +1,469 @@
+#!/usr/bin/env python3
+"""Figures of a g0lab study (DESIGN.md section 1) from RESULTS_DIR/results.json.
+
+Usage: python3 plots/study_figures.py RESULTS_DIR [--measurement NAME]
+
+Writes RESULTS_DIR/figures/NAME.png (150 dpi) and NAME.svg for every figure that the rows
+support and prints what it wrote. A figure whose series is missing is skipped with a note, and
+an earlier copy of it is removed so that the folder always matches results.json.
+
+Rows of several measurements (dynamic "probe" and "linear" response) are drawn together,
+probe with filled markers and linear with open ones, unless --measurement picks one.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+
+try:
+    import matplotlib
+    from matplotlib.figure import Figure
+except ImportError:
+    # A pyenv or virtualenv python3 may lack the system's matplotlib.
+    sys.exit("study_figures.py needs matplotlib: install Debian's python3-matplotlib and "
+             "run this script with the system interpreter, /usr/bin/python3")
+
+DPI = 150
+UMASK = os.umask(0)
+os.umask(UMASK)
+FILE_MODE = 0o666 & ~UMASK
+DENSITY_ORDER = ("dense", "intermediate", "loose")
+DENSITY_STYLE = {"dense": ("tab:blue", "o"),
+                 "intermediate": ("tab:green", "^"),
+                 "loose": ("tab:red", "s")}
+OTHER_STYLE = ("tab:gray", "D")
+FIT_LINE = {"linear": "--"}      # probe fits are solid
+RANDOM_LINE = {"linear": "-."}   # probe random-orientation values are dashed
+
+G0_LABEL = r"$G_0$ (MPa)"
+P0_LABEL = r"$p_0$ (kPa)"
+E0_LABEL = r"$e_0$ (-)"
+NORM_LABEL = r"$G_0/p_0^{1/3}$ (MPa/kPa$^{1/3}$)"
+NU0_LABEL = r"$\nu_0$ (-)"
+ANGLE_LABEL = "deposition angle (deg)"
+AR_LABEL = "aspect ratio AR (-)"
+CN_LABELS = {"cn_particle": "CN-particle (-)", "cn_sphere": "CN-sphere (-)"}
+
+
+class Skip(Exception):
+    """The rows do not hold the series of a figure."""
+
+
+def num(row, key):
+    """A finite number from a row, else None (missing, null or a failed measurement)."""
+    value = row.get(key)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    return float(value) if math.isfinite(value) else None
+
+
+def g0_norm(row):
+    g0, p0 = num(row, "G0_MPa"), num(row, "p0_kPa")
+    if g0 is None or p0 is None or p0 <= 0:
+        return None
+    return g0 / p0 ** (1 / 3)
+
+
+def measurement_of(row):
+    return row.get("measurement") or "probe"
+
+
+def style(density, measurement):
+    colour, marker = DENSITY_STYLE.get(density, OTHER_STYLE)
+    face = "none" if measurement == "linear" else colour
+    return {"color": colour, "marker": marker, "markerfacecolor": face,
+            "markeredgecolor": colour}
+
+
+def grouped(rows, by_measurement=True):
+    """(density, measurement, rows) in a stable order: dense, intermediate, loose, others."""
+    groups = {}
+    for row in rows:
+        measurement = measurement_of(row) if by_measurement else "probe"
+        groups.setdefault((row.get("density") or "unlabelled", measurement), []).append(row)
+
+    def order(key):
+        density, measurement = key
+        rank = DENSITY_ORDER.index(density) if density in DENSITY_ORDER else len(DENSITY_ORDER)
+        return (measurement != "probe", measurement, rank, density)
+
+    return [(d, m, groups[(d, m)]) for d, m in sorted(groups, key=order)]
+
+
+class Study:
+    """The rows and fits of one results.json, restricted to the chosen measurement."""
+
+    def __init__(self, results, measurement=None):
+        rows = results.get("rows")
+        if not isinstance(rows, list):
+            raise ValueError("results.json has no \"rows\" list")
+        if measurement is not None:
+            rows = [r for r in rows if measurement_of(r) == measurement]
+            if not rows:
+                raise ValueError(f"no rows with measurement \"{measurement}\"")
+        self.rows = rows
+        self.fits = results.get("fits") or {}
+        self.several = len({measurement_of(r) for r in rows}) > 1
+        self.measured = [r for r in rows if num(r, "G0_MPa") is not None]
+        # Microstructure does not depend on the measurement: one row per specimen.
+        specimens = {}
+        for row in rows:
+            specimens.setdefault(row.get("specimen"), row)
+        self.specimens = list(specimens.values())
+
+    def label(self, density, measurement):
+        return f"{density}, {measurement}" if self.several else density
+
+    def fit(self, measurement, name, density=None):
+        """A fit of results.json "fits" for one measurement, or None where there is none."""
+        fits = self.fits
+        if fits.get("measurement", "probe") != measurement:
+            fits = fits.get("by_measurement", {}).get(measurement, {})
+        fit = fits.get(name)
+        if density is not None and isinstance(fit, dict):
+            fit = fit.get(density)
+        return fit if isinstance(fit, dict) and "error" not in fit else None
+
+
+def sweep_rows(rows, sweep, key):
+    selected = [r for r in rows if r.get("sweep") == sweep and num(r, key) is not None]
+    if not selected:
+        raise Skip(f"no rows with sweep \"{sweep}\" and {key}")
+    return selected
+
+
+def new_figure(panels=1, title=None):
+    fig = Figure(figsize=(6.4 if panels == 1 else 10.0, 4.8), layout="constrained")
+    axes = [fig.add_subplot(1, panels, i + 1) for i in range(panels)]
+    if title:
+        fig.suptitle(title)
+    return fig, axes
+
+
+def values_text(rows, key, unit=""):
+    values = sorted({num(r, key) for r in rows if num(r, key) is not None})
+    return ", ".join(f"{v:g}" for v in values) + unit
+
+
+def fit_label(fit, prefix=""):
+    kind = "R$^2$ (log)" if "exponent" in fit else "R$^2$"
+    return f"{prefix}{fit['equation']}, {kind} = {fit['r2']:.3f}"
+
+
+def draw_fit(ax, fit, xs, measurement, colour, prefix=""):
+    """Draws a linear or power fit over the range of the points it was fitted to."""
+    if fit is None or len(xs) < 2:
+        return
+    low, high, count = min(xs), max(xs), 60
+    if "exponent" in fit:
+        if low <= 0:
+            return
+        # Geometric spacing keeps the curve smooth on log axes.
+        grid = [low * (high / low) ** (i / (count - 1)) for i in range(count)]
+        ys = [fit["coefficient"] * x ** fit["exponent"] for x in grid]
+    else:
+        grid = [low + (high - low) * i / (count - 1) for i in range(count)]
+        ys = [fit["slope"] * x + fit["intercept"] for x in grid]
+    ax.plot(grid, ys, color=colour, linestyle=FIT_LINE.get(measurement, "-"), linewidth=1.2,
+            label=fit_label(fit, prefix))
+
+
+def plot_lines(ax, study, rows, x_key, y_of, by_measurement=True):
+    """Lines with markers per density (and measurement) against x_key; random-orientation rows
+    without x_key (those of a deposition series) as horizontal lines."""
+    for density, measurement, group in grouped(rows, by_measurement):
+        s = style(density, measurement)
+        label = study.label(density, measurement) if by_measurement else density
+        points = sorted((num(r, x_key), y_of(r)) for r in group
+                        if num(r, x_key) is not None and y_of(r) is not None)
+        if points:
+            ax.plot([p[0] for p in points], [p[1] for p in points], label=label,
+                    linestyle=FIT_LINE.get(measurement, "-"), linewidth=0.8, **s)
+        randoms = [y_of(r) for r in group if r.get("orientation") == "random"
+                   and num(r, x_key) is None and y_of(r) is not None]
+        if randoms:
+            ax.axhline(sum(randoms) / len(randoms), color=s["color"], linewidth=1,
+                       linestyle=RANDOM_LINE.get(measurement, "--"), label=f"{label}, random")
+
+
+def g0_of(row):
+    return num(row, "G0_MPa")
+
+
+def plot_g0_vs_p0(study):
+    rows = sweep_rows(study.measured, "p0", "p0_kPa")
+    fig, (ax,) = new_figure(title=f"G0 versus p0, AR {values_text(rows, 'aspect_ratio')}")
+    for density, measurement, group in grouped(rows):
+        s = style(density, measurement)
+        label = study.label(density, measurement)
+        ax.plot([num(r, "p0_kPa") for r in group], [g0_of(r) for r in group], linestyle="none",
+                label=label, **s)
+        draw_fit(ax, study.fit(measurement, "G0_vs_p0", density),
+                 [num(r, "p0_kPa") for r in group], measurement, s["color"], f"{label}: ")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(P0_LABEL)
+    ax.set_ylabel(G0_LABEL)
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    return fig
+
+
+def plot_g0_vs_e0(study):
+    rows = sweep_rows(study.measured, "friction", "e0")
+    fig, (ax,) = new_figure(
+        title=f"G0 versus e0, AR {values_text(rows, 'aspect_ratio')}, "
+              f"p0 {values_text(rows, 'p0_kPa', ' kPa')}")
+    series = {}
+    for row in rows:
+        series.setdefault((measurement_of(row), num(row, "p0_kPa")), []).append(row)
+    for (measurement, p0), group in sorted(series.items(),
+                                           key=lambda i: (i[0][0] != "probe", i[0])):
+        group.sort(key=lambda r: num(r, "e0"))
+        s = style("intermediate", measurement)
+        label = f"p0 = {p0:g} kPa" + (f", {measurement}" if study.several else "")
+        ax.plot([num(r, "e0") for r in group], [g0_of(r) for r in group], label=label,
+                linestyle=FIT_LINE.get(measurement, "-"), linewidth=0.8, **s)
+        for row in group:
+            friction = num(row, "friction_prep")
+            if friction is not None:
+                ax.annotate(rf"$\mu_{{prep}}$={friction:g}", (num(row, "e0"), g0_of(row)),
+                            textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set_xlabel(E0_LABEL)
+    ax.set_ylabel(G0_LABEL)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_g0_vs_deposition_angle(study):
+    rows = [r for r in study.measured if r.get("sweep") == "deposition_angle"]
+    if not any(num(r, "deposition_angle_deg") is not None for r in rows):
+        raise Skip("no rows with sweep \"deposition_angle\", a deposition angle and G0_MPa")
+    fig, (ax,) = new_figure(
+        title=f"G0 versus deposition angle, AR {values_text(rows, 'aspect_ratio')}, "
+              f"p0 {values_text(rows, 'p0_kPa', ' kPa')}")
+    plot_lines(ax, study, rows, "deposition_angle_deg", g0_of)
+    ax.set_xticks(range(0, 91, 15))
+    ax.set_xlabel(ANGLE_LABEL)
+    ax.set_ylabel(G0_LABEL)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_g0_vs_aspect_ratio(study):
+    rows = sweep_rows(study.measured, "aspect_ratio", "aspect_ratio")
+    fig, (ax,) = new_figure(
+        title=f"G0 versus aspect ratio, p0 {values_text(rows, 'p0_kPa', ' kPa')}")
+    plot_lines(ax, study, rows, "aspect_ratio", g0_of)
+    ax.set_xlabel(AR_LABEL)
+    ax.set_ylabel(G0_LABEL)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_cn(study, sweep, x_key, x_label, title):
+    rows = [r for r in study.specimens if r.get("sweep") == sweep
+            and num(r, "cn_particle") is not None]
+    if not any(num(r, x_key) is not None for r in rows):
+        raise Skip(f"no rows with sweep \"{sweep}\", {x_key} and cn_particle")
+    fig, axes = new_figure(panels=2, title=title)
+    for ax, key in zip(axes, ("cn_particle", "cn_sphere")):
+        plot_lines(ax, study, rows, x_key, lambda r, k=key: num(r, k), by_measurement=False)
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(CN_LABELS[key])
+        ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+        if x_key == "deposition_angle_deg":
+            ax.set_xticks(range(0, 91, 15))
+    return fig
+
+
+def plot_cn_vs_deposition_angle(study):
+    return plot_cn(study, "deposition_angle", "deposition_angle_deg", ANGLE_LABEL,
+                   "Coordination numbers versus deposition angle")
+
+
+def plot_cn_vs_aspect_ratio(study):
+    return plot_cn(study, "aspect_ratio", "aspect_ratio", AR_LABEL,
+                   "Coordination numbers versus aspect ratio")
+
+
+def plot_scatter_fit(study, x_of, y_of, fit_name, x_label, y_label, title):
+    """Every measured row as a point (by density and measurement) with the study's fit."""
+    fig, (ax,) = new_figure(title=title)
+    plotted = False
+    by_measurement = {}
+    for density, measurement, group in grouped(study.measured):
+        points = [(x_of(r), y_of(r)) for r in group
+                  if x_of(r) is not None and y_of(r) is not None]
+        if not points:
+            continue
+        plotted = True
+        ax.plot([p[0] for p in points], [p[1] for p in points], linestyle="none",
+                label=study.label(density, measurement), **style(density, measurement))
+        by_measurement.setdefault(measurement, []).extend(p[0] for p in points)
+    if not plotted:
+        raise Skip("no rows with both quantities")
+    for measurement, xs in by_measurement.items():
+        fit = study.fit(measurement, fit_name)
+        prefix = f"{measurement} fit: " if study.several else "fit: "
+        draw_fit(ax, fit, xs, measurement, "black", prefix)
+        skipped = fit.get("skipped") if fit is not None else None
+        if skipped:
+            ax.plot([], [], linestyle="none",
+                    label=f"({skipped} row{'s' * (skipped != 1)} with $\\nu_0$ ≤ 0 not fitted)")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_g0norm_vs_cn_particle(study):
+    return plot_scatter_fit(study, lambda r: num(r, "cn_particle"), g0_norm,
+                            "G0norm_vs_cn_particle", CN_LABELS["cn_particle"], NORM_LABEL,
+                            "Normalised G0 versus CN-particle")
+
+
+def plot_g0norm_vs_cn_sphere(study):
+    return plot_scatter_fit(study, lambda r: num(r, "cn_sphere"), g0_norm,
+                            "G0norm_vs_cn_sphere", CN_LABELS["cn_sphere"], NORM_LABEL,
+                            "Normalised G0 versus CN-sphere")
+
+
+def plot_nu0_vs_cn_particle(study):
+    return plot_scatter_fit(study, lambda r: num(r, "cn_particle"), lambda r: num(r, "nu0"),
+                            "nu0_vs_cn_particle", CN_LABELS["cn_particle"], NU0_LABEL,
+                            "Poisson's ratio versus CN-particle")
+
+
+def plot_nu0_vs_g0norm(study):
+    return plot_scatter_fit(study, g0_norm, lambda r: num(r, "nu0"), "nu0_vs_G0norm",
+                            NORM_LABEL, NU0_LABEL, "Poisson's ratio versus normalised G0")
+
+
+def rose(row):
+    """(left edges, widths in rad, density in 1/rad) of the long axes projected on x-z."""
+    histogram = row.get("orientation_histogram") or {}
+    edges = histogram.get("xz_projection_edges_deg")
+    counts = histogram.get("xz_projection")
+    if not edges or not counts or len(edges) != len(counts) + 1 or sum(counts) <= 0:
+        return None
+    widths = [math.radians(b - a) for a, b in zip(edges, edges[1:])]
+    density = [c / (sum(counts) * w) for c, w in zip(counts, widths)]
+    return [math.radians(a) for a in edges[:-1]], widths, density
+
+
+def plot_orientation_density(study):
+    rows = [r for r in study.specimens
+            if r.get("sweep") == "deposition_angle" and rose(r) is not None]
+    if not rows:
+        raise Skip("no rows with sweep \"deposition_angle\" and an orientation_histogram")
+    angles = sorted({num(r, "deposition_angle_deg") for r in rows
+                     if num(r, "deposition_angle_deg") is not None})
+    columns = angles + ([None] if any(num(r, "deposition_angle_deg") is None
+                                      for r in rows) else [])
+    densities = [d for d, _, _ in grouped(rows, by_measurement=False)]
+    # One radial scale for all panels, so that the panels compare.
+    top = max(max(rose(r)[2]) for r in rows)
+    fig = Figure(figsize=(1.7 * len(columns) + 0.4, 1.9 * len(densities) + 0.6),
+                 layout="constrained")
+    fig.suptitle("Orientation density of long axes in the x-z plane (1/rad)", fontsize=10)
+    for i, density in enumerate(densities):
+        for j, angle in enumerate(columns):
+            ax = fig.add_subplot(len(densities), len(columns), i * len(columns) + j + 1,
+                                 projection="polar")
+            match = [r for r in rows if (r.get("density") or "unlabelled") == density
+                     and num(r, "deposition_angle_deg") == angle]
+            name = "random" if angle is None else f"{angle:g}°"
+            ax.set_title(f"{density}, {name}", fontsize=8)
+            ax.set_xticks([0, math.pi / 2, math.pi, 3 * math.pi / 2], ["x", "z", "", ""],
+                          fontsize=7)
+            ax.set_ylim(0, 1.05 * top)
+            ax.set_yticklabels([])
+            if not match:
+                continue
+            lefts, widths, values = rose(match[0])
+            colour = style(density, "probe")["color"]
+            # Axes have no sense, so each bin shows at theta and theta + 180 degrees.
+            ax.bar(lefts + [a + math.pi for a in lefts], values * 2, width=widths * 2,
+                   align="edge", color=colour, alpha=0.6, edgecolor=colour, linewidth=0.4)
+            if angle is not None:
+                for theta in (math.radians(angle), math.radians(angle) + math.pi):
+                    ax.plot([theta, theta], [0, top], color="black", linewidth=0.8)
+    return fig
+
+
+FIGURES = (
+    ("g0_vs_p0", plot_g0_vs_p0),
+    ("g0_vs_e0", plot_g0_vs_e0),
+    ("g0_vs_deposition_angle", plot_g0_vs_deposition_angle),
+    ("g0_vs_aspect_ratio", plot_g0_vs_aspect_ratio),
+    ("cn_vs_deposition_angle", plot_cn_vs_deposition_angle),
+    ("cn_vs_aspect_ratio", plot_cn_vs_aspect_ratio),
+    ("g0norm_vs_cn_particle", plot_g0norm_vs_cn_particle),
+    ("g0norm_vs_cn_sphere", plot_g0norm_vs_cn_sphere),
+    ("nu0_vs_cn_particle", plot_nu0_vs_cn_particle),
+    ("nu0_vs_g0norm", plot_nu0_vs_g0norm),
+    ("orientation_density", plot_orientation_density),
+)
+
+
+def save(fig, path, fmt):
+    """Saves through a temporary file so that a reader never sees half a figure."""
+    fd, temporary = tempfile.mkstemp(dir=os.path.dirname(path), suffix="." + fmt)
+    os.close(fd)
+    try:
+        fig.savefig(temporary, format=fmt, dpi=DPI)
+        os.chmod(temporary, FILE_MODE)  # mkstemp makes it private
+        os.replace(temporary, path)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def write_figures(results_dir, measurement=None):
+    """Writes the figures the rows support; returns the names written."""
+    with open(os.path.join(results_dir, "results.json"), encoding="utf-8") as f:
+        study = Study(json.load(f), measurement)
+    figures_dir = os.path.join(results_dir, "figures")
+    os.makedirs(figures_dir, exist_ok=True)
+    written = []
+    for name, plot in FIGURES:
+        paths = [os.path.join(figures_dir, f"{name}.{fmt}") for fmt in ("png", "svg")]
+        try:
+            fig = plot(study)
+        except Skip as reason:
+            print(f"skipped {name}: {reason}")
+            for path in paths:
+                if os.path.exists(path):
+                    os.unlink(path)
+            continue
+        for path, fmt in zip(paths, ("png", "svg")):
+            save(fig, path, fmt)
+        written.append(name)
+        print(f"wrote figures/{name}.png and figures/{name}.svg")
+    return written
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("results_dir", help="folder holding results.json")
+    parser.add_argument("--measurement", help="plot only this measurement (probe, linear)")
+    args = parser.parse_args()
+    matplotlib.use("Agg")
+    try:
+        written = write_figures(args.results_dir, args.measurement)
+    except (OSError, ValueError) as error:
+        sys.exit(f"study_figures.py: {error}")
+    print(f"{len(written)} figures written: {', '.join(written)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,278 @@
+#!/usr/bin/env python3
+"""Report of a g0lab study: RESULTS_DIR/report.md and a self-contained RESULTS_DIR/report.html.
+
+Usage: python3 plots/study_report.py RESULTS_DIR
+
+Reads results.json and the figures that plots/study_figures.py wrote into RESULTS_DIR/figures.
+report.md links the PNGs; report.html embeds them, so it opens offline with nothing beside it.
+"""
+
+import argparse
+import base64
+import html
+import json
+import math
+import os
+import sys
+import tempfile
+
+FIGURE_CAPTIONS = (
+    ("g0_vs_p0", "G0 versus confining pressure p0 (AR 1.5, dense and loose), power-law fits"),
+    ("g0_vs_e0", "G0 versus void ratio e0 (AR 1.5, preparation friction 0.0 to 0.525)"),
+    ("g0_vs_deposition_angle",
+     "G0 versus deposition angle (dense and loose), random orientation dashed"),
+    ("g0_vs_aspect_ratio", "G0 versus aspect ratio (random orientation)"),
+    ("cn_vs_deposition_angle", "CN-particle and CN-sphere versus deposition angle"),
+    ("cn_vs_aspect_ratio", "CN-particle and CN-sphere versus aspect ratio"),
+    ("g0norm_vs_cn_particle", "G0/p0^(1/3) versus CN-particle, linear fit"),
+    ("g0norm_vs_cn_sphere", "G0/p0^(1/3) versus CN-sphere, linear fit"),
+    ("nu0_vs_cn_particle", "nu0 versus CN-particle, power fit"),
+    ("nu0_vs_g0norm", "nu0 versus G0/p0^(1/3), power fit"),
+    ("orientation_density", "Orientation density of long axes per deposition angle"),
+)
+
+FIT_TITLES = (
+    ("G0_vs_p0", "G0 versus p0"),
+    ("G0norm_vs_cn_particle", "G0/p0^(1/3) versus CN-particle"),
+    ("G0norm_vs_cn_sphere", "G0/p0^(1/3) versus CN-sphere"),
+    ("nu0_vs_cn_particle", "nu0 versus CN-particle"),
+    ("nu0_vs_G0norm", "nu0 versus G0/p0^(1/3)"),
+)
+
+MISSING = "—"
+UMASK = os.umask(0)
+os.umask(UMASK)
+FILE_MODE = 0o666 & ~UMASK
+
+
+def num(row, key):
+    value = row.get(key)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    return float(value) if math.isfinite(value) else None
+
+
+def formatter(key, spec):
+    def cell(row):
+        value = num(row, key)
+        return MISSING if value is None else format(value, spec)
+    return cell
+
+
+def orientation(row):
+    angle = num(row, "deposition_angle_deg")
+    if row.get("orientation") == "deposition" and angle is not None:
+        return f"deposition {angle:g}°"
+    return row.get("orientation") or MISSING
+
+
+def text(key):
+    def cell(row):
+        value = row.get(key)
+        return MISSING if value is None else str(value)
+    return cell
+
+
+ROW_COLUMNS = (
+    ("specimen", text("specimen")),
+    ("series", text("series")),
+    ("measurement", text("measurement")),
+    ("AR", formatter("aspect_ratio", "g")),
+    ("orientation", orientation),
+    ("μ prep", formatter("friction_prep", "g")),
+    ("p0 (kPa)", formatter("p0_kPa", "g")),
+    ("e0 (-)", formatter("e0", ".4f")),
+    ("CN-particle", formatter("cn_particle", ".3f")),
+    ("CN-sphere", formatter("cn_sphere", ".3f")),
+    ("CN-particle mech", formatter("cn_particle_mech", ".3f")),
+    ("CN-sphere mech", formatter("cn_sphere_mech", ".3f")),
+    ("G0 (MPa)", formatter("G0_MPa", ".1f")),
+    ("nu0 (-)", formatter("nu0", ".4f")),
+    ("prepare (s)", formatter("prepare_wall_time_s", ".1f")),
+    ("measure (s)", formatter("measure_wall_time_s", ".1f")),
+)
+
+FIT_COLUMNS = ("fit", "measurement", "density", "equation", "R² (fitted)", "R² (linear space)",
+               "points", "skipped", "note")
+
+
+def study_rows(study):
+    """(key, value) of the study inputs; structured values as compact JSON."""
+    rows = []
+    for key, value in study.items():
+        if isinstance(value, (dict, list)):
+            value = json.dumps(value, separators=(", ", ": "))
+        rows.append((key, MISSING if value is None else str(value)))
+    return rows
+
+
+def fit_rows(fits):
+    """One table row per fit of every measurement: equation, R^2 values, points or error."""
+    primary = fits.get("measurement", "probe")
+    per_measurement = [(primary, fits)]
+    per_measurement += [(m, f) for m, f in fits.get("by_measurement", {}).items()
+                        if m != primary]
+    table = []
+    for measurement, group in per_measurement:
+        for key, title in FIT_TITLES:
+            fit = group.get(key)
+            if not isinstance(fit, dict):
+                continue
+            # G0_vs_p0 holds one fit per density unless it failed as a whole.
+            per_density = key == "G0_vs_p0" and "error" not in fit
+            items = sorted(fit.items()) if per_density else [(MISSING, fit)]
+            for density, one in items:
+                table.append(fit_row(title, measurement, density, one))
+    return table
+
+
+def fit_row(title, measurement, density, fit):
+    def value(key, spec):
+        v = num(fit, key)
+        return MISSING if v is None else format(v, spec)
+
+    power = "exponent" in fit
+    note = fit.get("error") or ("R² fitted in log space" if power else "")
+    return (title, measurement, density, fit.get("equation", MISSING), value("r2", ".4f"),
+            value("r2_linear", ".4f") if power else MISSING, value("points", "g"),
+            value("skipped", "g"), note)
+
+
+def wall_times(results):
+    """A sentence with the study's wall time and the summed per-specimen times."""
+    study, rows = results.get("study", {}), results.get("rows", [])
+    prepare = {}
+    for row in rows:
+        # Measurements of one specimen share its preparation: count it once.
+        prepare.setdefault(row.get("specimen"), num(row, "prepare_wall_time_s") or 0.0)
+    measure = sum(num(row, "measure_wall_time_s") or 0.0 for row in rows)
+    total = num(study, "wall_time_s")
+    total_text = "not recorded" if total is None else f"{total:.1f} s ({total / 3600:.2f} h)"
+    return (f"Total wall time: {total_text}; summed over specimens: preparation "
+            f"{sum(prepare.values()):.1f} s ({len(prepare)} specimens), measurement "
+            f"{measure:.1f} s ({len(rows)} rows).")
+
+
+def figures(results_dir):
+    """(name, caption, png path) of the figures present, in the protocol's order first."""
+    folder = os.path.join(results_dir, "figures")
+    present = sorted(f[:-4] for f in os.listdir(folder)
+                     if f.endswith(".png")) if os.path.isdir(folder) else []
+    known = [(n, c) for n, c in FIGURE_CAPTIONS if n in present]
+    others = [(n, n.replace("_", " ")) for n in present if n not in dict(FIGURE_CAPTIONS)]
+    return [(n, c, os.path.join(folder, n + ".png")) for n, c in known + others]
+
+
+def md_cell(value):
+    return str(value).replace("|", "\\|").replace("\n", " ")
+
+
+def md_table(header, rows):
+    lines = ["| " + " | ".join(md_cell(h) for h in header) + " |",
+             "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(md_cell(v) for v in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def html_table(header, rows):
+    head = "".join(f"<th>{html.escape(str(h))}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in row) + "</tr>\n"
+                   for row in rows)
+    return f"<table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n{body}</tbody>\n</table>"
+
+
+def markdown(results, figure_list):
+    study, rows = results.get("study", {}), results.get("rows", [])
+    table = [[cell(row) for _, cell in ROW_COLUMNS] for row in rows]
+    parts = [f"# g0lab study report: {study.get('name', 'unnamed study')}",
+             "## Study inputs", md_table(("input", "value"), study_rows(study)),
+             wall_times(results),
+             f"## Results ({len(rows)} rows)", md_table([h for h, _ in ROW_COLUMNS], table),
+             "## Fits"]
+    fits = fit_rows(results.get("fits") or {})
+    parts.append(md_table(FIT_COLUMNS, fits) if fits else "No fits in results.json.")
+    parts.append("## Figures")
+    for name, caption, _ in figure_list:
+        parts.append(f"### {caption}\n\n![{caption}](figures/{name}.png)\n\n"
+                     f"[SVG](figures/{name}.svg)")
+    if not figure_list:
+        parts.append("No figures: run plots/study_figures.py on this folder first.")
+    return "\n\n".join(parts) + "\n"
+
+
+STYLE = """
+body { font-family: sans-serif; margin: 2em; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.85em; }
+th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: left; }
+th { background: #eee; }
+tbody tr:nth-child(even) { background: #f8f8f8; }
+figure { margin: 1.5em 0; }
+img { max-width: 100%; }
+figcaption { font-style: italic; }
+"""
+
+
+def html_report(results, figure_list):
+    study, rows = results.get("study", {}), results.get("rows", [])
+    title = html.escape(f"g0lab study report: {study.get('name', 'unnamed study')}")
+    table = [[cell(row) for _, cell in ROW_COLUMNS] for row in rows]
+    fits = fit_rows(results.get("fits") or {})
+    parts = [f"<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+             f"<title>{title}</title>\n<style>{STYLE}</style>\n</head>\n<body>",
+             f"<h1>{title}</h1>",
+             "<h2>Study inputs</h2>", html_table(("input", "value"), study_rows(study)),
+             f"<p>{html.escape(wall_times(results))}</p>",
+             f"<h2>Results ({len(rows)} rows)</h2>",
+             html_table([h for h, _ in ROW_COLUMNS], table),
+             "<h2>Fits</h2>",
+             html_table(FIT_COLUMNS, fits) if fits else "<p>No fits in results.json.</p>",
+             "<h2>Figures</h2>"]
+    for _, caption, path in figure_list:
+        with open(path, "rb") as f:
+            data = base64.b64encode(f.read()).decode("ascii")
+        caption = html.escape(caption)
+        parts.append(f"<figure><img src=\"data:image/png;base64,{data}\" alt=\"{caption}\">"
+                     f"<figcaption>{caption}</figcaption></figure>")
+    if not figure_list:
+        parts.append("<p>No figures: run plots/study_figures.py on this folder first.</p>")
+    parts.append("</body>\n</html>\n")
+    return "\n".join(parts)
+
+
+def write_atomically(path, content):
+    """Writes through a temporary file in the same folder, so a reader sees old or new."""
+    fd, temporary = tempfile.mkstemp(dir=os.path.dirname(path) or ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(content)
+        os.chmod(temporary, FILE_MODE)  # mkstemp makes it private
+        os.replace(temporary, path)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def write_report(results_dir):
+    with open(os.path.join(results_dir, "results.json"), encoding="utf-8") as f:
+        results = json.load(f)
+    if not isinstance(results.get("rows"), list):
+        raise ValueError("results.json has no \"rows\" list")
+    figure_list = figures(results_dir)
+    write_atomically(os.path.join(results_dir, "report.md"), markdown(results, figure_list))
+    write_atomically(os.path.join(results_dir, "report.html"), html_report(results, figure_list))
+    return figure_list
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("results_dir", help="folder holding results.json and figures/")
+    args = parser.parse_args()
+    try:
+        figure_list = write_report(args.results_dir)
+    except (OSError, ValueError) as error:
+        sys.exit(f"study_report.py: {error}")
+    print(f"wrote report.md and report.html ({len(figure_list)} figures)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,246 @@
+"""End-to-end tests of plots/study_figures.py and plots/study_report.py on synthetic results.
+
+Run with the interpreter that has Debian's matplotlib:
+    /usr/bin/python3 -m unittest discover -s tests/plots
+"""
+
+import importlib.util
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+PLOTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plots")
+FIGURES = ("g0_vs_p0", "g0_vs_e0", "g0_vs_deposition_angle", "g0_vs_aspect_ratio",
+           "cn_vs_deposition_angle", "cn_vs_aspect_ratio", "g0norm_vs_cn_particle",
+           "g0norm_vs_cn_sphere", "nu0_vs_cn_particle", "nu0_vs_g0norm", "orientation_density")
+HAVE_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
+
+# Synthetic material laws, loosely those of dense and loose AR 1.5 specimens.
+LAWS = {"dense": {"A": 20.0, "n": 0.5, "e0": 0.56, "cn": 5.6},
+        "loose": {"A": 12.0, "n": 0.52, "e0": 0.70, "cn": 4.6}}
+
+
+def histogram(angle):
+    """Long-axis counts peaked at the deposition angle, flat for random orientation."""
+    def peak(centre, edges):
+        if angle is None:
+            return [100] * (len(edges) - 1)
+        return [int(10 + 300 * math.exp(-(((a + b) / 2 - centre) / 12) ** 2))
+                for a, b in zip(edges, edges[1:])]
+    quarter, half = list(range(0, 91, 10)), list(range(0, 181, 10))
+    return {"bin_edges_deg": quarter, "angle_to_x": peak(angle or 0, quarter),
+            "xz_projection_edges_deg": half, "xz_projection": peak(angle or 0, half)}
+
+
+def row(sweep, density, p0=500.0, ar=1.5, angle=None, orientation="random",
+        friction=None, measurement="probe", name=None):
+    law = LAWS.get(density, {"A": 16.0, "n": 0.5, "e0": 0.63, "cn": 5.1})
+    cn = law["cn"] + 0.3 * (ar - 1.5) + 0.2 * math.log10(p0 / 500)
+    g0 = law["A"] * p0 ** law["n"] * (1.02 if measurement == "linear" else 1.0)
+    specimen = name or f"{sweep}-{density}-p{p0:g}-ar{ar:g}-{angle}"
+    return {"specimen": specimen, "series": sweep + "_series", "sweep": sweep,
+            "measurement": measurement, "density": density, "aspect_ratio": ar,
+            "orientation": orientation, "deposition_angle_deg": angle,
+            "friction_prep": 0.0 if density == "dense" else 0.5 if friction is None
+            else friction,
+            "p0_kPa": p0, "particles": 500, "seed": 1, "e0": law["e0"],
+            "cn_particle": cn, "cn_sphere": 2.1 * cn, "cn_particle_mech": cn + 0.2,
+            "cn_sphere_mech": 2.1 * cn + 0.3, "G0_MPa": g0,
+            "nu0": 0.05 + 0.02 * (6 - cn), "orientation_anisotropy": 0.1,
+            "orientation_histogram": histogram(angle if orientation == "deposition" else None),
+            "prepare_wall_time_s": 12.5, "measure_wall_time_s": 3.25}
+
+
+def synthetic_rows():
+    rows = []
+    for density in ("dense", "loose"):
+        for p0 in (100.0, 200.0, 500.0, 1000.0, 2000.0):
+            rows.append(row("p0", density, p0=p0))
+        for angle in range(0, 91, 15):
+            rows.append(row("deposition_angle", density, angle=float(angle),
+                            orientation="deposition"))
+        rows.append(row("deposition_angle", density))
+        for ar in (1.0, 1.25, 1.5, 1.75, 2.0, 2.5):
+            rows.append(row("aspect_ratio", density, ar=ar))
+    for i, friction in enumerate((0.0, 0.1, 0.2, 0.3, 0.4, 0.525)):
+        density = "dense" if i == 0 else "loose" if friction >= 0.5 else "intermediate"
+        r = row("friction", density, friction=friction, name=f"friction-{friction:g}")
+        r["e0"] = 0.56 + 0.3 * friction
+        r["G0_MPa"] *= 1 - 0.6 * friction
+        rows.append(r)
+    # The linear-response solver measured the dense pressure series too.
+    for p0 in (100.0, 200.0, 500.0, 1000.0, 2000.0):
+        rows.append(row("p0", "dense", p0=p0, measurement="linear",
+                        name=f"p0-dense-p{p0:g}-ar1.5-None"))
+    # A negative Poisson's ratio, left out of the nu0 power fits.
+    rows[0]["nu0"] = -0.01
+    return rows
+
+
+def power_fit(a, n, points, r2=0.998, skipped=None, y="G0", x="p0"):
+    fit = {"coefficient": a, "exponent": n, "r2": r2, "r2_linear": r2 - 0.001,
+           "points": points, "units": "", "equation": f"{y} = {a:g} {x}^{n:g}"}
+    if skipped is not None:
+        fit["skipped"] = skipped
+    return fit
+
+
+def linear_fit(slope, intercept, points, x):
+    return {"slope": slope, "intercept": intercept, "r2": 0.91, "points": points, "units": "",
+            "equation": f"G0/p0^(1/3) = {slope:g} {x} - {-intercept:g}"}
+
+
+def fits_of(a_dense, points):
+    return {"G0_vs_p0": {"dense": power_fit(a_dense, 0.5, 5),
+                         "loose": power_fit(12, 0.52, 5),
+                         "intermediate": {"error": "G0_vs_p0 intermediate: power fit: "
+                                                   "needs at least 2 points, got 1"}},
+            "G0norm_vs_cn_particle": linear_fit(18.0, -40.0, points, "CN_particle"),
+            "G0norm_vs_cn_sphere": linear_fit(8.5, -40.0, points, "CN_sphere"),
+            "nu0_vs_cn_particle": power_fit(0.5, -1.2, points - 1, 0.8, 1, "nu0",
+                                            "CN_particle"),
+            "nu0_vs_G0norm": power_fit(3.0, -0.9, points - 1, 0.7, 1, "nu0",
+                                       "(G0/p0^(1/3))")}
+
+
+def synthetic_results():
+    rows = synthetic_rows()
+    probe = sum(r["measurement"] == "probe" for r in rows)
+    fits = fits_of(20.0, probe)
+    fits["measurement"] = "probe"
+    linear = fits_of(20.4, 5)
+    linear["G0_vs_p0"] = {"dense": power_fit(20.4, 0.5, 5)}
+    fits["by_measurement"] = {"probe": dict(fits), "linear": linear}
+    return {"study": {"name": "synthetic", "file": "studies/synthetic.toml",
+                      "wall_time_s": 1234.5, "threads": 2, "created": "2024-01-01T00:00:00Z"},
+            "rows": rows, "fits": fits}
+
+
+def run_script(name, *args):
+    return subprocess.run([sys.executable, os.path.join(PLOTS, name), *args],
+                          capture_output=True, text=True, check=True, timeout=300).stdout
+
+
+@unittest.skipUnless(HAVE_MATPLOTLIB, f"{sys.executable} has no matplotlib; run the tests "
+                                      "with /usr/bin/python3 (Debian's python3-matplotlib)")
+class FullStudy(unittest.TestCase):
+    """Every series present: every figure, and a report that shows all of it."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.dir = cls.tmp.name
+        cls.results = synthetic_results()
+        with open(os.path.join(cls.dir, "results.json"), "w", encoding="utf-8") as f:
+            json.dump(cls.results, f)
+        cls.figures_out = run_script("study_figures.py", cls.dir)
+        cls.report_out = run_script("study_report.py", cls.dir)
+        with open(os.path.join(cls.dir, "report.md"), encoding="utf-8") as f:
+            cls.md = f.read()
+        with open(os.path.join(cls.dir, "report.html"), encoding="utf-8") as f:
+            cls.html = f.read()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_every_figure_is_written_as_png_and_svg(self):
+        for name in FIGURES:
+            with open(os.path.join(self.dir, "figures", name + ".png"), "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", name)
+            with open(os.path.join(self.dir, "figures", name + ".svg"), encoding="utf-8") as f:
+                self.assertIn("<svg", f.read(), name)
+            self.assertIn(f"figures/{name}.png", self.figures_out)
+        self.assertNotIn("skipped", self.figures_out)
+        self.assertIn(f"{len(FIGURES)} figures written", self.figures_out)
+
+    def test_html_is_self_contained(self):
+        self.assertEqual(self.html.count("data:image/png;base64,"), len(FIGURES))
+        self.assertNotIn("http://", self.html)
+        self.assertNotIn("https://", self.html)
+        self.assertNotIn("<script", self.html)
+        self.assertNotIn("<link", self.html)
+
+    def test_markdown_lists_every_row_and_figure(self):
+        lines = self.md.splitlines()
+        for r in self.results["rows"]:
+            prefix = f"| {r['specimen']} | {r['series']} | {r['measurement']} |"
+            self.assertEqual(sum(line.startswith(prefix) for line in lines), 1, prefix)
+        self.assertIn(f"## Results ({len(self.results['rows'])} rows)", self.md)
+        for name in FIGURES:
+            self.assertIn(f"(figures/{name}.png)", self.md)
+
+    def test_reports_show_inputs_fits_and_wall_time(self):
+        for report in (self.md, self.html):
+            self.assertIn("studies/synthetic.toml", report)
+            self.assertIn("Total wall time: 1234.5 s", report)
+            self.assertIn("G0 = 20 p0^0.5", report)
+            self.assertIn("G0 = 20.4 p0^0.5", report)  # the linear-response fit
+            self.assertIn("G0/p0^(1/3) = 18 CN_particle - 40", report)
+            self.assertIn("needs at least 2 points, got 1", report)
+        self.assertIn("deposition 45°", self.md)
+
+    def test_no_temporary_files_are_left(self):
+        self.assertEqual(sorted(os.listdir(self.dir)),
+                         ["figures", "report.html", "report.md", "results.json"])
+        self.assertEqual(sorted(os.listdir(os.path.join(self.dir, "figures"))),
+                         sorted(f"{n}.{ext}" for n in FIGURES for ext in ("png", "svg")))
+
+
+@unittest.skipUnless(HAVE_MATPLOTLIB, f"{sys.executable} has no matplotlib")
+class PartialStudy(unittest.TestCase):
+    """Only the pressure series of the linear solver: the rest is skipped with a note."""
+
+    def test_missing_series_are_skipped_and_stale_figures_removed(self):
+        results = synthetic_results()
+        results["rows"] = [r for r in results["rows"] if r["sweep"] == "p0"]
+        with tempfile.TemporaryDirectory() as folder:
+            with open(os.path.join(folder, "results.json"), "w", encoding="utf-8") as f:
+                json.dump(results, f)
+            os.makedirs(os.path.join(folder, "figures"))
+            stale = os.path.join(folder, "figures", "g0_vs_e0.png")
+            with open(stale, "wb") as f:
+                f.write(b"old")
+            out = run_script("study_figures.py", folder, "--measurement", "linear")
+            written = {"g0_vs_p0", "g0norm_vs_cn_particle", "g0norm_vs_cn_sphere",
+                       "nu0_vs_cn_particle", "nu0_vs_g0norm"}
+            for name in FIGURES:
+                png = os.path.exists(os.path.join(folder, "figures", name + ".png"))
+                self.assertEqual(png, name in written, name)
+                if name not in written:
+                    self.assertIn(f"skipped {name}:", out)
+            self.assertFalse(os.path.exists(stale))
+            run_script("study_report.py", folder)
+            with open(os.path.join(folder, "report.html"), encoding="utf-8") as f:
+                self.assertEqual(f.read().count("data:image/png;base64,"), len(written))
+
+
+class WithoutFigures(unittest.TestCase):
+    """The report needs no matplotlib and says when the figures are missing."""
+
+    def test_report_notes_missing_figures(self):
+        with tempfile.TemporaryDirectory() as folder:
+            with open(os.path.join(folder, "results.json"), "w", encoding="utf-8") as f:
+                json.dump(synthetic_results(), f)
+            run_script("study_report.py", folder)
+            with open(os.path.join(folder, "report.md"), encoding="utf-8") as f:
+                self.assertIn("No figures: run plots/study_figures.py", f.read())
+
+    def test_bad_results_give_a_clear_error(self):
+        with tempfile.TemporaryDirectory() as folder:
+            with open(os.path.join(folder, "results.json"), "w", encoding="utf-8") as f:
+                f.write("{\"study\": {}}")
+            scripts = ["study_report.py"] + (["study_figures.py"] if HAVE_MATPLOTLIB else [])
+            for script in scripts:
+                done = subprocess.run([sys.executable, os.path.join(PLOTS, script), folder],
+                                      capture_output=True, text=True, timeout=300)
+                self.assertNotEqual(done.returncode, 0, script)
+                self.assertIn("no \"rows\" list", done.stderr, script)
+
+
+if __name__ == "__main__":
+    unittest.main()
