@@ -3,8 +3,10 @@
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/toml_reader.hpp"
 #include "g0lab/protocol/pour_benchmark.hpp"
+#include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/study/measure_jobs.hpp"
 #include "g0lab/study/specimen_job.hpp"
+#include "g0lab/study/study_runner.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -52,6 +54,22 @@ int main(int argc, char** argv) {
   auto* analyse = app.add_subcommand("analyse", "Microstructure of a prepared specimen (analysis.json)");
   analyse->add_option("DIR", analyse_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
 
+  std::string stiffness_dir;
+  g0lab::linear::StiffnessOptions stiffness_options;
+  auto* stiffness = app.add_subcommand("stiffness", "Linear-response G0 and moduli in one sparse solve");
+  stiffness->add_option("DIR", stiffness_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
+  stiffness->add_flag("--prestress", stiffness_options.prestress, "include the geometric stiffness of the contact forces");
+  stiffness->add_option("--strain", stiffness_options.strain, "axial strain of the solve (default 1e-6)");
+
+  std::string study_file, study_dir;
+  auto* study = app.add_subcommand("study", "Run a whole study: specimens, probes, fits, figures, report");
+  study->add_option("STUDY", study_file, "study TOML file")->required()->check(CLI::ExistingFile);
+  study->add_option("-o,--output", study_dir, "result folder (rerun to resume)")->required();
+
+  std::string report_dir;
+  auto* report = app.add_subcommand("report", "Rebuild fits, figures and report from results.json");
+  report->add_option("DIR", report_dir, "study result folder")->required()->check(CLI::ExistingDirectory);
+
   std::string bench_case;
   std::int64_t settle_steps = 90000, timed_steps = 10000;
   double settle_energy = 2e-4;
@@ -62,7 +80,7 @@ int main(int argc, char** argv) {
                     "then settle until the kinetic energy is below this, J (default 2e-4, the "
                     "peer's after its settle)");
   bench->add_option("--timed-steps", timed_steps, "timed steps (default 10000)");
-  for (auto* sub : {prepare, probe, analyse, bench})
+  for (auto* sub : {prepare, probe, analyse, stiffness, study, bench})
     sub->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
@@ -100,6 +118,14 @@ int main(int argc, char** argv) {
                  j["cn_sphere"].get<double>(), j["cn_sphere_mech"].get<double>(),
                  j["orientation_anisotropy"].get<double>(), j["love_weber_p_kPa"].get<double>(),
                  j["p_mean_kPa"].get<double>());
+    } else if (*stiffness) {
+      const auto summary = g0lab::io::read_json(std::filesystem::path(stiffness_dir) / "input.json");
+      stiffness_options.skin = summary.at("preparation").at("skin_mm").get<double>() * 1e-3;
+      g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
+    } else if (*study) {
+      return g0lab::study::run_study(study_file, study_dir) == 0 ? 0 : 3;
+    } else if (*report) {
+      g0lab::study::build_report(report_dir);
     } else if (*bench) {
       const auto r = g0lab::run_pour_benchmark(bench_case, settle_steps, settle_energy, timed_steps);
       const nlohmann::json j = {{"code", "g0lab"},

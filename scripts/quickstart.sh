@@ -3,4 +3,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-build/g0lab prepare studies/quick-specimen.toml -o runs/quick
+build/g0lab study studies/quick.toml -o runs/quick

@@ -3,6 +3,7 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/atomic_file.hpp"
 
+#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <unistd.h>
@@ -102,8 +103,14 @@ nlohmann::json read_json(const std::filesystem::path& path) {
   }
 }
 
+namespace {
+std::atomic<bool> progress_silenced{false};
+} // namespace
+
+void ProgressDisplay::silence() { progress_silenced = true; }
+
 ProgressDisplay::ProgressDisplay(std::string label)
-    : label_(std::move(label)), enabled_(::isatty(::fileno(stderr)) != 0) {}
+    : label_(std::move(label)), enabled_(!progress_silenced && ::isatty(::fileno(stderr)) != 0) {}
 
 void ProgressDisplay::operator()(const HistoryRow& row) const {
   if (!enabled_) return;

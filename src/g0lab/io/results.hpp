@@ -24,6 +24,8 @@ public:
   explicit ProgressDisplay(std::string label);
   void operator()(const HistoryRow& row) const;
   void done() const;
+  // Off for the whole process (the study runner prints its own progress).
+  static void silence();
 
 private:
   std::string label_;

@@ -61,6 +61,62 @@ std::string TableReader::choice(const std::string& key, const std::string& fallb
   return *v;
 }
 
+std::string TableReader::text(const std::string& key, const std::string& fallback) {
+  const toml::node* node = get(key);
+  if (!node) return fallback;
+  const auto v = node->value_exact<std::string>();
+  if (!v) throw InputError(dotted(key), "must be a string in quotes");
+  return *v;
+}
+
+std::vector<std::string> TableReader::strings(const std::string& key,
+                                              const std::vector<std::string>& fallback,
+                                              const std::vector<std::string>& allowed) {
+  const toml::node* node = get(key);
+  if (!node) return fallback;
+  const toml::array* arr = node->as_array();
+  const std::string hint = fmt::format("must be a list of \"{}\"", fmt::join(allowed, "\", \""));
+  if (!arr || arr->empty()) throw InputError(dotted(key), hint);
+  std::vector<std::string> out;
+  for (const auto& x : *arr) {
+    const auto v = x.value_exact<std::string>();
+    if (!v || std::find(allowed.begin(), allowed.end(), *v) == allowed.end())
+      throw InputError(dotted(key), hint);
+    out.push_back(*v);
+  }
+  return out;
+}
+
+std::vector<double> TableReader::numbers(const std::string& key, const std::vector<double>& fallback,
+                                         double lo, double hi, const std::string& unit) {
+  const toml::node* node = get(key);
+  if (!node) return fallback;
+  const std::string in_unit = unit.empty() ? "" : " in " + unit;
+  std::vector<double> out;
+  const auto take = [&](const toml::node& x) {
+    const auto v = x.value<double>();
+    if (!x.is_number() || !v) throw InputError(dotted(key), "must be a list of numbers" + in_unit);
+    if (!std::isfinite(*v) || *v < lo || *v > hi)
+      throw InputError(dotted(key), fmt::format("values must be in [{}, {}]{}, got {}", lo, hi, in_unit, *v));
+    out.push_back(*v);
+  };
+  if (const toml::array* arr = node->as_array()) {
+    for (const auto& x : *arr) take(x);
+    if (out.empty()) throw InputError(dotted(key), "must not be empty");
+  } else {
+    take(*node);
+  }
+  return out;
+}
+
+bool TableReader::flag(const std::string& key, bool fallback) {
+  const toml::node* node = get(key);
+  if (!node) return fallback;
+  const auto v = node->value_exact<bool>();
+  if (!v) throw InputError(dotted(key), "must be true or false");
+  return *v;
+}
+
 std::vector<std::vector<double>> TableReader::rows(const std::string& key, std::size_t width) {
   const toml::node* node = get(key);
   std::vector<std::vector<double>> out;

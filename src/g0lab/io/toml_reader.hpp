@@ -28,6 +28,14 @@ public:
                        std::int64_t hi);
   std::string choice(const std::string& key, const std::string& fallback,
                      const std::vector<std::string>& allowed);
+  std::string text(const std::string& key, const std::string& fallback);
+  // An array of strings, each one of `allowed`.
+  std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback,
+                                   const std::vector<std::string>& allowed);
+  // An array of numbers in [lo, hi] (a single number is taken as a list of one).
+  std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback, double lo,
+                              double hi, const std::string& unit = "");
+  bool flag(const std::string& key, bool fallback);
   // An array of arrays of numbers, each of `width` entries (e.g. sphere lists [x, y, z, r]).
   std::vector<std::vector<double>> rows(const std::string& key, std::size_t width);
   bool has(const std::string& key) const;

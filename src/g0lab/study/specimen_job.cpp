@@ -28,18 +28,26 @@ nlohmann::json specimen_summary(const Specimen& specimen, const io::PrepareInput
 }
 
 nlohmann::json prepare_to_directory(const io::PrepareInput& input, const std::filesystem::path& dir,
-                                    const std::string& label) {
+                                    const std::string& label,
+                                    const std::filesystem::path& continue_from) {
   const auto start = std::chrono::steady_clock::now();
-  Specimen s;
-  s.material = input.material;
-  s.templates.push_back(io::make_template(input.specimen));
-  generate_specimen(s, input.specimen.generation);
   std::vector<HistoryRow> rows;
   const io::ProgressDisplay progress(label);
-  const auto result = prepare_specimen(s, input.preparation, [&](const HistoryRow& row) {
+  const auto sink = [&](const HistoryRow& row) {
     rows.push_back(row);
     progress(row);
-  });
+  };
+  Specimen s;
+  PreparationResult result;
+  if (continue_from.empty()) {
+    s.material = input.material;
+    s.templates.push_back(io::make_template(input.specimen));
+    generate_specimen(s, input.specimen.generation);
+    result = prepare_specimen(s, input.preparation, sink);
+  } else {
+    s = io::load_specimen(continue_from / "specimen");
+    result = recompress_specimen(s, input.preparation, sink);
+  }
   progress.done();
   nlohmann::json summary = specimen_summary(s, input);
   summary["steps"] = result.steps;
@@ -47,6 +55,7 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const std::fi
   summary["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary["unbalanced_ratio"] = result.stages.back().unbalanced_ratio;
+  if (!continue_from.empty()) summary["continued_from"] = continue_from.filename().string();
   for (const auto& st : result.stages)
     summary["stages"].push_back({{"name", st.name},
                                  {"steps", st.steps},

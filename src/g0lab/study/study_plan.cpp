@@ -1,0 +1,173 @@
+#include "g0lab/study/study_plan.hpp"
+
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/toml_reader.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+namespace g0lab::study {
+
+namespace {
+
+const std::vector<std::string> sweep_names = {"p0", "friction", "deposition_angle", "aspect_ratio",
+                                              "particles", "seed", "base"};
+const std::vector<std::string> measurement_names = {"probe", "linear"};
+
+// The base specimen with one swept parameter set, in the units of its key. A negative
+// deposition angle stands for random orientation.
+toml::table with_sweep(toml::table base, const std::string& sweep, double value) {
+  for (const char* section : {"specimen", "material", "preparation"})
+    if (!base.contains(section)) base.insert(section, toml::table{});
+  auto& specimen = *base["specimen"].as_table();
+  auto& preparation = *base["preparation"].as_table();
+  if (sweep == "p0") preparation.insert_or_assign("confining_pressure_kPa", value);
+  if (sweep == "friction") preparation.insert_or_assign("friction", value);
+  if (sweep == "aspect_ratio") specimen.insert_or_assign("aspect_ratio", value);
+  if (sweep == "particles") specimen.insert_or_assign("particles", static_cast<std::int64_t>(value));
+  if (sweep == "seed") specimen.insert_or_assign("seed", static_cast<std::int64_t>(value));
+  if (sweep == "deposition_angle") {
+    specimen.erase("orientation");
+    specimen.erase("deposition_angle_deg");
+    if (value >= 0) specimen.insert("deposition_angle_deg", value);
+  }
+  return base;
+}
+
+std::string readable_label(const io::PrepareInput& in) {
+  const auto& g = in.specimen.generation;
+  const std::string orientation =
+      g.deposition_angle ? fmt::format("dep{:g}", *g.deposition_angle * 180 / pi) : "random";
+  return fmt::format("ar{:g}-{}-mu{:g}-p{:g}-n{}-s{}", in.specimen.aspect_ratio, orientation,
+                     in.preparation.friction, in.preparation.confining_pressure / 1e3, g.particles,
+                     g.seed);
+}
+
+// Folder name: readable, plus a hash of every resolved input so any change makes a new folder.
+std::string specimen_id(const io::PrepareInput& in, const std::string& continues) {
+  const std::string key = io::to_json(in).dump() + "|" + continues;
+  return fmt::format("{}-{:08x}", readable_label(in),
+                     static_cast<std::uint32_t>(std::hash<std::string>{}(key) & 0xffffffffu));
+}
+
+const toml::table* table_at(const toml::table& root, const std::string& key) {
+  const toml::node* node = root.get(key);
+  if (node && !node->is_table()) throw InputError(key, "must be a [section]");
+  return node ? node->as_table() : nullptr;
+}
+
+// Parses the base tables under a sweep, naming the series in any error.
+io::PrepareInput resolve(const toml::table& table, const std::string& series) {
+  try {
+    io::check_sections(table, {"specimen", "material", "preparation"}, "[base]");
+    return io::read_prepare_input(table);
+  } catch (const InputError& e) {
+    throw InputError("base." + e.key(), fmt::format("{} (in series '{}')", e.what(), series));
+  }
+}
+
+} // namespace
+
+StudyPlan read_study(const std::string& path) {
+  const toml::table root = io::parse_toml_file(path);
+  io::check_sections(root, {"study", "base", "probe", "stiffness", "series"}, path);
+  StudyPlan plan;
+  io::TableReader study(table_at(root, "study"), "study");
+  plan.name = study.text("name", "study");
+  const auto default_measurements = study.strings("measurements", {"probe", "linear"}, measurement_names);
+  const double dense_friction = study.number("dense_friction", 0.0, 0.0, 10.0);
+  const double loose_friction = study.number("loose_friction", 0.5, 0.0, 10.0);
+  study.finish();
+  {
+    io::TableReader probe(table_at(root, "probe"), "probe");
+    plan.probe.strain_rate = probe.number("strain_rate_per_s", 5e-4, 1e-9, 1.0, "1/s");
+    plan.probe.gamma_levels = probe.numbers("gamma", {1e-6}, 1e-9, 1e-2);
+    plan.probe.check_rate = probe.flag("check_rate", false);
+    probe.finish();
+    io::TableReader stiffness(table_at(root, "stiffness"), "stiffness");
+    plan.stiffness_strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
+    stiffness.finish();
+  }
+  const toml::table* base_node = table_at(root, "base");
+  const toml::table base = base_node ? *base_node : toml::table{};
+
+  const toml::array* series = root.get("series") ? root.get("series")->as_array() : nullptr;
+  if (!series || series->empty())
+    throw InputError("series", "a study needs at least one [[series]] (name, sweep, values)");
+  std::map<std::string, int> index_of;
+  std::set<std::string> names;
+  const auto add = [&](const io::PrepareInput& in, const std::string& continues,
+                       const std::vector<std::string>& measurements, const RowSpec& row) {
+    const std::string id = specimen_id(in, continues);
+    auto [it, fresh] = index_of.emplace(id, static_cast<int>(plan.specimens.size()));
+    if (fresh) plan.specimens.push_back({id, in, continues, {}, {}});
+    SpecimenPlan& sp = plan.specimens[it->second];
+    for (const auto& m : measurements)
+      if (std::find(sp.measurements.begin(), sp.measurements.end(), m) == sp.measurements.end())
+        sp.measurements.push_back(m);
+    sp.rows.push_back(row);
+    return it->second;
+  };
+
+  for (std::size_t k = 0; k < series->size(); ++k) {
+    const std::string where = fmt::format("series[{}]", k);
+    const toml::table* t = (*series)[k].as_table();
+    if (!t) throw InputError(where, "must be a [[series]] table");
+    io::TableReader r(t, where);
+    const std::string name = r.text("name", fmt::format("series{}", k + 1));
+    if (!names.insert(name).second) throw InputError(r.dotted("name"), "two series share the name " + name);
+    const std::string sweep = r.choice("sweep", "", sweep_names);
+    if (sweep.empty()) throw InputError(r.dotted("sweep"), "is required (one of p0, friction, ...)");
+    std::vector<double> values = sweep == "base" ? std::vector<double>{0.0} : r.numbers("values", {}, -1e9, 1e9);
+    if (values.empty()) throw InputError(r.dotted("values"), "is required: the values the sweep takes");
+    const auto densities = r.strings("densities", {"dense"}, {"dense", "loose"});
+    const auto measurements = r.strings("measurements", default_measurements, measurement_names);
+    const bool include_random = r.flag("include_random", sweep == "deposition_angle");
+    r.finish();
+    if (sweep == "deposition_angle" && include_random) values.push_back(-1.0);
+    if (sweep == "p0") std::sort(values.begin(), values.end());
+    for (const std::string& density : sweep == "friction" ? std::vector<std::string>{"dense"} : densities) {
+      toml::table dense_or_loose = base;
+      if (!dense_or_loose.contains("preparation")) dense_or_loose.insert("preparation", toml::table{});
+      if (sweep != "friction")
+        dense_or_loose["preparation"].as_table()->insert_or_assign(
+            "friction", density == "dense" ? dense_friction : loose_friction);
+      Chain chain;
+      std::string previous;
+      for (double v : values) {
+        const io::PrepareInput in = resolve(with_sweep(dense_or_loose, sweep, v), name);
+        RowSpec row{name, sweep, density};
+        if (sweep == "friction")
+          row.density = v == dense_friction ? "dense" : (v == loose_friction ? "loose" : "intermediate");
+        const std::string continues = sweep == "p0" ? previous : "";
+        const int idx = add(in, continues, measurements, row);
+        if (sweep == "p0") {
+          previous = plan.specimens[idx].id;
+          chain.specimens.push_back(idx);
+        }
+      }
+      if (!chain.specimens.empty()) plan.chains.push_back(chain);
+    }
+  }
+  // Every specimen not in a pressure chain runs alone.
+  std::vector<bool> chained(plan.specimens.size(), false);
+  for (const auto& c : plan.chains)
+    for (int i : c.specimens) chained[i] = true;
+  for (std::size_t i = 0; i < plan.specimens.size(); ++i)
+    if (!chained[i]) plan.chains.push_back({{static_cast<int>(i)}});
+  plan.resolved = {{"name", plan.name},
+                   {"file", path},
+                   {"specimens", plan.specimens.size()},
+                   {"dense_friction", dense_friction},
+                   {"loose_friction", loose_friction},
+                   {"probe_strain_rate_per_s", plan.probe.strain_rate},
+                   {"probe_gamma", plan.probe.gamma_levels},
+                   {"base", io::to_json(resolve(with_sweep(base, "base", 0), "base"))}};
+  return plan;
+}
+
+} // namespace g0lab::study

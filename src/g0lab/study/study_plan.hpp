@@ -1,0 +1,48 @@
+// A study file resolved into the specimens it needs: each series sweeps one parameter over the
+// base specimen (for each density it names) and lists its measurements. Identical specimens of
+// different series are prepared once; a pressure series is a chain that recompresses one
+// specimen from each pressure to the next.
+#pragma once
+
+#include "g0lab/io/prepare_input.hpp"
+#include "g0lab/study/measure_jobs.hpp"
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace g0lab::study {
+
+// One row of the results before it is measured: which series it belongs to.
+struct RowSpec {
+  std::string series;
+  std::string sweep;   // "p0", "friction", "deposition_angle", "aspect_ratio", "particles", "seed", "base"
+  std::string density; // "dense", "loose", "intermediate"
+};
+
+struct SpecimenPlan {
+  std::string id;                 // folder name: readable label + hash of every input
+  io::PrepareInput input;
+  std::string continues;          // id of the specimen it recompresses (pressure chains), or ""
+  std::vector<std::string> measurements; // "probe", "linear"
+  std::vector<RowSpec> rows;
+};
+
+// Specimens that must run in order (a pressure chain) or alone.
+struct Chain {
+  std::vector<int> specimens; // indices into StudyPlan::specimens
+};
+
+struct StudyPlan {
+  std::string name;
+  nlohmann::json resolved; // the study file as read, for the report
+  std::vector<SpecimenPlan> specimens;
+  std::vector<Chain> chains;
+  ProbeOptions probe;
+  double stiffness_strain = 1e-6;
+};
+
+// Reads and validates a study file; every error names the key.
+StudyPlan read_study(const std::string& path);
+
+} // namespace g0lab::study

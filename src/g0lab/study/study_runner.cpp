@@ -1,0 +1,254 @@
+#include "g0lab/study/study_runner.hpp"
+
+#include "g0lab/core/error.hpp"
+#include "g0lab/core/parallel.hpp"
+#include "g0lab/io/atomic_file.hpp"
+#include "g0lab/io/results.hpp"
+#include "g0lab/linear/stiffness_solver.hpp"
+#include "g0lab/study/fits.hpp"
+#include "g0lab/study/specimen_job.hpp"
+#include "g0lab/study/study_plan.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+
+namespace g0lab::study {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
+  if (!fs::exists(file)) return false;
+  const auto j = io::read_json(file);
+  std::vector<double> levels;
+  for (const auto& l : j.value("levels", nlohmann::json::array())) levels.push_back(l.at("gamma"));
+  return j.value("strain_rate", 0.0) == o.strain_rate && j.contains("rate_check") == o.check_rate &&
+         levels.size() == o.gamma_levels.size();
+}
+
+bool stiffness_is_current(const fs::path& file, double strain) {
+  return fs::exists(file) && io::read_json(file).value("strain", -1.0) == strain;
+}
+
+// Prepares (or recompresses) and measures one specimen; skips whatever is already finished.
+void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path& root) {
+  const fs::path dir = root / "specimens" / sp.id;
+  if (!fs::exists(dir / "specimen")) {
+    const fs::path from = sp.continues.empty() ? fs::path{} : root / "specimens" / sp.continues;
+    prepare_to_directory(sp.input, dir, sp.id, from);
+  }
+  if (!fs::exists(dir / "analysis.json")) analyse_directory(dir);
+  for (const auto& m : sp.measurements) {
+    if (m == "probe" && !probe_is_current(dir / "probe.json", plan.probe))
+      probe_directory(dir, plan.probe);
+    if (m == "linear" && !stiffness_is_current(dir / "stiffness.json", plan.stiffness_strain)) {
+      linear::StiffnessOptions o;
+      o.strain = plan.stiffness_strain;
+      o.skin = sp.input.preparation.skin;
+      linear::run_stiffness_command(dir, o);
+    }
+  }
+}
+
+nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
+                           const std::vector<std::string>& errors) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (std::size_t k = 0; k < plan.specimens.size(); ++k) {
+    const SpecimenPlan& sp = plan.specimens[k];
+    const fs::path dir = root / "specimens" / sp.id;
+    const auto& g = sp.input.specimen.generation;
+    nlohmann::json common = {
+        {"specimen", sp.id},
+        {"aspect_ratio", sp.input.specimen.aspect_ratio},
+        {"orientation", g.deposition_angle ? "deposition" : "random"},
+        {"deposition_angle_deg", g.deposition_angle ? nlohmann::json(*g.deposition_angle * 180 / pi)
+                                                    : nlohmann::json(nullptr)},
+        {"friction_prep", sp.input.preparation.friction},
+        {"p0_kPa", sp.input.preparation.confining_pressure / 1e3},
+        {"particles", g.particles},
+        {"seed", g.seed}};
+    if (!errors[k].empty()) common["error"] = errors[k];
+    if (fs::exists(dir / "summary.json")) {
+      const auto summary = io::read_json(dir / "summary.json");
+      for (const char* key : {"e0", "cn_particle", "cn_sphere", "cn_particle_mech", "cn_sphere_mech",
+                              "orientation_anisotropy", "contact_normal_anisotropy", "steps"})
+        common[key] = summary.at(key);
+      common["prepare_wall_time_s"] = summary.at("wall_time_s");
+      if (summary.contains("continued_from")) common["continued_from"] = summary["continued_from"];
+    }
+    if (fs::exists(dir / "analysis.json"))
+      common["orientation_histogram"] = io::read_json(dir / "analysis.json").at("orientation_histogram");
+    for (const auto& m : sp.measurements) {
+      nlohmann::json row = common;
+      row["measurement"] = m;
+      const fs::path file = dir / (m == "probe" ? "probe.json" : "stiffness.json");
+      if (fs::exists(file)) {
+        const auto r = io::read_json(file);
+        row["G0_MPa"] = r.at("G0_MPa");
+        row["nu0"] = r.at("nu0");
+        row["measure_wall_time_s"] = m == "probe" ? r.at("wall_time_s") : r.at("solve_time_s");
+        if (m == "probe") {
+          row["sliding_fraction"] = r.at("sliding_fraction");
+          row["G0_secant_MPa"] = r.at("G0_secant_MPa");
+          if (r.contains("rate_check")) row["rate_change"] = r["rate_check"]["relative_change"];
+        }
+      } else {
+        row["G0_MPa"] = nullptr;
+        row["nu0"] = nullptr;
+      }
+      for (const RowSpec& spec : sp.rows) {
+        row["series"] = spec.series;
+        row["sweep"] = spec.sweep;
+        row["density"] = spec.density;
+        rows.push_back(row);
+      }
+    }
+  }
+  return rows;
+}
+
+void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
+  const std::vector<std::string> columns = {
+      "series", "sweep", "density", "measurement", "specimen", "aspect_ratio", "orientation",
+      "deposition_angle_deg", "friction_prep", "p0_kPa", "particles", "seed", "e0", "cn_particle",
+      "cn_sphere", "cn_particle_mech", "cn_sphere_mech", "orientation_anisotropy", "G0_MPa", "nu0",
+      "prepare_wall_time_s", "measure_wall_time_s", "error"};
+  std::string out;
+  for (std::size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + columns[c];
+  out += "\n";
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      if (c) out += ",";
+      if (!row.contains(columns[c]) || row[columns[c]].is_null()) continue;
+      const auto& v = row[columns[c]];
+      out += v.is_string() ? "\"" + v.get<std::string>() + "\"" : v.dump();
+    }
+    out += "\n";
+  }
+  io::write_atomically(path, out);
+}
+
+std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
+
+fs::path plots_dir() {
+  if (const char* env = std::getenv("G0LAB_PLOTS")) return env;
+  return fs::path(G0LAB_SOURCE_DIR) / "plots";
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+} // namespace
+
+void build_report(const fs::path& out) {
+  auto results = io::read_json(out / "results.json");
+  results["fits"] = study_fits(results.at("rows"));
+  io::write_json(results, out / "results.json");
+  for (const char* script : {"study_figures.py", "study_report.py"}) {
+    const std::string cmd = fmt::format("{} {} {}", python(), shell_quote((plots_dir() / script).string()),
+                                        shell_quote(out.string()));
+    if (std::system(cmd.c_str()) != 0)
+      throw RunError(fmt::format("{} failed (is python3-matplotlib installed?): {}", script, cmd));
+  }
+}
+
+int run_study(const std::string& study_file, const fs::path& out) {
+  const auto start = std::chrono::steady_clock::now();
+  const StudyPlan plan = read_study(study_file);
+  fs::create_directories(out / "specimens");
+  io::write_json(plan.resolved, out / "study.json");
+  io::ProgressDisplay::silence();
+
+  // Several specimens at once, one thread each, beat two threads inside one specimen (the
+  // per-step parallel regions of a few thousand clumps scale below 2x on two cores).
+  const int cores = thread_count();
+  const int workers = std::max(1, std::min<int>(cores, static_cast<int>(plan.chains.size())));
+  const int threads_per_worker = std::max(1, cores / workers);
+  std::vector<int> order(plan.chains.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  // Longest chains first, so the last worker does not start a long one alone.
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const auto cost = [&](int c) {
+      double sum = 0;
+      for (int i : plan.chains[c].specimens) sum += plan.specimens[i].input.specimen.generation.particles;
+      return sum;
+    };
+    return cost(a) > cost(b);
+  });
+  std::vector<std::string> errors(plan.specimens.size());
+  std::atomic<int> next{0};
+  std::mutex print;
+  int done = 0;
+  const int total = static_cast<int>(plan.specimens.size());
+  fmt::print("study '{}': {} specimens in {} chains, {} worker(s) x {} thread(s) -> {}\n", plan.name,
+             total, plan.chains.size(), workers, threads_per_worker, out.string());
+  std::fflush(stdout);
+  const auto work = [&] {
+#ifdef _OPENMP
+    omp_set_num_threads(threads_per_worker);
+#endif
+    for (int k; (k = next++) < static_cast<int>(order.size());) {
+      bool chain_failed = false;
+      for (int i : plan.chains[order[k]].specimens) {
+        const auto t0 = std::chrono::steady_clock::now();
+        std::string error;
+        if (chain_failed) {
+          error = "not run: an earlier specimen of its pressure chain failed";
+        } else {
+          try {
+            run_specimen(plan, plan.specimens[i], out);
+          } catch (const std::exception& e) {
+            error = e.what();
+            chain_failed = true;
+          }
+        }
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::lock_guard lock(print);
+        errors[i] = error;
+        ++done;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double eta = elapsed / done * (total - done);
+        fmt::print("[{}/{}] {} {} in {:.1f} s (elapsed {:.0f} s, ETA {:.0f} s)\n", done, total,
+                   plan.specimens[i].id, error.empty() ? "done" : "FAILED: " + error, seconds,
+                   elapsed, eta);
+        std::fflush(stdout);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+
+  nlohmann::json results;
+  results["study"] = plan.resolved;
+  results["study"]["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  results["study"]["threads"] = cores;
+  results["study"]["workers"] = workers;
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  results["study"]["created"] = stamp;
+  results["rows"] = result_rows(plan, out, errors);
+  results["fits"] = study_fits(results["rows"]);
+  io::write_json(results, out / "results.json");
+  write_results_csv(results["rows"], out / "results.csv");
+  build_report(out);
+  int failed = 0;
+  for (const auto& e : errors) failed += !e.empty();
+  fmt::print("study '{}' finished in {:.0f} s: {} specimens, {} failed; report: {}\n", plan.name,
+             results["study"]["wall_time_s"].get<double>(), total, failed,
+             (out / "report.html").string());
+  return failed;
+}
+
+} // namespace g0lab::study

@@ -1,0 +1,16 @@
+// `g0lab study`: runs every specimen of a study plan (resumably), collects the results, fits
+// and figures, and writes the report. `g0lab report` rebuilds the last three from results.json.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace g0lab::study {
+
+// Returns the number of specimens that failed (their errors are in results.json).
+int run_study(const std::string& study_file, const std::filesystem::path& out);
+
+// Fits, figures, report.md and report.html from out/results.json.
+void build_report(const std::filesystem::path& out);
+
+} // namespace g0lab::study
