@@ -1,0 +1,1066 @@
+#include "g0lab/linear/stiffness_solver.hpp"
+
+#include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/contact/contact_geometry.hpp"
+#include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/results.hpp"
+#include "g0lab/io/specimen_file.hpp"
+#include "g0lab/neighbor/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cholmod.h>
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <unsupported/Eigen/IterativeSolvers>
+
+namespace g0lab::linear {
+
+namespace {
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+using Mat7 = Eigen::Matrix<double, 7, 7>;
+using Mat36 = Eigen::Matrix<double, 3, 6>;
+using Mat3x12 = Eigen::Matrix<double, 3, 12>;
+using Row12 = Eigen::Matrix<double, 1, 12>;
+using Sparse = Eigen::SparseMatrix<double>;
+
+// A pivot, or an eigenvalue of a clump's own block, below this fraction of its diagonal scale is a
+// floppy mode: rounding leaves ~1e-14 there, the softest load-bearing modes stay above ~1e-6.
+constexpr double floppy_tolerance = 1e-9;
+// Relative diagonal shift of the pass that finds every floppy pivot after LL' stopped at one.
+constexpr double floppy_shift = 1e-12;
+// |Ft| >= mu Fn within this relative tolerance is at the Coulomb limit.
+constexpr double limit_tolerance = 1e-9;
+constexpr int max_slip_iterations = 30;
+constexpr int max_floppy_rounds = 50;
+constexpr double gmres_tolerance = 1e-12;
+// Most sliding contacts whose coupling is inverted exactly (memory: dofs x this many doubles).
+constexpr int max_woodbury = 1000;
+
+Mat3 cross_matrix(const Vec3& v) {
+  Mat3 m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+const char* axis_name(int axis) {
+  return axis == 0 ? "x" : axis == 1 ? "y" : "z";
+}
+std::string wall_name(int w) {
+  return fmt::format("{}{}", axis_name(w / 2), w % 2 ? '+' : '-');
+}
+
+// One touching contact, with everything the assembly needs.
+struct Contact {
+  int clump1 = -1, clump2 = -1; // clump2 = -1 for a wall contact
+  int wall = -1;
+  Vec3 normal;                   // from body 1 to body 2 (into the wall)
+  double kn = 0, kt = 0, fn = 0; // kt = 0: frictionless
+  Vec3 shear = Vec3::Zero();     // tangential force on body 1, in the tangent plane
+  Vec3 arm1, arm2;               // contact point minus the centroids
+  Vec3 centre1, centre2;         // subsphere centres minus the centroids
+  double reach1 = 0, reach2 = 0; // subsphere centre to contact point, r - overlap / 2
+  double distance = 0;           // between the subsphere centres
+  bool at_limit = false;
+};
+
+std::vector<Contact> gather_contacts(const Specimen& s, double skin) {
+  NeighborList list(skin);
+  list.seed_history(s.pair_history, s.wall_history);
+  list.build(s);
+  const double e_star = s.material.effective_young(), g_star = s.material.effective_shear();
+  const double mu = s.material.friction;
+  const auto& sph = s.spheres;
+  std::vector<Contact> out;
+  for (const ContactRecord& r : touching_contacts(s, list)) {
+    const bool wall = r.wall >= 0;
+    const auto g = wall ? contact::sphere_wall_geometry(sph, r.sphere1, s.box.walls[r.wall])
+                        : contact::sphere_pair_geometry(sph, r.sphere1, r.sphere2);
+    const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
+    Contact c;
+    c.clump1 = r.clump1;
+    c.clump2 = r.clump2;
+    c.wall = r.wall;
+    c.normal = g.normal;
+    c.kn = normal.stiffness;
+    c.fn = normal.force;
+    c.arm1 = g.arm1;
+    c.arm2 = g.arm2;
+    c.centre1 = sph.arm[r.sphere1];
+    c.reach1 = sph.radius[r.sphere1] - 0.5 * g.overlap;
+    if (!wall && mu > 0.0) {
+      c.kt = contact::mindlin_stiffness(g_star, normal.contact_radius);
+      // The stored shear is from the last force evaluation: carry it into the current plane.
+      c.shear = contact::carry_shear(r.force + c.fn * g.normal, g.normal, 0.0);
+      c.at_limit = c.shear.norm() >= mu * c.fn * (1.0 - limit_tolerance);
+    }
+    if (!wall) {
+      c.centre2 = sph.arm[r.sphere2];
+      c.reach2 = sph.radius[r.sphere2] - 0.5 * g.overlap;
+      c.distance = sph.radius[r.sphere1] + sph.radius[r.sphere2] - g.overlap;
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+// Contact-point displacement of a clump on its scaled DOFs (u, l theta): u + theta x arm.
+Mat36 point_map(const Vec3& arm, double length) {
+  Mat36 b;
+  b << Mat3::Identity(), -cross_matrix(arm) / length;
+  return b;
+}
+
+// The contact law's 3x3 tangent on the relative contact displacement d (force on body 1 is
+// -K d), split into a symmetric PSD part (factorised) and the sliding coupling: at the limit the
+// shear follows mu dFn along its direction t, and only the stiffness across t stays.
+void contact_law(const Contact& c, bool sliding, double mu, Mat3& sym, Mat3& nonsym) {
+  const Mat3 nn = c.normal * c.normal.transpose();
+  sym = c.kn * nn;
+  nonsym.setZero();
+  if (c.kt == 0.0)
+    return;
+  if (!sliding) {
+    sym += c.kt * (Mat3::Identity() - nn);
+    return;
+  }
+  const Vec3 t = c.shear.normalized();
+  const Vec3 across = c.normal.cross(t);
+  sym += c.kt * across * across.transpose();
+  nonsym = -mu * c.kn * t * c.normal.transpose();
+}
+
+// Geometric stiffness of a pair contact on the unscaled (u1, theta1, u2, theta2): the force
+// kernel linearised at constant contact law, i.e. the rotation of the normal (Fn and the shear
+// turn with it), the twist of the shear and the motion of the lever arms.
+Mat12 pair_geometric(const Contact& c) {
+  const Vec3& n = c.normal;
+  Mat3x12 centres; // increment of subsphere centre 2 minus centre 1
+  centres << -Mat3::Identity(), cross_matrix(c.centre1), Mat3::Identity(), -cross_matrix(c.centre2);
+  const Mat3x12 dn = (Mat3::Identity() - n * n.transpose()) * centres / c.distance;
+  Row12 twist = Row12::Zero();
+  twist.segment<3>(3) = 0.5 * n.transpose();
+  twist.segment<3>(9) = 0.5 * n.transpose();
+  const Mat3x12 dforce = -c.fn * dn - n * (c.shear.transpose() * dn) + n.cross(c.shear) * twist;
+  // arm = centre + reach n with reach = r - overlap / 2 and d(overlap) = -n . centres
+  Mat3x12 darm1 = 0.5 * n * n.transpose() * centres + c.reach1 * dn;
+  darm1.block<3, 3>(0, 3) -= cross_matrix(c.centre1);
+  Mat3x12 darm2 = -0.5 * n * n.transpose() * centres - c.reach2 * dn;
+  darm2.block<3, 3>(0, 9) -= cross_matrix(c.centre2);
+  const Vec3 f1 = c.shear - c.fn * n;
+  Mat12 dgen;
+  dgen.middleRows<3>(0) = dforce;
+  dgen.middleRows<3>(3) = -cross_matrix(f1) * darm1 + cross_matrix(c.arm1) * dforce;
+  dgen.middleRows<3>(6) = -dforce;
+  dgen.middleRows<3>(9) = cross_matrix(f1) * darm2 - cross_matrix(c.arm2) * dforce;
+  return -dgen;
+}
+
+struct PairBlocks {
+  Mat12 sym, nonsym;
+};
+struct WallBlocks {
+  Mat7 sym, nonsym; // DOFs: the clump's six, then the wall's
+};
+
+// lengths l1, l2 scale the rotations (theta' = l theta) so that all entries are in N/m.
+PairBlocks pair_blocks(const Contact& c, double l1, double l2, bool sliding, bool prestress,
+                       double mu) {
+  Mat3 ks, kn;
+  contact_law(c, sliding, mu, ks, kn);
+  Mat3x12 b;
+  b << point_map(c.arm1, l1), -point_map(c.arm2, l2);
+  PairBlocks out{b.transpose() * ks * b, b.transpose() * kn * b};
+  if (prestress) {
+    Eigen::Matrix<double, 12, 1> s = Eigen::Matrix<double, 12, 1>::Ones();
+    s.segment<3>(3).setConstant(1.0 / l1);
+    s.segment<3>(9).setConstant(1.0 / l2);
+    out.nonsym += s.asDiagonal() * pair_geometric(c) * s.asDiagonal();
+  }
+  return out;
+}
+
+WallBlocks wall_blocks(const Contact& c, double l1, bool prestress) {
+  Eigen::Matrix<double, 3, 7> b;
+  b << point_map(c.arm1, l1), -Vec3::Unit(c.wall / 2);
+  WallBlocks out{b.transpose() * (c.kn * c.normal * c.normal.transpose()) * b, Mat7::Zero()};
+  // The wall normal is fixed, so only the lever arm of -Fn n about the centroid turns.
+  if (prestress)
+    out.nonsym.block<3, 3>(3, 3) =
+        cross_matrix(c.fn * c.normal) * cross_matrix(c.centre1) / (l1 * l1);
+  return out;
+}
+
+// The load-bearing network: the contacts among the clumps left after removing rattlers, their
+// DOF numbering and the block sparsity pattern of the particle matrix (both triangles stored).
+struct Network {
+  std::vector<Contact> contacts;
+  std::vector<int> kept;              // per specimen clump: network index, -1 for a rattler
+  std::vector<double> length;         // rotation scale per network clump: its bounding radius
+  std::vector<int> at_limit;          // contacts at the Coulomb limit
+  std::array<double, 6> wall_force{}; // Fn summed over every touching wall contact, N
+  int rattlers = 0;
+  int pair_contacts = 0;
+  Sparse pattern;
+  std::vector<std::array<int, 6>> block_start; // value index of a block's top entry per column
+  std::vector<std::array<int, 4>> blocks;      // per contact: blocks 11, 12, 21, 22 (walls: 11)
+
+  int clumps() const { return static_cast<int>(length.size()); }
+  int dofs() const { return 6 * clumps(); }
+};
+
+Network build_network(const Specimen& s, double skin) {
+  Network net;
+  std::vector<Contact> all = gather_contacts(s, skin);
+  for (const Contact& c : all)
+    if (c.wall >= 0)
+      net.wall_force[c.wall] += c.fn;
+
+  // Peel clumps with fewer than two contacts until none is left: such a clump moves with its one
+  // neighbour and adds nothing, so removing it is exact.
+  const int n = static_cast<int>(s.clumps.size());
+  std::vector<std::vector<int>> touching(n);
+  for (int k = 0; k < static_cast<int>(all.size()); ++k) {
+    touching[all[k].clump1].push_back(k);
+    if (all[k].clump2 >= 0)
+      touching[all[k].clump2].push_back(k);
+  }
+  std::vector<int> degree(n), queue;
+  std::vector<char> removed(n, 0), contact_gone(all.size(), 0);
+  for (int c = 0; c < n; ++c) {
+    degree[c] = static_cast<int>(touching[c].size());
+    if (degree[c] < 2)
+      queue.push_back(c);
+  }
+  while (!queue.empty()) {
+    const int c = queue.back();
+    queue.pop_back();
+    if (removed[c])
+      continue;
+    removed[c] = 1;
+    ++net.rattlers;
+    for (int k : touching[c]) {
+      if (contact_gone[k])
+        continue;
+      contact_gone[k] = 1;
+      const int other = all[k].clump1 == c ? all[k].clump2 : all[k].clump1;
+      if (other >= 0 && !removed[other] && --degree[other] < 2)
+        queue.push_back(other);
+    }
+  }
+  net.kept.assign(n, -1);
+  for (int c = 0; c < n; ++c)
+    if (!removed[c]) {
+      net.kept[c] = net.clumps();
+      net.length.push_back(s.templates[s.clumps.template_id[c]].bounding_radius);
+    }
+  for (std::size_t k = 0; k < all.size(); ++k)
+    if (!contact_gone[k])
+      net.contacts.push_back(all[k]);
+  if (net.clumps() == 0)
+    throw RunError("stiffness: no load-bearing contact network (every clump is a rattler)");
+
+  // Blocks: the diagonal one of clump k has id k, then each ordered pair of distinct clumps.
+  std::vector<std::pair<int, int>> pairs;
+  for (const Contact& c : net.contacts) {
+    if (c.wall >= 0)
+      continue;
+    ++net.pair_contacts;
+    const int a = net.kept[c.clump1], b = net.kept[c.clump2];
+    pairs.emplace_back(a, b);
+    pairs.emplace_back(b, a);
+    if (c.at_limit)
+      net.at_limit.push_back(static_cast<int>(&c - net.contacts.data()));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  const auto block_id = [&](int a, int b) {
+    if (a == b)
+      return a;
+    const auto it = std::lower_bound(pairs.begin(), pairs.end(), std::make_pair(a, b));
+    return net.clumps() + static_cast<int>(it - pairs.begin());
+  };
+  std::vector<std::pair<int, int>> origin(net.clumps());
+  for (int k = 0; k < net.clumps(); ++k)
+    origin[k] = {k, k};
+  origin.insert(origin.end(), pairs.begin(), pairs.end());
+
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(origin.size() * 36);
+  for (const auto& [row, col] : origin)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i)
+        entries.emplace_back(6 * row + i, 6 * col + j, 0.0);
+  net.pattern.resize(net.dofs(), net.dofs());
+  net.pattern.setFromTriplets(entries.begin(), entries.end());
+  net.pattern.makeCompressed();
+  const int* outer = net.pattern.outerIndexPtr();
+  const int* inner = net.pattern.innerIndexPtr();
+  net.block_start.resize(origin.size());
+  for (std::size_t id = 0; id < origin.size(); ++id)
+    for (int j = 0; j < 6; ++j) {
+      const int col = 6 * origin[id].second + j;
+      net.block_start[id][j] = static_cast<int>(
+          std::lower_bound(inner + outer[col], inner + outer[col + 1], 6 * origin[id].first) -
+          inner);
+    }
+  for (const Contact& c : net.contacts) {
+    const int a = net.kept[c.clump1];
+    if (c.wall >= 0) {
+      net.blocks.push_back({a, -1, -1, -1});
+      continue;
+    }
+    const int b = net.kept[c.clump2];
+    net.blocks.push_back({a, block_id(a, b), block_id(b, a), b});
+  }
+  return net;
+}
+
+void add_block(Sparse& m, const std::array<int, 6>& start, const Mat6& block) {
+  double* v = m.valuePtr();
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 6; ++i)
+      v[start[j] + i] += block(i, j);
+}
+
+Mat6 read_block(const Sparse& m, const std::array<int, 6>& start) {
+  Mat6 block;
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 6; ++i)
+      block(i, j) = m.valuePtr()[start[j] + i];
+  return block;
+}
+
+// Adds a contact's particle blocks into m: its 12x12, or the clump's 6x6 of a 7x7 wall block.
+template <class Blocks> void scatter(const Network& net, int k, const Blocks& blocks, Sparse& m) {
+  const auto& id = net.blocks[k];
+  if (net.contacts[k].wall >= 0) {
+    add_block(m, net.block_start[id[0]], blocks.template topLeftCorner<6, 6>());
+    return;
+  }
+  add_block(m, net.block_start[id[0]], blocks.template block<6, 6>(0, 0));
+  add_block(m, net.block_start[id[1]], blocks.template block<6, 6>(0, 6));
+  add_block(m, net.block_start[id[2]], blocks.template block<6, 6>(6, 0));
+  add_block(m, net.block_start[id[3]], blocks.template block<6, 6>(6, 6));
+}
+
+// The factorised part of one slip set: symmetric particle matrix, particle-wall coupling
+// (symmetric: walls see only kn) and the wall block.
+struct Assembly {
+  Sparse sym;
+  Eigen::MatrixXd coupling; // dofs x 6
+  Mat6 walls = Mat6::Zero();
+};
+
+Assembly assemble_symmetric(const Network& net, const std::vector<char>& sliding, double mu) {
+  Assembly a{net.pattern, Eigen::MatrixXd::Zero(net.dofs(), 6)};
+  for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
+    const Contact& c = net.contacts[k];
+    const int p = net.kept[c.clump1];
+    if (c.wall >= 0) {
+      const Mat7 b = wall_blocks(c, net.length[p], false).sym;
+      scatter(net, k, b, a.sym);
+      a.coupling.block<6, 1>(6 * p, c.wall) += b.block<6, 1>(0, 6);
+      a.walls(c.wall, c.wall) += b(6, 6);
+      continue;
+    }
+    const int q = net.kept[c.clump2];
+    scatter(net, k, pair_blocks(c, net.length[p], net.length[q], sliding[k], false, mu).sym, a.sym);
+  }
+  return a;
+}
+
+// The rest of the tangent: the sliding coupling and, with prestress, the geometric stiffness.
+Sparse assemble_nonsymmetric(const Network& net, const std::vector<char>& sliding, bool prestress,
+                             double mu) {
+  Sparse m = net.pattern;
+  for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
+    const Contact& c = net.contacts[k];
+    const int p = net.kept[c.clump1];
+    if (c.wall >= 0) {
+      if (prestress)
+        scatter(net, k, wall_blocks(c, net.length[p], true).nonsym, m);
+      continue;
+    }
+    if (!sliding[k] && !prestress)
+      continue;
+    const int q = net.kept[c.clump2];
+    scatter(net, k, pair_blocks(c, net.length[p], net.length[q], sliding[k], prestress, mu).nonsym,
+            m);
+  }
+  return m;
+}
+
+// Fixes DOF d at zero: its row and column are cleared and, in the factorised matrix, its diagonal
+// set to `diagonal` (the pattern stays, so the symbolic analysis is reused).
+void constrain(Sparse& m, int d, double diagonal) {
+  const int* outer = m.outerIndexPtr();
+  const int* inner = m.innerIndexPtr();
+  double* v = m.valuePtr();
+  for (int e = outer[d]; e < outer[d + 1]; ++e) {
+    const int r = inner[e];
+    v[e] = (r == d) ? diagonal : 0.0;
+    const int* pos = std::lower_bound(inner + outer[r], inner + outer[r + 1], d);
+    if (r != d)
+      v[pos - inner] = 0.0;
+  }
+}
+
+// Null directions of each clump's own block: a clump mode that no contact resists (the twist of a
+// clump held by two contacts, the spin of a frictionless sphere) is a null vector of the whole
+// matrix. Returns one coordinate per direction, chosen by pivoted QR so that fixing them removes
+// exactly those directions.
+std::vector<int> local_floppy(const Network& net, const Sparse& sym, int free_per_clump) {
+  std::vector<int> out;
+  for (int k = 0; k < net.clumps(); ++k) {
+    const Eigen::MatrixXd block =
+        read_block(sym, net.block_start[k]).topLeftCorner(free_per_clump, free_per_clump);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(block);
+    const double scale = eig.eigenvalues().maxCoeff();
+    int nulls = 0;
+    while (nulls < free_per_clump && eig.eigenvalues()[nulls] <= floppy_tolerance * scale)
+      ++nulls;
+    if (nulls == 0)
+      continue;
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(
+        eig.eigenvectors().leftCols(nulls).transpose());
+    for (int i = 0; i < nulls; ++i)
+      out.push_back(6 * k + qr.colsPermutation().indices()[i]);
+  }
+  return out;
+}
+
+// Supernodal Cholesky factor (CHOLMOD) of the symmetric part, analysed once for the network's
+// pattern and refactorised per slip set. Its pivots expose the floppy modes. LL' stops at the
+// first non-positive pivot, so after such a failure the matrix is factorised once more with its
+// diagonal raised by floppy_shift (far below floppy_tolerance): that pass goes through every
+// pivot and finds all floppy modes at once. A shifted factor only detects; it never solves.
+class CholeskyFactor {
+public:
+  CholeskyFactor() {
+    cholmod_start(&common_);
+    common_.print = 0;
+    common_.supernodal = CHOLMOD_SUPERNODAL;
+  }
+  ~CholeskyFactor() {
+    if (factor_)
+      cholmod_free_factor(&factor_, &common_);
+    cholmod_finish(&common_);
+  }
+  CholeskyFactor(const CholeskyFactor&) = delete;
+  CholeskyFactor& operator=(const CholeskyFactor&) = delete;
+
+  // Factorises m (its upper triangle); returns the DOFs whose pivot is not positive or below
+  // floppy_tolerance times their diagonal entry. Empty: m is positive definite and factorised.
+  // `detect`: after a stop, run the shifted pass. It misses near-mechanisms spread so widely that
+  // the shift adds more than the tolerance to their pivot; those come one per call.
+  std::vector<int> factorize(Sparse& m, bool detect) {
+    std::vector<int> floppy = numeric(m);
+    if (factor_->minor == factor_->n || !detect)
+      return floppy;
+    std::vector<std::pair<double*, double>> diagonal;
+    for (int d = 0; d < m.cols(); ++d) {
+      double& v = m.coeffRef(d, d);
+      diagonal.emplace_back(&v, v);
+      v *= 1.0 + floppy_shift;
+    }
+    const std::vector<int> shifted = numeric(m);
+    for (const auto& [entry, value] : diagonal)
+      *entry = value;
+    for (int d : shifted)
+      if (std::find(floppy.begin(), floppy.end(), d) == floppy.end())
+        floppy.push_back(d);
+    return floppy;
+  }
+
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
+    Eigen::MatrixXd rhs = b;
+    cholmod_dense d{};
+    d.nrow = d.d = rhs.rows();
+    d.ncol = rhs.cols();
+    d.nzmax = rhs.size();
+    d.x = rhs.data();
+    d.xtype = CHOLMOD_REAL;
+    d.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense* out = cholmod_solve(CHOLMOD_A, factor_, &d, &common_);
+    if (!out)
+      throw RunError("stiffness: CHOLMOD solve failed");
+    Eigen::MatrixXd result =
+        Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(out->x), rhs.rows(), rhs.cols());
+    cholmod_free_dense(&out, &common_);
+    return result;
+  }
+
+  double nonzeros() const { return common_.lnz; }
+  int factorizations() const { return factorizations_; }
+
+private:
+  // One numeric factorisation: the floppy pivots among the columns it completed, plus the column
+  // where it stopped if it did.
+  std::vector<int> numeric(Sparse& m) {
+    cholmod_sparse a = view(m);
+    if (!factor_)
+      factor_ = cholmod_analyze(&a, &common_);
+    if (factor_)
+      cholmod_factorize(&a, factor_, &common_);
+    if (!factor_ || common_.status < CHOLMOD_OK || !factor_->is_super)
+      throw RunError(
+          fmt::format("stiffness: CHOLMOD factorisation failed (status {})", common_.status));
+    ++factorizations_;
+    const Eigen::VectorXd diagonal = m.diagonal();
+    const int minor = static_cast<int>(factor_->minor);
+    const int* perm = static_cast<const int*>(factor_->Perm);
+    const int* super = static_cast<const int*>(factor_->super);
+    const int* pi = static_cast<const int*>(factor_->pi);
+    const int* px = static_cast<const int*>(factor_->px);
+    const double* x = static_cast<const double*>(factor_->x);
+    std::vector<int> floppy;
+    for (std::size_t s = 0; s < factor_->nsuper; ++s) {
+      const int rows = pi[s + 1] - pi[s];
+      for (int k = super[s]; k < std::min(super[s + 1], minor); ++k) {
+        const double l = x[px[s] + (k - super[s]) * (rows + 1)];
+        if (l * l < floppy_tolerance * diagonal[perm[k]])
+          floppy.push_back(perm[k]);
+      }
+    }
+    if (minor < static_cast<int>(factor_->n))
+      floppy.push_back(perm[minor]);
+    return floppy;
+  }
+
+  static cholmod_sparse view(Sparse& m) {
+    cholmod_sparse a{};
+    a.nrow = m.rows();
+    a.ncol = m.cols();
+    a.nzmax = m.nonZeros();
+    a.p = m.outerIndexPtr();
+    a.i = m.innerIndexPtr();
+    a.x = m.valuePtr();
+    a.stype = 1; // upper triangle
+    a.itype = CHOLMOD_INT;
+    a.xtype = CHOLMOD_REAL;
+    a.dtype = CHOLMOD_DOUBLE;
+    a.sorted = 1;
+    a.packed = 1;
+    return a;
+  }
+
+  mutable cholmod_common common_;
+  cholmod_factor* factor_ = nullptr;
+  int factorizations_ = 0;
+};
+
+// Inverse of the sliding tangent M - U V^T, where M is the factorised symmetric part and each
+// sliding contact adds the rank-one coupling mu kn (B^T t)(B^T n)^T (normal displacement to shear
+// along t), by the Woodbury identity: exact, with one block solve for all sliding contacts. Above
+// max_woodbury of them it is M^-1 alone, and GMRES takes the coupling. With prestress it is the
+// GMRES preconditioner of the full tangent.
+class TangentInverse {
+public:
+  TangentInverse(const CholeskyFactor& factor, const Network& net, const std::vector<int>& sliding,
+                 const std::vector<char>& fixed, double mu)
+      : factor_(&factor) {
+    const int m = static_cast<int>(sliding.size());
+    if (m == 0 || m > max_woodbury)
+      return;
+    Eigen::MatrixXd u = Eigen::MatrixXd::Zero(net.dofs(), m);
+    std::vector<Eigen::Triplet<double>> entries;
+    for (int j = 0; j < m; ++j) {
+      const Contact& c = net.contacts[sliding[j]];
+      const int p = net.kept[c.clump1], q = net.kept[c.clump2];
+      Mat3x12 b;
+      b << point_map(c.arm1, net.length[p]), -point_map(c.arm2, net.length[q]);
+      const Eigen::Matrix<double, 12, 1> bt = b.transpose() * c.shear.normalized();
+      const Eigen::Matrix<double, 12, 1> bn = b.transpose() * c.normal;
+      for (int i = 0; i < 12; ++i) {
+        const int d = (i < 6 ? 6 * p : 6 * q - 6) + i;
+        if (fixed[d])
+          continue;
+        u(d, j) = mu * c.kn * bt[i];
+        entries.emplace_back(d, j, bn[i]);
+      }
+    }
+    v_.resize(net.dofs(), m);
+    v_.setFromTriplets(entries.begin(), entries.end());
+    z_ = factor.solve(u);
+    const Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(m, m) - v_.transpose() * z_;
+    capacitance_.compute(capacitance);
+    if (capacitance_.rcond() < floppy_tolerance)
+      throw RunError("stiffness: the sliding contacts leave a mechanism that the symmetric part "
+                     "does not show (singular sliding tangent)");
+  }
+
+  // True when solve() inverts the whole sliding tangent (no GMRES needed without prestress).
+  bool exact(const std::vector<int>& sliding) const { return sliding.empty() || z_.cols() > 0; }
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
+    Eigen::MatrixXd y = factor_->solve(b);
+    if (z_.cols() > 0)
+      y += z_ * capacitance_.solve(Eigen::MatrixXd(v_.transpose() * y));
+    return y;
+  }
+
+private:
+  const CholeskyFactor* factor_;
+  Sparse v_;                                         // B^T n per sliding contact
+  Eigen::MatrixXd z_;                                // M^-1 U
+  Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_; // I - V^T M^-1 U
+};
+
+// Eigen's GMRES interface around a TangentInverse.
+class Preconditioner {
+public:
+  void attach(const TangentInverse* inverse) { inverse_ = inverse; }
+  template <class M> Preconditioner& analyzePattern(const M&) { return *this; }
+  template <class M> Preconditioner& factorize(const M&) { return *this; }
+  template <class M> Preconditioner& compute(const M&) { return *this; }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return inverse_->solve(b); }
+  Eigen::ComputationInfo info() const { return Eigen::Success; }
+
+private:
+  const TangentInverse* inverse_ = nullptr;
+};
+
+// Response of one tangent to unit wall displacements, column by column as load cases need them:
+// wall stiffness S (generalised wall forces per wall displacement, particles in equilibrium) and
+// the particle DOFs per wall displacement.
+struct Response {
+  Mat6 walls = Mat6::Zero();
+  Eigen::MatrixXd particles; // dofs x 6, scaled DOFs
+  std::array<bool, 6> computed{};
+  int floppy = 0;
+};
+
+constexpr std::array<int, 6> all_walls{0, 1, 2, 3, 4, 5};
+
+class Solver {
+public:
+  Solver(const Network& net, const Material& material, bool rotation_locked)
+      : net_(net), mu_(material.friction), rotation_locked_(rotation_locked) {}
+
+  // The tangent of slip set `sliding`, with at least the columns of `walls` computed.
+  template <class Walls>
+  const Response& response(const std::vector<int>& sliding, bool prestress, const Walls& walls) {
+    Response& r = cache_[std::make_pair(sliding, prestress)];
+    std::vector<int> missing;
+    for (int w : walls)
+      if (!r.computed[w])
+        missing.push_back(w);
+    if (missing.empty())
+      return r;
+    prepare(sliding);
+    r.floppy = floppy_;
+    if (r.particles.size() == 0)
+      r.particles.setZero(net_.dofs(), 6);
+    Eigen::MatrixXd rhs(net_.dofs(), missing.size());
+    for (std::size_t i = 0; i < missing.size(); ++i)
+      rhs.col(i) = -assembly_.coupling.col(missing[i]);
+    const TangentInverse inverse(factor_, net_, sliding, fixed_, mu_);
+    Eigen::MatrixXd x(net_.dofs(), missing.size());
+    if (!prestress && inverse.exact(sliding)) {
+      x = inverse.solve(rhs);
+    } else {
+      Sparse k = assemble_nonsymmetric(net_, flags(sliding), prestress, mu_);
+      for (int d = 0; d < net_.dofs(); ++d)
+        if (fixed_[d])
+          constrain(k, d, 0.0);
+      k += assembly_.sym;
+      Eigen::GMRES<Sparse, Preconditioner> gmres;
+      gmres.preconditioner().attach(&inverse);
+      gmres.setTolerance(gmres_tolerance);
+      gmres.setMaxIterations(1000);
+      gmres.set_restart(100);
+      gmres.compute(k);
+      for (std::size_t i = 0; i < missing.size(); ++i) {
+        x.col(i) = gmres.solve(rhs.col(i));
+        if (gmres.info() != Eigen::Success)
+          throw RunError(fmt::format(
+              "stiffness: GMRES on the {} tangent did not converge ({} iterations, error {:.2g})",
+              prestress ? "prestressed" : "sliding", gmres.iterations(), gmres.error()));
+      }
+    }
+    for (std::size_t i = 0; i < missing.size(); ++i) {
+      const int w = missing[i];
+      r.particles.col(w) = x.col(i);
+      r.walls.col(w) = assembly_.walls.col(w) + assembly_.coupling.transpose() * x.col(i);
+      r.computed[w] = true;
+    }
+    return r;
+  }
+
+  int factorizations() const { return factor_.factorizations(); }
+  double factor_nonzeros() const { return factor_.nonzeros(); }
+
+private:
+  std::vector<char> flags(const std::vector<int>& sliding) const {
+    std::vector<char> f(net_.contacts.size(), 0);
+    for (int k : sliding)
+      f[k] = 1;
+    return f;
+  }
+
+  // Assembles, constrains and factorises the symmetric part of slip set `sliding`.
+  void prepare(const std::vector<int>& sliding) {
+    if (prepared_ && sliding == prepared_slip_)
+      return;
+    assembly_ = assemble_symmetric(net_, flags(sliding), mu_);
+    const int n = net_.dofs();
+    const double diagonal = assembly_.sym.diagonal().mean();
+    fixed_.assign(n, 0);
+    floppy_ = 0;
+    const auto fix = [&](int d) {
+      fixed_[d] = 1;
+      constrain(assembly_.sym, d, diagonal);
+      assembly_.coupling.row(d).setZero();
+    };
+    // Rotation-locked clumps keep their orientation, as the time stepper does.
+    const int free_per_clump = rotation_locked_ ? 3 : 6;
+    for (int d : local_floppy(net_, assembly_.sym, free_per_clump)) {
+      fix(d);
+      ++floppy_;
+    }
+    if (rotation_locked_)
+      for (int d = 0; d < n; ++d)
+        if (d % 6 >= 3)
+          fix(d);
+    bool detect = true;
+    for (int round = 0;; ++round) {
+      const std::vector<int> floppy = factor_.factorize(assembly_.sym, detect);
+      if (floppy.empty())
+        break;
+      detect = floppy.size() > 1; // the shifted pass found more than the stop: worth repeating
+      if (round == max_floppy_rounds)
+        throw RunError(fmt::format("stiffness: still singular after fixing {} floppy modes in {} "
+                                   "rounds: more near-mechanisms than the pivot test resolves",
+                                   floppy_, round + 1));
+      for (int d : floppy) {
+        fix(d);
+        ++floppy_;
+      }
+    }
+    prepared_ = true;
+    prepared_slip_ = sliding;
+  }
+
+  const Network& net_;
+  double mu_;
+  bool rotation_locked_;
+  CholeskyFactor factor_;
+  Assembly assembly_;
+  std::vector<char> fixed_;
+  int floppy_ = 0;
+  bool prepared_ = false;
+  std::vector<int> prepared_slip_;
+  std::map<std::pair<std::vector<int>, bool>, Response> cache_;
+};
+
+// The box as the walls measure it.
+struct Boundary {
+  std::array<double, 3> length{}, area{}, stress{};
+  std::array<double, 6> inward{};
+};
+
+Boundary boundary(const Specimen& s, const Network& net) {
+  Boundary b;
+  for (int a = 0; a < 3; ++a) {
+    b.length[a] = s.box.length(a);
+    b.area[a] = s.box.area(a);
+    b.stress[a] = 0.5 * (net.wall_force[2 * a] + net.wall_force[2 * a + 1]) / b.area[a];
+  }
+  for (int w = 0; w < 6; ++w)
+    b.inward[w] = s.box.walls[w].inward_sign();
+  return b;
+}
+
+// Triaxial: the axial walls move in by strain * L / 2 each, each lateral pair keeps its stress
+// (lower wall fixed: the assembly may translate freely between two force-controlled walls).
+// Uniaxial: the axial walls move, the other four stay.
+struct LoadCase {
+  int axis;
+  bool triaxial;
+
+  // The walls that move: the axial pair and, in the triaxial probe, the upper lateral walls.
+  std::vector<int> moving() const {
+    std::vector<int> walls{2 * axis, 2 * axis + 1};
+    if (triaxial)
+      for (int b : {(axis + 1) % 3, (axis + 2) % 3})
+        walls.push_back(2 * b + 1);
+    return walls;
+  }
+};
+
+Vec6 strain_row(int axis, const Boundary& b) {
+  Vec6 r = Vec6::Zero();
+  r[2 * axis] = 1.0 / b.length[axis];
+  r[2 * axis + 1] = -1.0 / b.length[axis];
+  return r;
+}
+
+Vec6 wall_displacements(const Mat6& s, const LoadCase& load, double strain, bool prestress,
+                        const Boundary& b) {
+  Mat6 a = Mat6::Zero();
+  Vec6 rhs = Vec6::Zero();
+  const double h = 0.5 * strain * b.length[load.axis];
+  for (int w = 0; w < 6; ++w) {
+    const int axis = w / 2;
+    const bool lower = w % 2 == 0;
+    if (axis == load.axis || !load.triaxial || lower) {
+      a(w, w) = 1.0;
+      if (axis == load.axis)
+        rhs[w] = lower ? h : -h;
+      continue;
+    }
+    if (s(w, w) <= 0.0)
+      throw RunError(fmt::format("stiffness: the {} wall touches no load-bearing clump, so the "
+                                 "constant-stress boundary of the {} probe is undetermined",
+                                 wall_name(w), axis_name(load.axis)));
+    // Compressive force increment = stress x area increment (zero without prestress).
+    a.row(w) = b.inward[w] * s.row(w);
+    if (prestress)
+      for (int c = 0; c < 3; ++c)
+        if (c != axis)
+          a.row(w) += b.stress[axis] * b.area[axis] * strain_row(c, b).transpose();
+  }
+  return a.fullPivLu().solve(rhs);
+}
+
+struct Increment {
+  Vec3 strain, stress; // compression positive
+};
+
+Increment increments(const Mat6& s, const Vec6& w, bool prestress, const Boundary& b) {
+  const Vec6 f = s * w;
+  Increment inc;
+  for (int a = 0; a < 3; ++a) {
+    inc.strain[a] = strain_row(a, b).dot(w);
+    inc.stress[a] =
+        0.5 * (b.inward[2 * a] * f[2 * a] + b.inward[2 * a + 1] * f[2 * a + 1]) / b.area[a];
+  }
+  // d(F / A) = dF / A - sigma dA / A with dA / A = -(the two other strains).
+  if (prestress)
+    for (int a = 0; a < 3; ++a)
+      inc.stress[a] += b.stress[a] * (inc.strain.sum() - inc.strain[a]);
+  return inc;
+}
+
+// Contacts at the limit that the increment x loads further: the elastic trial shear along the
+// slip direction grows faster than mu dFn. Neutral loading (within rounding) sticks.
+std::vector<int> loaded_further(const Network& net, const Eigen::VectorXd& x, double mu) {
+  std::vector<int> out;
+  for (int k : net.at_limit) {
+    const Contact& c = net.contacts[k];
+    const int p = net.kept[c.clump1], q = net.kept[c.clump2];
+    const Vec3 d = point_map(c.arm1, net.length[p]) * x.segment<6>(6 * p) -
+                   point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
+    const double shear_rate = -c.kt * c.shear.normalized().dot(d);
+    const double cap_rate = mu * c.kn * c.normal.dot(d);
+    if (shear_rate - cap_rate > limit_tolerance * (std::abs(shear_rate) + std::abs(cap_rate)))
+      out.push_back(k);
+  }
+  return out;
+}
+
+struct LoadAnswer {
+  Increment no_slip, answer;
+  std::vector<int> sliding;
+  int iterations = 0;
+  bool converged = true;
+  int floppy = 0;
+};
+
+// Iterates the sliding set of one load case from `start` until it reproduces itself.
+LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
+                      double strain, bool prestress, std::vector<int> start, double mu) {
+  LoadAnswer p;
+  const Response& plain = solver.response({}, prestress, all_walls);
+  p.no_slip = increments(plain.walls, wall_displacements(plain.walls, load, strain, prestress, b),
+                         prestress, b);
+  std::vector<std::vector<int>> seen;
+  p.sliding = std::move(start);
+  for (;; ++p.iterations) {
+    const Response& r = solver.response(p.sliding, prestress, load.moving());
+    const Vec6 w = wall_displacements(r.walls, load, strain, prestress, b);
+    p.answer = increments(r.walls, w, prestress, b);
+    p.floppy = r.floppy;
+    std::vector<int> next = loaded_further(net, r.particles * w, mu);
+    if (next == p.sliding)
+      return p;
+    seen.push_back(p.sliding);
+    if (p.iterations == max_slip_iterations ||
+        std::find(seen.begin(), seen.end(), next) != seen.end()) {
+      p.converged = false;
+      return p;
+    }
+    p.sliding = std::move(next);
+  }
+}
+
+struct Moduli {
+  double g0, nu0;
+};
+
+Moduli moduli(const Increment& inc, int axis) {
+  const double lateral = inc.strain.sum() - inc.strain[axis];
+  const double gamma = inc.strain[axis] - 0.5 * lateral;
+  return {0.5 * inc.stress[axis] / gamma, -lateral / (2.0 * inc.strain[axis])};
+}
+
+void check_options(const Specimen& s, const StiffnessOptions& o) {
+  std::vector<int> axes = o.axes;
+  std::sort(axes.begin(), axes.end());
+  if (std::adjacent_find(axes.begin(), axes.end()) != axes.end() ||
+      std::any_of(axes.begin(), axes.end(), [](int a) { return a < 0 || a > 2; }))
+    throw InputError("stiffness.axes", "must be distinct axes 0 (x), 1 (y) or 2 (z)");
+  if (!std::isfinite(o.strain) || o.strain == 0.0 || std::abs(o.strain) > 1e-3)
+    throw InputError("stiffness.strain",
+                     fmt::format("must be non-zero with magnitude at most 1e-3, got {}", o.strain));
+  if (!std::isfinite(o.skin) || o.skin < 0.0)
+    throw InputError("stiffness.skin", fmt::format("must be >= 0 m, got {}", o.skin));
+  if (s.material.wall_friction != 0.0)
+    throw RunError(fmt::format("stiffness: the probe's walls are frictionless, but this specimen "
+                               "has wall friction {}",
+                               s.material.wall_friction));
+}
+
+nlohmann::json to_json_mpa(const std::array<Vec3, 3>& columns) {
+  Mat3 m;
+  for (int j = 0; j < 3; ++j)
+    m.col(j) = columns[j] / 1e6;
+  return io::to_json(m);
+}
+
+} // namespace
+
+nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  check_options(specimen, options);
+  const double mu = specimen.material.friction;
+  const Network net = build_network(specimen, options.skin);
+  const Boundary box = boundary(specimen, net);
+  Solver solver(net, specimen.material, specimen.rotation_locked);
+  const double strain = options.strain;
+  // The no-slip tangents are shared by every load case: all their columns first, while their
+  // factor is the current one.
+  solver.response({}, false, all_walls);
+  if (options.prestress)
+    solver.response({}, true, all_walls);
+
+  nlohmann::json report;
+  for (int axis : options.axes) {
+    const LoadCase load{axis, true};
+    const LoadAnswer p = solve_load(solver, net, box, load, strain, false, {}, mu);
+    const Moduli m = moduli(p.answer, axis), m0 = moduli(p.no_slip, axis);
+    nlohmann::json j = {{"G0_MPa", m.g0 / 1e6},
+                        {"nu0", m.nu0},
+                        {"G0_no_slip_MPa", m0.g0 / 1e6},
+                        {"nu0_no_slip", m0.nu0},
+                        {"sliding_contacts", p.sliding.size()},
+                        {"slip_iterations", p.iterations},
+                        {"slip_converged", p.converged},
+                        {"floppy_modes", p.floppy}};
+    if (options.prestress) {
+      const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);
+      const Moduli mg = moduli(g.answer, axis), mg0 = moduli(g.no_slip, axis);
+      j["G0_prestress_MPa"] = mg.g0 / 1e6;
+      j["nu0_prestress"] = mg.nu0;
+      j["G0_prestress_no_slip_MPa"] = mg0.g0 / 1e6;
+      j["prestress_change"] = mg.g0 / m.g0 - 1.0;
+      j["sliding_contacts_prestress"] = g.sliding.size();
+    }
+    report[axis_name(axis)] = j;
+  }
+  if (!options.axes.empty()) {
+    const nlohmann::json& first = report[axis_name(options.axes.front())];
+    report["axis"] = axis_name(options.axes.front());
+    for (const char* key : {"G0_MPa", "nu0", "G0_prestress_MPa", "prestress_change"})
+      if (first.contains(key))
+        report[key] = first[key];
+  }
+
+  std::array<Vec3, 3> normal, normal_no_slip, normal_prestress;
+  std::array<std::size_t, 3> normal_sliding{};
+  for (int j = 0; j < 3; ++j) {
+    const LoadAnswer p = solve_load(solver, net, box, {j, false}, strain, false, {}, mu);
+    normal[j] = p.answer.stress / p.answer.strain[j];
+    normal_no_slip[j] = p.no_slip.stress / p.no_slip.strain[j];
+    normal_sliding[j] = p.sliding.size();
+    if (options.prestress) {
+      const LoadAnswer g = solve_load(solver, net, box, {j, false}, strain, true, p.sliding, mu);
+      normal_prestress[j] = g.answer.stress / g.answer.strain[j];
+    }
+  }
+  report["normal_stiffness_MPa"] = to_json_mpa(normal);
+  report["normal_stiffness_no_slip_MPa"] = to_json_mpa(normal_no_slip);
+  report["normal_stiffness_sliding_contacts"] = normal_sliding;
+  report["normal_stiffness_definition"] =
+      "d_sigma_i/d_eps_j; column j: uniaxial strain along j, the other four walls fixed";
+  if (options.prestress)
+    report["normal_stiffness_prestress_MPa"] = to_json_mpa(normal_prestress);
+
+  report["strain"] = strain;
+  report["prestress"] = options.prestress;
+  report["rotation_locked"] = specimen.rotation_locked;
+  report["contacts"] = net.pair_contacts;
+  report["wall_contacts"] = net.contacts.size() - net.pair_contacts;
+  report["contacts_at_limit"] = net.at_limit.size();
+  report["rattlers_removed"] = net.rattlers;
+  report["floppy_modes"] = solver.response({}, false, all_walls).floppy;
+  report["dofs"] = net.dofs() + 6;
+  report["nonzeros"] = net.pattern.nonZeros();
+  report["factor_nonzeros"] = solver.factor_nonzeros();
+  report["factorizations"] = solver.factorizations();
+  report["solve_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOptions& options) {
+  const Specimen specimen = io::load_specimen(dir / "specimen");
+  const nlohmann::json report = stiffness_report(specimen, options);
+  io::write_json(report, dir / "stiffness.json");
+  std::string moduli;
+  for (int axis : options.axes) {
+    const auto& j = report[axis_name(axis)];
+    moduli += fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding), ", axis_name(axis),
+                          j["G0_MPa"].get<double>(), j["nu0"].get<double>(),
+                          j["sliding_contacts"].get<int>());
+  }
+  fmt::print("stiffness: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n", moduli,
+             report["dofs"].get<int>(), report["rattlers_removed"].get<int>(),
+             report["floppy_modes"].get<int>(), report["solve_time_s"].get<double>(),
+             (dir / "stiffness.json").string());
+}
+
+Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double skin, bool prestress) {
+  const double mu = specimen.material.friction;
+  const int walls = 6 * static_cast<int>(specimen.clumps.size());
+  std::vector<Eigen::Triplet<double>> entries;
+  for (const Contact& c : gather_contacts(specimen, skin)) {
+    std::vector<int> dof;
+    for (int i = 0; i < 6; ++i)
+      dof.push_back(6 * c.clump1 + i);
+    Eigen::MatrixXd k;
+    if (c.wall >= 0) {
+      const WallBlocks b = wall_blocks(c, 1.0, prestress);
+      k = b.sym + b.nonsym;
+      dof.push_back(walls + c.wall);
+    } else {
+      const PairBlocks b = pair_blocks(c, 1.0, 1.0, false, prestress, mu);
+      k = b.sym + b.nonsym;
+      for (int i = 0; i < 6; ++i)
+        dof.push_back(6 * c.clump2 + i);
+    }
+    for (int j = 0; j < k.cols(); ++j)
+      for (int i = 0; i < k.rows(); ++i)
+        entries.emplace_back(dof[i], dof[j], k(i, j));
+  }
+  Eigen::SparseMatrix<double> m(walls + 6, walls + 6);
+  m.setFromTriplets(entries.begin(), entries.end());
+  return m;
+}
+
+} // namespace g0lab::linear

@@ -1,0 +1,61 @@
+// Linear response of a specimen's contact network (DESIGN.md section 3): the tangent stiffness of
+// the Hertz-Mindlin contacts on 6 DOF per clump (translation, small rotation about the centroid)
+// plus one translational DOF per wall, solved for the drained triaxial probe along each axis and
+// for uniaxial strain along each axis, without time stepping.
+//
+// What is solved:
+// - per clump-clump contact K_c = kn n(x)n + kt (I - n(x)n) on the relative displacement of the
+//   contact points (u + theta x arm); sphere-wall contacts normal-only (the probe's walls are
+//   frictionless); kn and kt from contact/hertz_mindlin.hpp.
+// - rattlers (clumps with fewer than 2 contacts, peeled iteratively) are removed: a dangling clump
+//   adds no stiffness, so this is exact. Floppy modes that remain are fixed explicitly and counted:
+//   first the null directions of each clump's own 6x6 block (e.g. the twist of a clump held by two
+//   contacts), then every (near-)zero pivot of the Cholesky factor. Both are exact null vectors of
+//   the PSD stiffness, so fixing them changes no wall force or strain.
+// - contacts at the Coulomb limit slide (kt removed along the slip direction, the shear following
+//   mu dFn) where the solved increment loads them further and stick where it unloads them; the set
+//   is iterated to a fixed point per load case. The sliding coupling (rank one per contact, not
+//   symmetric) is inverted exactly by the Woodbury identity on the Cholesky factor; the optional
+//   geometric (prestress) stiffness by GMRES preconditioned with that inverse. The floppy modes
+//   are those of the symmetric part and stay fixed in the prestressed solve.
+// - this is the tangent at vanishing strain: contacts that are near (not at) the limit and reach
+//   it during a finite probe are not followed, so a specimen with many of them (loose, prepared
+//   with friction) is stiffer here than in a dynamic probe to gamma = 1e-6.
+#pragma once
+
+#include "g0lab/state/specimen.hpp"
+
+#include <Eigen/Sparse>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace g0lab::linear {
+
+struct StiffnessOptions {
+  bool prestress = false;            // also solve with the geometric stiffness of the forces
+  std::vector<int> axes = {2, 0, 1}; // triaxial probe axes; the first one is the top-level answer
+  double strain = 1e-6;              // prescribed axial strain, compression positive
+  double skin = 1e-4;                // neighbour-list skin used to find the touching contacts, m
+};
+
+// The stiffness report (all moduli in MPa): top level "G0_MPa", "nu0" of the first probe axis;
+// per axis ("x", "y", "z") G0 and nu0 with sliding and with no slip, the sliding set and its
+// iteration count; "normal_stiffness_MPa" d_sigma_i/d_eps_j, column j from uniaxial strain along
+// j with the other four walls fixed (with sliding, and "normal_stiffness_no_slip_MPa"); matrix
+// size, rattlers, floppy modes and solve time. With prestress the geometric stiffness and the
+// change of the wall areas under the constant lateral stress are added ("G0_prestress_MPa",
+// "prestress_change" = G0_prestress / G0 - 1). Clumps stay rotation-free if the specimen has
+// rotation_locked. Throws InputError for bad options, RunError for a specimen it cannot solve.
+nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
+
+// `g0lab stiffness DIR`: loads DIR/specimen, writes DIR/stiffness.json and prints one line.
+void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOptions& options);
+
+// No-slip tangent of every touching contact (rattlers kept, no constraints) on the unscaled DOFs
+// (u, theta) of each clump followed by the six walls (displacement along +axis): the increment of
+// the generalised contact forces (force, torque about the centroid, force on a wall along +axis)
+// is -K dq. With prestress the geometric stiffness is included. For tests and diagnostics.
+Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double skin, bool prestress);
+
+} // namespace g0lab::linear

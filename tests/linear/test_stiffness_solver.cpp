@@ -1,0 +1,448 @@
+#include "g0lab/linear/stiffness_solver.hpp"
+
+#include "../support/lattice.hpp"
+#include "g0lab/contact/contact_forces.hpp"
+#include "g0lab/contact/contact_geometry.hpp"
+#include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/results.hpp"
+#include "g0lab/io/specimen_file.hpp"
+#include "g0lab/neighbor/neighbor_list.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+namespace g0lab::linear {
+namespace {
+
+constexpr double radius = 1e-3;
+constexpr double p0 = 500e3;
+constexpr double skin = 1e-4;
+constexpr std::array<int, 3> counts{4, 3, 5};
+const char* const names[3] = {"x", "y", "z"};
+// The lattice's mechanisms: in each layer normal to an axis the spheres can counter-rotate about
+// that axis like gears (no slip at the in-layer contacts, pure twist at the others, frictionless
+// walls), one mode per layer. Only the factor's zero pivots find them.
+constexpr int lattice_gear_modes = counts[0] + counts[1] + counts[2];
+
+double e_star(const Material& m) {
+  return m.shear_modulus / (1.0 - m.poisson_ratio);
+}
+// Hertz inverted: the overlap that carries `force`.
+double overlap_for(double force, double r_star, const Material& m) {
+  return std::pow(3.0 * force / (4.0 * e_star(m) * std::sqrt(r_star)), 2.0 / 3.0);
+}
+double normal_stiffness(double overlap, double r_star, const Material& m) {
+  return 2.0 * e_star(m) * std::sqrt(r_star * overlap);
+}
+
+Specimen lattice() {
+  return test::simple_cubic_lattice(counts[0], counts[1], counts[2], radius, p0, Material{});
+}
+test::SimpleCubicGeometry lattice_geometry() {
+  return test::simple_cubic_geometry(counts[0], counts[1], counts[2], radius, p0, Material{});
+}
+
+TEST(StiffnessSolver, SimpleCubicLatticeGivesTheAnalyticalModuli) {
+  const nlohmann::json report = stiffness_report(lattice(), {});
+  const auto g = lattice_geometry();
+  for (int a = 0; a < 3; ++a) {
+    SCOPED_TRACE(names[a]);
+    const double expected =
+        test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}, a) / 1e6;
+    const auto& probe = report[names[a]];
+    EXPECT_NEAR(probe["G0_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+    EXPECT_NEAR(probe["G0_no_slip_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+    EXPECT_LT(std::abs(probe["nu0"].get<double>()), 1e-9);
+    EXPECT_EQ(probe["sliding_contacts"], 0);
+    // No Poisson coupling: the normal stiffness block is diagonal with the chain moduli.
+    const auto& d = report["normal_stiffness_MPa"];
+    const double daa = d[a][a].get<double>();
+    EXPECT_NEAR(daa / (g.chain_modulus(a) / 1e6) - 1.0, 0.0, 1e-6);
+    for (int b = 0; b < 3; ++b) {
+      if (b != a) {
+        EXPECT_LT(std::abs(d[b][a].get<double>()), 1e-9 * daa);
+      }
+    }
+  }
+  EXPECT_EQ(report["G0_MPa"], report["z"]["G0_MPa"]);
+  EXPECT_EQ(report["rattlers_removed"], 0);
+  EXPECT_EQ(report["floppy_modes"], lattice_gear_modes);
+  EXPECT_EQ(report["dofs"], 6 * counts[0] * counts[1] * counts[2] + 6);
+}
+
+TEST(StiffnessSolver, RattlersArePeeledIterativelyAndLeaveG0Unchanged) {
+  Specimen s = lattice();
+  const auto g = lattice_geometry();
+  const double small = 0.3 * s.templates[0].sphere_radii[0];
+  s.templates.push_back(shape::collinear_template(1.0, 1, small));
+  const Vec3 corner = s.clumps.position[0];
+  const Vec3 diagonal = Vec3::Ones().normalized();
+  const double gap = 1e-3 * small; // overlap of each contact of the loose spheres
+  // Loose sphere 1 touches lattice sphere 0 and loose sphere 2, which touches nothing else: 2 goes
+  // first, then 1. Loose sphere 3 floats in the next cell's void.
+  const Vec3 first = corner + (g.radius + small - gap) * diagonal;
+  s.add_clump(1, first, Quat::Identity());
+  s.add_clump(1, first + (2.0 * small - gap) * diagonal, Quat::Identity());
+  s.add_clump(1, corner + 1.5 * Vec3(g.spacing[0], g.spacing[1], g.spacing[2]), Quat::Identity());
+
+  const nlohmann::json report = stiffness_report(s, {});
+  EXPECT_EQ(report["rattlers_removed"], 3);
+  EXPECT_EQ(report["floppy_modes"], lattice_gear_modes);
+  EXPECT_EQ(report["dofs"], 6 * counts[0] * counts[1] * counts[2] + 6);
+  const double expected =
+      test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}) / 1e6;
+  EXPECT_NEAR(report["G0_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+}
+
+// Two spheres whose contact normal is at 45 degrees in the x-z plane; A leans on the x- and z-
+// walls, B on the x+ and z+ walls. Rotations are locked, so the state is in equilibrium with the
+// contact force on B at gamma = 45 - atan(mu) degrees from x: exactly on the Coulomb cone, on its
+// x side. The column x of the normal stiffness (x walls in by h, the others fixed) then has the
+// closed form of a 2x2 problem for A's displacement (B moves opposite by symmetry).
+struct InclinedPair {
+  Specimen specimen;
+  double kn, kt, kwx, kwz;
+  Vec3 normal, slip; // slip: direction of the shear on A
+};
+
+InclinedPair inclined_pair() {
+  InclinedPair p;
+  Specimen& s = p.specimen;
+  s.rotation_locked = true;
+  s.templates.push_back(shape::collinear_template(1.0, 1, radius));
+  const Material& m = s.material;
+  const double r = s.templates[0].sphere_radii[0];
+  const double alpha = pi / 4, beta = std::atan(m.friction), gamma = alpha - beta;
+  const double overlap = 2e-6;
+  p.normal = Vec3(std::cos(alpha), 0.0, std::sin(alpha));
+  const double fn = 4.0 / 3.0 * e_star(m) * std::sqrt(0.5 * r) * std::pow(overlap, 1.5);
+  const double force = fn / std::cos(beta); // |contact force on B|
+  const Vec3 on_b = force * Vec3(std::cos(gamma), 0.0, std::sin(gamma));
+  const Vec3 shear_on_a = -(on_b - fn * p.normal);
+  p.slip = shear_on_a.normalized();
+  const double wx = overlap_for(on_b.x(), r, m), wz = overlap_for(on_b.z(), r, m);
+  const Vec3 a = Vec3::Zero(), b = a + (2.0 * r - overlap) * p.normal;
+  s.box = WallBox::cube(Vec3(a.x() - r + wx, -5 * r, a.z() - r + wz),
+                        Vec3(b.x() + r - wx, 5 * r, b.z() + r - wz));
+  s.add_clump(0, a, Quat::Identity());
+  s.add_clump(0, b, Quat::Identity());
+  s.pair_history.pair.push_back({0, 1});
+  s.pair_history.shear.push_back(shear_on_a);
+  const double contact_radius = std::sqrt(0.5 * r * overlap);
+  p.kn = 2.0 * e_star(m) * contact_radius;
+  p.kt = 8.0 * m.effective_shear() * contact_radius;
+  p.kwx = normal_stiffness(wx, r, m);
+  p.kwz = normal_stiffness(wz, r, m);
+  return p;
+}
+
+struct PairAnswer {
+  double dxx, dzx;  // d_sigma_x / d_eps_x, d_sigma_z / d_eps_x
+  double slip_rate; // trial shear rate along the slip direction minus mu dFn: > 0 loads it
+};
+
+// A's displacement (xi, zeta) solves (2 K + diag(kwx, kwz)) (xi, zeta) = (kwx h, 0), K the
+// contact tangent in the x-z plane; B moves by -(xi, zeta).
+PairAnswer pair_answer(const InclinedPair& p, bool sliding, double h) {
+  const Specimen& s = p.specimen;
+  const double mu = s.material.friction;
+  const Eigen::Vector2d n(p.normal.x(), p.normal.z()), t(p.slip.x(), p.slip.z());
+  const Eigen::Matrix2d k =
+      sliding ? Eigen::Matrix2d(p.kn * n * n.transpose() - mu * p.kn * t * n.transpose())
+              : Eigen::Matrix2d(p.kn * n * n.transpose() + p.kt * t * t.transpose());
+  const Eigen::Vector2d u = (2.0 * k + Eigen::Vector2d(p.kwx, p.kwz).asDiagonal().toDenseMatrix())
+                                .lu()
+                                .solve(Eigen::Vector2d(p.kwx * h, 0.0));
+  const Eigen::Vector2d d = 2.0 * u; // A relative to B
+  const double eps = 2.0 * h / s.box.length(0);
+  return {p.kwx * (h - u.x()) / s.box.area(0) / eps, -p.kwz * u.y() / s.box.area(2) / eps,
+          -p.kt * t.dot(d) - mu * p.kn * n.dot(d)};
+}
+
+TEST(StiffnessSolver, ContactAtTheCoulombLimitSlidesWhenLoadedAndSticksWhenUnloaded) {
+  const InclinedPair p = inclined_pair();
+  StiffnessOptions options;
+  options.axes = {};
+  for (const double strain : {1e-6, -1e-6}) {
+    SCOPED_TRACE(strain);
+    options.strain = strain;
+    const double h = 0.5 * strain * p.specimen.box.length(0);
+    // Compression turns the force on B further towards x, out of the cone: the sticking answer
+    // would exceed mu Fn, and the sliding one slips forward. Extension turns it inside the cone.
+    const PairAnswer stick = pair_answer(p, false, h), slide = pair_answer(p, true, h);
+    const bool loaded = strain > 0;
+    EXPECT_EQ(stick.slip_rate > 0, loaded);
+    const PairAnswer& expected = loaded ? slide : stick;
+    if (loaded) {
+      EXPECT_GT(slide.slip_rate, 0.0);
+    }
+
+    const nlohmann::json report = stiffness_report(p.specimen, options);
+    EXPECT_EQ(report["contacts_at_limit"], 1);
+    EXPECT_EQ(report["normal_stiffness_sliding_contacts"][0], loaded ? 1 : 0);
+    const auto& d = report["normal_stiffness_MPa"];
+    EXPECT_NEAR(d[0][0].get<double>() / (expected.dxx / 1e6) - 1.0, 0.0, 1e-9);
+    EXPECT_NEAR(d[2][0].get<double>() / (expected.dzx / 1e6) - 1.0, 0.0, 1e-9);
+    const auto& d0 = report["normal_stiffness_no_slip_MPa"];
+    EXPECT_NEAR(d0[0][0].get<double>() / (stick.dxx / 1e6) - 1.0, 0.0, 1e-9);
+    // The common y translation of the pair is the one floppy mode (rotations are locked).
+    EXPECT_EQ(report["floppy_modes"], 1);
+  }
+  EXPECT_GT(pair_answer(p, false, 1.0).dxx / pair_answer(p, true, 1.0).dxx, 1.05);
+}
+
+// Expected prestressed probe of the lattice: the displacements stay separable and rotation-free,
+// so the geometric stiffness does no work; what changes is the boundary at constant stress
+// p0: each lateral wall's force follows its area, dF_b = -p0 A_b (sum of the other two strains),
+// and d_sigma_a = E_a eps_a + p0 (eps_b + eps_c). With E_b the chain moduli this is a 2x2 problem
+// for the lateral strains; to first order G0 drops by p0 / E and nu0 = p0 / E.
+struct Expected {
+  double g0, nu0;
+};
+Expected lattice_prestress(const test::SimpleCubicGeometry& g, int a) {
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  const double eb = g.chain_modulus(b), ec = g.chain_modulus(c), ea = g.chain_modulus(a);
+  Eigen::Matrix2d m;
+  m << 1.0, p0 / eb, p0 / ec, 1.0;
+  const Eigen::Vector2d lateral = m.lu().solve(Eigen::Vector2d(-p0 / eb, -p0 / ec));
+  const double stress = ea + p0 * lateral.sum();
+  return {0.5 * stress / (1.0 - 0.5 * lateral.sum()), -0.5 * lateral.sum()};
+}
+
+TEST(StiffnessSolver, PrestressChangesTheLatticeG0ByTheBoundaryTermsOnly) {
+  StiffnessOptions options;
+  options.prestress = true;
+  const nlohmann::json report = stiffness_report(lattice(), options);
+  const auto g = lattice_geometry();
+  for (int a = 0; a < 3; ++a) {
+    SCOPED_TRACE(names[a]);
+    const auto& probe = report[names[a]];
+    const Expected e = lattice_prestress(g, a);
+    const double plain = 0.5 * g.chain_modulus(a);
+    EXPECT_NEAR(probe["G0_prestress_MPa"].get<double>() / (e.g0 / 1e6) - 1.0, 0.0, 1e-9);
+    EXPECT_NEAR(probe["nu0_prestress"].get<double>(), e.nu0, 1e-9);
+    EXPECT_NEAR(probe["prestress_change"].get<double>(), e.g0 / plain - 1.0, 1e-9);
+    EXPECT_LT(probe["prestress_change"].get<double>(), -1e-4); // about -p0 / E
+    EXPECT_NEAR(probe["G0_MPa"].get<double>() / (plain / 1e6) - 1.0, 0.0, 1e-6);
+  }
+  EXPECT_EQ(report["prestress_change"], report["z"]["prestress_change"]);
+}
+
+// Places clump `c` along `direction` from `origin` so that its deepest overlap with the clumps
+// before it is `overlap`.
+void place_touching(Specimen& s, int c, const Vec3& origin, const Vec3& direction, double overlap) {
+  const auto deepest = [&](double t) {
+    s.clumps.position[c] = origin + t * direction;
+    s.update_sphere_positions();
+    double most = -1e300;
+    for (int i = s.clumps.first_sphere[c]; i < s.clumps.first_sphere[c + 1]; ++i)
+      for (int j = 0; j < s.clumps.first_sphere[c]; ++j)
+        most = std::max(most, s.spheres.radius[i] + s.spheres.radius[j] -
+                                  (s.spheres.position[i] - s.spheres.position[j]).norm());
+    return most;
+  };
+  double near = 0.0, far = 1e-2;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (near + far);
+    (deepest(mid) > overlap ? near : far) = mid;
+  }
+  deepest(far);
+}
+
+// Three AR 1.5 clumps at odd orientations, touching each other and two walls, with shear below
+// the Coulomb limit on every pair contact: a generic state, not in equilibrium.
+Specimen frictional_cluster() {
+  Specimen s;
+  s.templates.push_back(shape::protocol_template(1.5, 1e-3));
+  const Quat q1(Eigen::AngleAxisd(0.9, Vec3(0.3, -0.5, 1.0).normalized()));
+  const Quat q2(Eigen::AngleAxisd(2.1, Vec3(-0.7, 0.2, 0.4).normalized()));
+  s.add_clump(0, Vec3::Zero(), Quat(Eigen::AngleAxisd(0.3, Vec3::UnitY())));
+  s.add_clump(0, Vec3::Zero(), q1);
+  place_touching(s, 1, Vec3::Zero(), Vec3(0.2, 1.0, 0.1).normalized(), 2e-5);
+  s.add_clump(0, Vec3::Zero(), q2);
+  place_touching(s, 2, Vec3(0.0, 0.6e-3, 0.0), Vec3(0.1, 0.2, 1.0).normalized(), 1.5e-5);
+  Vec3 lower = Vec3::Constant(1e300), upper = Vec3::Constant(-1e300);
+  for (std::size_t i = 0; i < s.spheres.size(); ++i) {
+    lower = lower.cwiseMin(s.spheres.position[i] - Vec3::Constant(s.spheres.radius[i]));
+    upper = upper.cwiseMax(s.spheres.position[i] + Vec3::Constant(s.spheres.radius[i]));
+  }
+  s.box = WallBox::cube(lower + Vec3(2e-6, -1e-3, 1.5e-6), upper + Vec3(1e-3, 1e-3, 1e-3));
+
+  NeighborList list(skin);
+  list.build(s);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss;
+  for (int i = 0; i + 1 < static_cast<int>(list.row_start.size()); ++i)
+    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
+      const auto g = contact::sphere_pair_geometry(s.spheres, i, list.partner[e]);
+      if (!g.touching())
+        continue;
+      const double fn =
+          contact::hertz_normal(s.material.effective_young(), g.radius, g.overlap).force;
+      Vec3 t(gauss(rng), gauss(rng), gauss(rng));
+      t = (t - t.dot(g.normal) * g.normal).normalized();
+      s.pair_history.pair.push_back({i, list.partner[e]});
+      s.pair_history.shear.push_back(0.4 * s.material.friction * fn * t);
+    }
+  return s;
+}
+
+TEST(StiffnessSolver, TangentMatchesFiniteDifferencesOfTheForceKernel) {
+  const Specimen s = frictional_cluster();
+  const int n = static_cast<int>(s.clumps.size());
+  const int dofs = 6 * n + 6;
+  NeighborList list(skin);
+  list.seed_history(s.pair_history, s.wall_history);
+  list.build(s);
+  const auto shear = list.shear;
+  int pairs = 0;
+  for (const auto& f : shear)
+    pairs += f.squaredNorm() > 0;
+  ASSERT_GE(pairs, 3);
+  ContactForces forces;
+  const double dt = 1e-7;
+
+  // Generalised contact forces after moving by dq over one step, as the time stepper sees them.
+  const auto generalised = [&](const Eigen::VectorXd& dq) {
+    Specimen p = s;
+    for (int c = 0; c < n; ++c) {
+      const Vec3 u = dq.segment<3>(6 * c), theta = dq.segment<3>(6 * c + 3);
+      p.clumps.position[c] += u;
+      p.clumps.velocity[c] = u / dt;
+      if (theta.norm() > 0)
+        p.clumps.orientation[c] =
+            (Quat(Eigen::AngleAxisd(theta.norm(), theta.normalized())) * p.clumps.orientation[c])
+                .normalized();
+      p.clumps.angular_velocity[c] = theta / dt;
+    }
+    for (int w = 0; w < 6; ++w) {
+      p.box.walls[w].position += dq[6 * n + w];
+      p.box.walls[w].velocity = dq[6 * n + w] / dt;
+    }
+    p.update_sphere_positions();
+    list.shear = shear;
+    forces.compute(p, list, dt);
+    Eigen::VectorXd g(dofs);
+    for (int c = 0; c < n; ++c) {
+      g.segment<3>(6 * c) = p.clumps.force[c];
+      g.segment<3>(6 * c + 3) = p.clumps.torque[c];
+    }
+    for (int w = 0; w < 6; ++w)
+      g[6 * n + w] = -p.box.walls[w].inward_sign() * p.box.walls[w].force;
+    return g;
+  };
+
+  // Compare on DOFs scaled to N/m (rotations times the subsphere radius).
+  const double l = s.spheres.radius[0];
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(dofs);
+  for (int c = 0; c < n; ++c)
+    scale.segment<3>(6 * c + 3).setConstant(1.0 / l);
+  Eigen::MatrixXd fd(dofs, dofs);
+  for (int j = 0; j < dofs; ++j) {
+    const double h = 1e-10 * scale[j];
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(dofs);
+    dq[j] = h;
+    fd.col(j) = -(generalised(dq) - generalised(-dq)) / (2.0 * h);
+  }
+  const auto scaled = [&](const Eigen::MatrixXd& k) {
+    return Eigen::MatrixXd(scale.asDiagonal() * k * scale.asDiagonal());
+  };
+  const Eigen::MatrixXd k = scaled(Eigen::MatrixXd(contact_tangent(s, skin, true)));
+  const Eigen::MatrixXd material = scaled(Eigen::MatrixXd(contact_tangent(s, skin, false)));
+  const Eigen::MatrixXd reference = scaled(fd);
+  const double size = reference.cwiseAbs().maxCoeff();
+  EXPECT_LT((reference - k).cwiseAbs().maxCoeff(), 1e-7 * size);
+  // The geometric part is what makes the difference: without it the kernel is not matched.
+  EXPECT_GT((reference - material).cwiseAbs().maxCoeff(), 1e-4 * size);
+}
+
+// Two spheres in a row along x between the x walls, nothing else: each can pivot about its
+// contact with the other (3 modes each, found in its own block) and the pair can translate
+// along y and z (2 modes, found as zero pivots). The x column is three springs in series.
+Specimen sphere_row(double force) {
+  Specimen s;
+  s.templates.push_back(shape::collinear_template(1.0, 1, radius));
+  const double r = s.templates[0].sphere_radii[0];
+  const double dw = overlap_for(force, r, s.material), dp = overlap_for(force, 0.5 * r, s.material);
+  const Vec3 a(r - dw, 0.0, 0.0), b = a + Vec3(2.0 * r - dp, 0.0, 0.0);
+  s.box = WallBox::cube(Vec3(0.0, -3 * r, -3 * r), Vec3(b.x() + r - dw, 3 * r, 3 * r));
+  s.add_clump(0, a, Quat::Identity());
+  s.add_clump(0, b, Quat::Identity());
+  return s;
+}
+
+TEST(StiffnessSolver, FloppyModesAreFixedExplicitlyAndCounted) {
+  const double force = 1.0;
+  const Specimen s = sphere_row(force);
+  StiffnessOptions options;
+  options.axes = {};
+  const nlohmann::json report = stiffness_report(s, options);
+  EXPECT_EQ(report["floppy_modes"], 8);
+  EXPECT_EQ(report["rattlers_removed"], 0);
+  const double r = s.templates[0].sphere_radii[0];
+  const double kw = normal_stiffness(overlap_for(force, r, s.material), r, s.material);
+  const double kp = normal_stiffness(overlap_for(force, 0.5 * r, s.material), 0.5 * r, s.material);
+  const double series = 1.0 / (2.0 / kw + 1.0 / kp);
+  const double expected = series * s.box.length(0) / s.box.area(0) / 1e6;
+  EXPECT_NEAR(report["normal_stiffness_MPa"][0][0].get<double>() / expected - 1.0, 0.0, 1e-9);
+  EXPECT_LT(std::abs(report["normal_stiffness_MPa"][1][0].get<double>()), 1e-9 * expected);
+}
+
+TEST(StiffnessSolver, FreeWallWithoutContactsIsReported) {
+  StiffnessOptions options;
+  options.axes = {2};
+  try {
+    stiffness_report(sphere_row(1.0), options);
+    ADD_FAILURE() << "no RunError";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("y+ wall touches no load-bearing clump"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(StiffnessSolver, RejectsBadOptions) {
+  const Specimen s = sphere_row(1.0);
+  const auto key_of = [&](const StiffnessOptions& o) {
+    try {
+      stiffness_report(s, o);
+    } catch (const InputError& e) {
+      return e.key();
+    }
+    return std::string("none");
+  };
+  StiffnessOptions o;
+  o.axes = {2, 2};
+  EXPECT_EQ(key_of(o), "stiffness.axes");
+  o.axes = {3};
+  EXPECT_EQ(key_of(o), "stiffness.axes");
+  o = {};
+  o.strain = 0.0;
+  EXPECT_EQ(key_of(o), "stiffness.strain");
+  o = {};
+  o.skin = -1.0;
+  EXPECT_EQ(key_of(o), "stiffness.skin");
+}
+
+TEST(StiffnessSolver, CommandWritesStiffnessJsonBesideTheSpecimen) {
+  const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("g0lab_stiffness_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  std::filesystem::create_directories(dir);
+  io::save_specimen(lattice(), dir / "specimen");
+  StiffnessOptions options;
+  options.axes = {2};
+  run_stiffness_command(dir, options);
+  const nlohmann::json j = io::read_json(dir / "stiffness.json");
+  const double expected =
+      test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}) / 1e6;
+  EXPECT_NEAR(j["G0_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+  std::filesystem::remove_all(dir);
+}
+
+} // namespace
+} // namespace g0lab::linear
