@@ -171,6 +171,14 @@ def draw_fit(ax, fit, xs, measurement, colour, prefix=""):
             label=fit_label(fit, prefix))
 
 
+
+def finish_axes(ax, xlabel, ylabel):
+    """Axis labels, legend and grid shared by every single-panel figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+
 def plot_lines(ax, study, rows, x_key, y_of, by_measurement=True):
     """Lines with markers per density (and measurement) against x_key; random-orientation rows
     without x_key (those of a deposition series) as horizontal lines."""
@@ -232,10 +240,7 @@ def plot_g0_vs_e0(study):
             if friction is not None:
                 ax.annotate(rf"$\mu_{{prep}}$={friction:g}", (num(row, "e0"), g0_of(row)),
                             textcoords="offset points", xytext=(4, 4), fontsize=7)
-    ax.set_xlabel(E0_LABEL)
-    ax.set_ylabel(G0_LABEL)
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    finish_axes(ax, E0_LABEL, G0_LABEL)
     return fig
 
 
@@ -248,10 +253,7 @@ def plot_g0_vs_deposition_angle(study):
               f"p0 {values_text(rows, 'p0_kPa', ' kPa')}")
     plot_lines(ax, study, rows, "deposition_angle_deg", g0_of)
     ax.set_xticks(range(0, 91, 15))
-    ax.set_xlabel(ANGLE_LABEL)
-    ax.set_ylabel(G0_LABEL)
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    finish_axes(ax, ANGLE_LABEL, G0_LABEL)
     return fig
 
 
@@ -260,10 +262,7 @@ def plot_g0_vs_aspect_ratio(study):
     fig, (ax,) = new_figure(
         title=f"G0 versus aspect ratio, p0 {values_text(rows, 'p0_kPa', ' kPa')}")
     plot_lines(ax, study, rows, "aspect_ratio", g0_of)
-    ax.set_xlabel(AR_LABEL)
-    ax.set_ylabel(G0_LABEL)
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    finish_axes(ax, AR_LABEL, G0_LABEL)
     return fig
 
 
@@ -275,10 +274,7 @@ def plot_cn(study, sweep, x_key, x_label, title):
     fig, axes = new_figure(panels=2, title=title)
     for ax, key in zip(axes, ("cn_particle", "cn_sphere")):
         plot_lines(ax, study, rows, x_key, lambda r, k=key: num(r, k), by_measurement=False)
-        ax.set_xlabel(x_label)
-        ax.set_ylabel(CN_LABELS[key])
-        ax.legend(fontsize=8)
-        ax.grid(True, alpha=0.3)
+        finish_axes(ax, x_label, CN_LABELS[key])
         if x_key == "deposition_angle_deg":
             ax.set_xticks(range(0, 91, 15))
     return fig
@@ -318,10 +314,7 @@ def plot_scatter_fit(study, x_of, y_of, fit_name, x_label, y_label, title):
         if skipped:
             ax.plot([], [], linestyle="none",
                     label=f"({skipped} row{'s' * (skipped != 1)} with $\\nu_0$ ≤ 0 not fitted)")
-    ax.set_xlabel(x_label)
-    ax.set_ylabel(y_label)
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    finish_axes(ax, x_label, y_label)
     return fig
 
 

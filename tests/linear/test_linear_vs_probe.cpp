@@ -1,5 +1,7 @@
 // The linear-response solve and the dynamic probe on the same prepared specimen (DESIGN.md
 // section 3: they must agree). Dense AR 1.5 clumps, where no contact is at the Coulomb limit.
+#include "../support/specimens.hpp"
+
 #include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/protocol/generation.hpp"
 #include "g0lab/protocol/preparation.hpp"
@@ -11,12 +13,7 @@ namespace g0lab {
 namespace {
 
 TEST(LinearVersusProbe, DenseClumpSpecimenAgreesWithinTwoPercent) {
-  Specimen s;
-  s.templates.push_back(shape::protocol_template(1.5));
-  GenerationSettings g;
-  g.particles = 250;
-  g.seed = 4;
-  generate_specimen(s, g);
+  Specimen s = test::generated_specimen(250, 1.5, 4);
   PreparationSettings prep;
   prep.friction = 0.0;
   prep.confining_pressure = 500e3;

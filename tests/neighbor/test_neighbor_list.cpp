@@ -1,5 +1,7 @@
 // The Verlet list against brute force on random clumps, the rebuild criterion, and the
 // contact history carried across rebuilds.
+#include "../support/specimens.hpp"
+
 #include "g0lab/neighbor/neighbor_list.hpp"
 #include "g0lab/protocol/generation.hpp"
 
@@ -13,12 +15,7 @@ namespace {
 
 // 400 AR 1.75 clumps placed at random, then pulled 10 % together so many overlap.
 Specimen random_clumps() {
-  Specimen s;
-  s.templates.push_back(shape::protocol_template(1.75));
-  GenerationSettings g;
-  g.particles = 400;
-  g.seed = 7;
-  generate_specimen(s, g);
+  Specimen s = test::generated_specimen(400, 1.75, 7);
   const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
   for (auto& x : s.clumps.position) x = centre + 0.9 * (x - centre);
   s.update_sphere_positions();

@@ -1,4 +1,6 @@
 // Generation and the isotropic compression protocol on small specimens.
+#include "../support/specimens.hpp"
+
 #include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/specimen_file.hpp"
@@ -12,20 +14,10 @@
 namespace g0lab {
 namespace {
 
-Specimen generated(int particles, double ar, std::uint64_t seed,
-                   std::optional<double> angle = std::nullopt) {
-  Specimen s;
-  s.templates.push_back(shape::protocol_template(ar));
-  GenerationSettings g;
-  g.particles = particles;
-  g.seed = seed;
-  g.deposition_angle = angle;
-  generate_specimen(s, g);
-  return s;
-}
+using test::generated_specimen;
 
 TEST(Generation, PlacesClumpsWithoutOverlapInsideTheWalls) {
-  const Specimen s = generated(300, 2.0, 11);
+  const Specimen s = generated_specimen(300, 2.0, 11);
   EXPECT_EQ(s.clumps.size(), 300u);
   EXPECT_NEAR(s.solid_volume() / s.box.volume(), 0.25, 1e-12);
   NeighborList list(0.0);
@@ -35,7 +27,7 @@ TEST(Generation, PlacesClumpsWithoutOverlapInsideTheWalls) {
 
 TEST(Generation, DepositionAngleSetsEveryLongAxis) {
   const double angle = 30.0 * pi / 180.0;
-  const Specimen s = generated(100, 1.5, 2, angle);
+  const Specimen s = generated_specimen(100, 1.5, 2, angle);
   for (const Quat& q : s.clumps.orientation) {
     const Vec3 axis = q * Vec3::UnitX();
     EXPECT_NEAR((axis - Vec3(std::cos(angle), 0, std::sin(angle))).norm(), 0.0, 1e-12);
@@ -58,7 +50,7 @@ TEST(Generation, AnImpossibleRequestFailsWithTheKeyToChange) {
 }
 
 TEST(Preparation, SmallFrictionalSpecimenReachesTheCriteria) {
-  Specimen s = generated(250, 1.5, 5);
+  Specimen s = generated_specimen(250, 1.5, 5);
   PreparationSettings p;
   p.friction = 0.3;
   p.confining_pressure = 200e3;
@@ -96,7 +88,7 @@ TEST(Preparation, SmallFrictionalSpecimenReachesTheCriteria) {
 TEST(Preparation, SameSeedAndThreadsGiveTheSameRunBitForBit) {
   std::vector<Vec3> final_positions[2];
   for (auto& out : final_positions) {
-    Specimen s = generated(150, 1.25, 9);
+    Specimen s = generated_specimen(150, 1.25, 9);
     s.material.friction = 0.5;
     Simulation sim(s, 0.1e-3, 2e-7);
     sim.drives = servo_all(100e3);
