@@ -1,0 +1,148 @@
+// The study runner end to end on a two-specimen study: results, fits and figures consistent with
+// the per-specimen JSON; a kill -9 in the middle loses nothing and recomputes nothing finished;
+// malformed study files stop with the key.
+#include "g0lab/core/error.hpp"
+#include "g0lab/io/results.hpp"
+#include "g0lab/study/study_plan.hpp"
+#include "g0lab/study/study_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+
+namespace g0lab::study {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Two sphere specimens of 60 clumps, a pressure chain 100 -> 200 kPa, probe and linear response.
+const char* two_specimen_study = R"(
+[study]
+name = "two"
+[base.specimen]
+particles = 60
+aspect_ratio = 1.0
+seed = 3
+[base.preparation]
+friction = 0.0
+[[series]]
+name = "pressure"
+sweep = "p0"
+values = [200, 100]
+)";
+
+fs::path write_study(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / ("g0lab_study_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "study.toml") << text;
+  return dir;
+}
+
+std::map<std::string, fs::file_time_type> finished_files(const fs::path& out) {
+  std::map<std::string, fs::file_time_type> times;
+  for (const auto& e : fs::recursive_directory_iterator(out / "specimens"))
+    if (e.is_regular_file()) times[e.path().string()] = fs::last_write_time(e.path());
+  return times;
+}
+
+TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
+  const fs::path dir = write_study("e2e", two_specimen_study);
+  const fs::path out = dir / "out";
+  const StudyPlan plan = read_study((dir / "study.toml").string());
+  ASSERT_EQ(plan.specimens.size(), 2u);
+  ASSERT_EQ(plan.chains.size(), 1u); // 100 kPa first, 200 kPa recompresses it
+  EXPECT_EQ(plan.specimens[1].continues, plan.specimens[0].id);
+  EXPECT_DOUBLE_EQ(plan.specimens[0].input.preparation.confining_pressure, 100e3);
+
+  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  const auto results = io::read_json(out / "results.json");
+  ASSERT_EQ(results["rows"].size(), 4u); // 2 specimens x (probe, linear)
+  for (const auto& row : results["rows"]) {
+    const fs::path sdir = out / "specimens" / row["specimen"].get<std::string>();
+    const auto summary = io::read_json(sdir / "summary.json");
+    EXPECT_EQ(row["e0"], summary["e0"]);
+    EXPECT_EQ(row["cn_sphere"], summary["cn_sphere"]);
+    const auto m = io::read_json(sdir / (row["measurement"] == "probe" ? "probe.json" : "stiffness.json"));
+    EXPECT_EQ(row["G0_MPa"], m["G0_MPa"]);
+    EXPECT_GT(row["G0_MPa"].get<double>(), 0.0);
+  }
+  // The power law G0 = A p0^n through two points is exact.
+  const auto& fit = results["fits"]["G0_vs_p0"]["dense"];
+  ASSERT_TRUE(fit.contains("exponent")) << results["fits"].dump();
+  EXPECT_GT(fit["exponent"].get<double>(), 0.2);
+  for (const char* f : {"figures/g0_vs_p0.png", "figures/g0_vs_p0.svg", "report.html", "report.md",
+                        "results.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+
+  // kill -9 during the second specimen of a fresh run, then resume.
+  const fs::path out2 = dir / "out2";
+  const std::string first = (out2 / "specimens" / plan.specimens[0].id / "specimen").string();
+  const std::string cmd = "(" G0LAB_BINARY " --threads 1 study " + (dir / "study.toml").string() +
+                          " -o " + out2.string() + " >/dev/null 2>&1 & pid=$!; while [ ! -f " +
+                          first + " ]; do sleep 0.05; done; sleep 0.3; kill -9 $pid; wait $pid)";
+  std::system(cmd.c_str());
+  ASSERT_TRUE(fs::exists(first));
+  ASSERT_FALSE(fs::exists(out2 / "results.json")) << "the run finished before it was killed";
+  const auto before = finished_files(out2);
+  ASSERT_EQ(run_study((dir / "study.toml").string(), out2), 0);
+  const auto after = finished_files(out2);
+  for (const auto& [file, time] : before)
+    if (file.find(plan.specimens[0].id) != std::string::npos &&
+        file.find(".tmp") == std::string::npos && fs::exists(file))
+      EXPECT_EQ(after.at(file), time) << file << " was recomputed";
+  EXPECT_EQ(io::read_json(out2 / "results.json")["rows"].size(), 4u);
+  fs::remove_all(dir);
+}
+
+std::string rejected_key(const std::string& text) {
+  const fs::path dir = write_study("bad", text);
+  try {
+    read_study((dir / "study.toml").string());
+  } catch (const InputError& e) {
+    return e.key();
+  }
+  return "";
+}
+
+TEST(StudyPlan, MalformedStudiesNameTheKey) {
+  EXPECT_EQ(rejected_key("[study]\nname = \"x\"\n"), "series");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"pressure\"\nvalues = [1]\n"), "series[0].sweep");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\n"), "series[0].values");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\nvalues = [100]\nvalue = 3\n"), "series[0].value");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\nvalues = [\"100 kPa\"]\n"), "series[0].values");
+  EXPECT_EQ(rejected_key("[base.specimen]\nparticles = -3\n[[series]]\nsweep = \"base\"\n"),
+            "base.specimen.particles");
+  EXPECT_EQ(rejected_key("[study]\nmeasurements = [\"dynamic\"]\n[[series]]\nsweep = \"base\"\n"),
+            "study.measurements");
+  EXPECT_EQ(rejected_key("[probes]\n[[series]]\nsweep = \"base\"\n"), "probes");
+  EXPECT_EQ(rejected_key("[study\n"), (fs::temp_directory_path() / "g0lab_study_bad" / "study.toml").string());
+}
+
+TEST(StudyPlan, SharedSpecimensArePreparedOnce) {
+  const fs::path dir = write_study("shared", R"(
+[base.specimen]
+particles = 50
+[[series]]
+name = "shape"
+sweep = "aspect_ratio"
+values = [1.5, 2.0]
+[[series]]
+name = "deposition"
+sweep = "deposition_angle"
+values = [0]
+densities = ["dense", "loose"]
+)");
+  const StudyPlan plan = read_study((dir / "study.toml").string());
+  // shape: AR 1.5 and 2.0 dense random; deposition: 0 deg dense and loose, plus random dense
+  // (the AR 1.5 shape specimen again) and random loose.
+  EXPECT_EQ(plan.specimens.size(), 5u);
+  int rows = 0;
+  for (const auto& sp : plan.specimens) rows += static_cast<int>(sp.rows.size());
+  EXPECT_EQ(rows, 6);
+}
+
+} // namespace
+} // namespace g0lab::study
