@@ -1,9 +1,10 @@
 // The g0lab command line: one subcommand per stage of the pipeline.
 #include "g0lab/core/error.hpp"
+#include "g0lab/core/parallel.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/toml_reader.hpp"
-#include "g0lab/protocol/pour_benchmark.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
+#include "g0lab/protocol/pour_benchmark.hpp"
 #include "g0lab/study/measure_jobs.hpp"
 #include "g0lab/study/specimen_job.hpp"
 #include "g0lab/study/study_runner.hpp"
@@ -21,7 +22,8 @@ namespace {
 
 void set_threads(int threads) {
 #ifdef _OPENMP
-  if (threads > 0) omp_set_num_threads(threads);
+  if (threads > 0)
+    omp_set_num_threads(threads);
 #else
   (void)threads;
 #endif
@@ -33,55 +35,83 @@ int main(int argc, char** argv) {
   CLI::App app{"g0lab: small-strain stiffness of granular specimens by DEM"};
   app.require_subcommand(1);
   int threads = 0;
-  app.add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::PositiveNumber);
 
   std::string prepare_file, prepare_dir;
   auto* prepare = app.add_subcommand("prepare", "Generate and isotropically compress one specimen");
-  prepare->add_option("SPECIMEN", prepare_file, "specimen TOML file")->required()->check(CLI::ExistingFile);
+  prepare->add_option("SPECIMEN", prepare_file, "specimen TOML file")
+      ->required()
+      ->check(CLI::ExistingFile);
   prepare->add_option("-o,--output", prepare_dir, "result folder")->required();
 
   std::string probe_dir, axis_name = "z";
   g0lab::study::ProbeOptions probe_options;
-  auto* probe = app.add_subcommand("probe", "Drained triaxial small-strain probe of a prepared specimen");
-  probe->add_option("DIR", probe_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
+  auto* probe =
+      app.add_subcommand("probe", "Drained triaxial small-strain probe of a prepared specimen");
+  probe->add_option("DIR", probe_dir, "folder written by prepare")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   probe->add_option("--axis", axis_name, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
-  probe->add_option("--strain-rate", probe_options.strain_rate, "axial strain rate, 1/s (default 5e-4)");
-  probe->add_option("--gamma", probe_options.gamma_levels, "shear strain level(s) to reach (default 1e-6)")
+  probe->add_option("--strain-rate", probe_options.strain_rate,
+                    "axial strain rate, 1/s (default 5e-4)");
+  probe
+      ->add_option("--gamma", probe_options.gamma_levels,
+                   "shear strain level(s) to reach (default 1e-6)")
       ->delimiter(',');
-  probe->add_flag("--check-rate", probe_options.check_rate, "repeat at half the rate and compare G0");
+  probe->add_flag("--check-rate", probe_options.check_rate,
+                  "repeat at half the rate and compare G0");
 
   std::string analyse_dir;
-  auto* analyse = app.add_subcommand("analyse", "Microstructure of a prepared specimen (analysis.json)");
-  analyse->add_option("DIR", analyse_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
+  auto* analyse =
+      app.add_subcommand("analyse", "Microstructure of a prepared specimen (analysis.json)");
+  analyse->add_option("DIR", analyse_dir, "folder written by prepare")
+      ->required()
+      ->check(CLI::ExistingDirectory);
 
   std::string stiffness_dir;
   g0lab::linear::StiffnessOptions stiffness_options;
-  auto* stiffness = app.add_subcommand("stiffness", "Linear-response G0 and moduli in one sparse solve");
-  stiffness->add_option("DIR", stiffness_dir, "folder written by prepare")->required()->check(CLI::ExistingDirectory);
-  stiffness->add_flag("--prestress", stiffness_options.prestress, "include the geometric stiffness of the contact forces");
-  stiffness->add_option("--strain", stiffness_options.strain, "axial strain of the solve (default 1e-6)");
+  auto* stiffness =
+      app.add_subcommand("stiffness", "Linear-response G0 and moduli in one sparse solve");
+  stiffness->add_option("DIR", stiffness_dir, "folder written by prepare")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  stiffness->add_flag("--prestress", stiffness_options.prestress,
+                      "include the geometric stiffness of the contact forces");
+  stiffness->add_option("--strain", stiffness_options.strain,
+                        "axial strain of the solve (default 1e-6)");
 
   std::string study_file, study_dir;
-  auto* study = app.add_subcommand("study", "Run a whole study: specimens, probes, fits, figures, report");
+  auto* study =
+      app.add_subcommand("study", "Run a whole study: specimens, probes, fits, figures, report");
   study->add_option("STUDY", study_file, "study TOML file")->required()->check(CLI::ExistingFile);
   study->add_option("-o,--output", study_dir, "result folder (rerun to resume)")->required();
 
   std::string report_dir;
   auto* report = app.add_subcommand("report", "Rebuild fits, figures and report from results.json");
-  report->add_option("DIR", report_dir, "study result folder")->required()->check(CLI::ExistingDirectory);
+  report->add_option("DIR", report_dir, "study result folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
 
   std::string bench_case;
   std::int64_t settle_steps = 90000, timed_steps = 10000;
   double settle_energy = 2e-4;
-  auto* bench = app.add_subcommand("bench", "Run a throughput case of shared/bench (one JSON line)");
+  std::vector<int> bench_threads;
+  auto* bench =
+      app.add_subcommand("bench", "Run a throughput case of shared/bench (one JSON line)");
   bench->add_option("CASE", bench_case, "pour-spheres | pour-clumps-ar1.5")->required();
   bench->add_option("--settle-steps", settle_steps, "least steps before timing (default 90000)");
   bench->add_option("--settle-energy", settle_energy,
                     "then settle until the kinetic energy is below this, J (default 2e-4, the "
                     "peer's after its settle)");
   bench->add_option("--timed-steps", timed_steps, "timed steps (default 10000)");
+  bench
+      ->add_option("--timed-threads", bench_threads,
+                   "time the same settled packing with each of these thread counts (e.g. 1,2)")
+      ->delimiter(',');
   for (auto* sub : {prepare, probe, analyse, stiffness, study, bench})
-    sub->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+    sub->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+        ->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
   set_threads(threads);
@@ -91,21 +121,23 @@ int main(int argc, char** argv) {
       g0lab::io::check_sections(root, {"specimen", "material", "preparation"}, prepare_file);
       const auto input = g0lab::io::read_prepare_input(root);
       const auto summary = g0lab::study::prepare_to_directory(input, prepare_dir, "prepare");
-      fmt::print("prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, CN-sphere {:.3f}, "
-                 "{} steps in {:.1f} s -> {}\n",
-                 summary["clumps"].get<int>(), summary["e0"].get<double>(),
-                 summary["p_mean_kPa"].get<double>(), summary["cn_particle"].get<double>(),
-                 summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
-                 summary["wall_time_s"].get<double>(), prepare_dir);
+      fmt::print(
+          "prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, CN-sphere {:.3f}, "
+          "{} steps in {:.1f} s -> {}\n",
+          summary["clumps"].get<int>(), summary["e0"].get<double>(),
+          summary["p_mean_kPa"].get<double>(), summary["cn_particle"].get<double>(),
+          summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
+          summary["wall_time_s"].get<double>(), prepare_dir);
     } else if (*probe) {
       probe_options.axis = axis_name == "x" ? 0 : (axis_name == "y" ? 1 : 2);
       const auto j = g0lab::study::probe_directory(probe_dir, probe_options);
-      fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, sliding {:.4f}, "
-                 "drift {:.3g} 1/s, {} steps in {:.1f} s\n",
-                 axis_name, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),
-                 j["nu0"].get<double>(), j["gamma_final"].get<double>(),
-                 j["sliding_fraction"].get<double>(), j["drift_rate"].get<double>(),
-                 j["steps"].get<long>(), j["wall_time_s"].get<double>());
+      fmt::print(
+          "probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, sliding {:.4f}, "
+          "drift {:.3g} 1/s, {} steps in {:.1f} s\n",
+          axis_name, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),
+          j["nu0"].get<double>(), j["gamma_final"].get<double>(),
+          j["sliding_fraction"].get<double>(), j["drift_rate"].get<double>(),
+          j["steps"].get<long>(), j["wall_time_s"].get<double>());
       if (j.contains("rate_check"))
         fmt::print("rate check: G0 at half rate {:.2f} MPa, change {:.3f} %\n",
                    j["rate_check"]["G0_half_rate_MPa"].get<double>(),
@@ -119,7 +151,8 @@ int main(int argc, char** argv) {
                  j["orientation_anisotropy"].get<double>(), j["love_weber_p_kPa"].get<double>(),
                  j["p_mean_kPa"].get<double>());
     } else if (*stiffness) {
-      const auto summary = g0lab::io::read_json(std::filesystem::path(stiffness_dir) / "input.json");
+      const auto summary =
+          g0lab::io::read_json(std::filesystem::path(stiffness_dir) / "input.json");
       stiffness_options.skin = summary.at("preparation").at("skin_mm").get<double>() * 1e-3;
       g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
     } else if (*study) {
@@ -127,21 +160,26 @@ int main(int argc, char** argv) {
     } else if (*report) {
       g0lab::study::build_report(report_dir);
     } else if (*bench) {
-      const auto r = g0lab::run_pour_benchmark(bench_case, settle_steps, settle_energy, timed_steps);
-      const nlohmann::json j = {{"code", "g0lab"},
-                                {"case", r.name},
-                                {"threads", r.threads},
-                                {"clumps", r.clumps},
-                                {"spheres", r.spheres},
-                                {"steps", r.timed_steps},
-                                {"seconds", r.seconds},
-                                {"steps_per_s", std::round(r.steps_per_second * 10) / 10},
-                                {"sphere_steps_per_s", std::round(r.sphere_steps_per_second)},
-                                {"neighbours_per_sphere", r.neighbours_per_sphere},
-                                {"settle_steps", r.settle_steps},
-                                {"settled_energy_J", r.settled_energy},
-                                {"kinetic_energy_J", r.kinetic_energy}};
-      fmt::print("{}\n", j.dump());
+      if (bench_threads.empty())
+        bench_threads.push_back(g0lab::thread_count());
+      for (const auto& r : g0lab::run_pour_benchmark(bench_case, settle_steps, settle_energy,
+                                                     timed_steps, bench_threads)) {
+        const nlohmann::json j = {{"code", "g0lab"},
+                                  {"case", r.name},
+                                  {"threads", r.threads},
+                                  {"clumps", r.clumps},
+                                  {"spheres", r.spheres},
+                                  {"steps", r.timed_steps},
+                                  {"seconds", r.seconds},
+                                  {"steps_per_s", std::round(r.steps_per_second * 10) / 10},
+                                  {"sphere_steps_per_s", std::round(r.sphere_steps_per_second)},
+                                  {"neighbours_per_sphere", r.neighbours_per_sphere},
+                                  {"settle_steps", r.settle_steps},
+                                  {"settled_energy_J", r.settled_energy},
+                                  {"kinetic_energy_J", r.kinetic_energy}};
+        fmt::print("{}\n", j.dump());
+        std::fflush(stdout);
+      }
     }
   } catch (const g0lab::InputError& e) {
     std::fprintf(stderr, "g0lab: input error: %s\n", e.what());

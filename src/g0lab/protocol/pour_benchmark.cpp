@@ -20,8 +20,10 @@ double kinetic_energy(const Specimen& s) {
 
 } // namespace
 
-PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t min_settle_steps,
-                                       double settle_energy, std::int64_t timed_steps) {
+std::vector<PourBenchmarkResult> run_pour_benchmark(const std::string& name,
+                                                    std::int64_t min_settle_steps,
+                                                    double settle_energy, std::int64_t timed_steps,
+                                                    const std::vector<int>& timed_threads) {
   Specimen s;
   if (name == "pour-spheres")
     s.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
@@ -40,30 +42,43 @@ PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t min
   g.seed = 49979687;
   place_clumps(s, g, Vec3(0.001, 0.001, 0.001), Vec3(0.0295, 0.0295, 0.124));
 
+#ifdef _OPENMP
+  omp_set_num_threads(omp_get_num_procs());
+#endif
   Simulation sim(s, 0.2e-3, 2e-7); // walls fixed: the default drive
-  PourBenchmarkResult r;
+  std::int64_t settle_steps = min_settle_steps;
   sim.run(min_settle_steps);
-  r.settle_steps = min_settle_steps;
-  while (kinetic_energy(s) > settle_energy && r.settle_steps < 2'000'000) {
+  while (kinetic_energy(s) > settle_energy && settle_steps < 2'000'000) {
     sim.run(10000);
-    r.settle_steps += 10000;
+    settle_steps += 10000;
   }
-  r.settled_energy = kinetic_energy(s);
-  const auto start = std::chrono::steady_clock::now();
-  sim.run(timed_steps);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  r.name = name;
-  r.clumps = static_cast<int>(s.clumps.size());
-  r.spheres = static_cast<int>(s.spheres.size());
-  r.timed_steps = timed_steps;
-  r.seconds = seconds;
-  r.steps_per_second = timed_steps / seconds;
-  r.sphere_steps_per_second = r.steps_per_second * r.spheres;
-  r.neighbours_per_sphere = static_cast<double>(sim.neighbors().pair_entries()) / r.spheres;
-  r.kinetic_energy = kinetic_energy(s);
-  r.threads = thread_count();
-  return r;
+  const double settled_energy = kinetic_energy(s);
+  std::vector<PourBenchmarkResult> results;
+  for (int threads : timed_threads) {
+#ifdef _OPENMP
+    omp_set_num_threads(threads);
+#endif
+    enable_flush_to_zero(); // a new thread team
+    const auto start = std::chrono::steady_clock::now();
+    sim.run(timed_steps);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    PourBenchmarkResult r;
+    r.settle_steps = settle_steps;
+    r.settled_energy = settled_energy;
+    r.name = name;
+    r.clumps = static_cast<int>(s.clumps.size());
+    r.spheres = static_cast<int>(s.spheres.size());
+    r.timed_steps = timed_steps;
+    r.seconds = seconds;
+    r.steps_per_second = timed_steps / seconds;
+    r.sphere_steps_per_second = r.steps_per_second * r.spheres;
+    r.neighbours_per_sphere = static_cast<double>(sim.neighbors().pair_entries()) / r.spheres;
+    r.kinetic_energy = kinetic_energy(s);
+    r.threads = thread_count();
+    results.push_back(r);
+  }
+  return results;
 }
 
 } // namespace g0lab

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace g0lab {
 
@@ -26,7 +27,11 @@ struct PourBenchmarkResult {
 // least min_settle_steps and then until the kinetic energy is below settle_energy (J): local
 // damping dissipates collisions more slowly than the peer's e = 0.5 dashpot, so the same resting
 // state takes more steps (at most 2 million).
-PourBenchmarkResult run_pour_benchmark(const std::string& name, std::int64_t min_settle_steps,
-                                       double settle_energy, std::int64_t timed_steps);
+// The settle runs on all threads; then the same settled state is timed once per entry of
+// `timed_threads`, so thread scaling is measured on one packing.
+std::vector<PourBenchmarkResult> run_pour_benchmark(const std::string& name,
+                                                    std::int64_t min_settle_steps,
+                                                    double settle_energy, std::int64_t timed_steps,
+                                                    const std::vector<int>& timed_threads);
 
 } // namespace g0lab
