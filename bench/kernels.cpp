@@ -17,7 +17,8 @@ g0lab::Specimen packed_clumps() {
   g.particles = 4000;
   g0lab::generate_specimen(s, g);
   const g0lab::Vec3 centre = 0.5 * g0lab::Vec3::Constant(s.box.length(0));
-  for (auto& x : s.clumps.position) x = centre + 0.88 * (x - centre);
+  for (auto& x : s.clumps.position)
+    x = centre + 0.88 * (x - centre);
   s.update_sphere_positions();
   return s;
 }
@@ -40,7 +41,8 @@ void BM_ContactForces(benchmark::State& state) {
   list.build(s);
   g0lab::ContactForces forces;
   g0lab::ForceStats stats;
-  for (auto _ : state) stats = forces.compute(s, list, 1e-7);
+  for (auto _ : state)
+    stats = forces.compute(s, list, 1e-7);
   state.counters["contacts_per_sphere"] = double(stats.contacts) / s.spheres.size();
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
@@ -48,7 +50,8 @@ BENCHMARK(BM_ContactForces)->Unit(benchmark::kMillisecond);
 
 void BM_AdvanceClumps(benchmark::State& state) {
   auto s = packed_clumps();
-  for (auto _ : state) g0lab::advance_clumps(s, 1e-9);
+  for (auto _ : state)
+    g0lab::advance_clumps(s, 1e-9);
   state.SetItemsProcessed(state.iterations() * s.clumps.size());
 }
 BENCHMARK(BM_AdvanceClumps)->Unit(benchmark::kMillisecond);

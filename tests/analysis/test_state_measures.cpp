@@ -15,7 +15,8 @@ Specimen hand_built() {
   Specimen s;
   s.templates.push_back(shape::protocol_template(1.25));
   s.box = WallBox::cube(Vec3::Constant(-0.1), Vec3::Constant(0.1));
-  for (auto& w : s.box.walls) w.active = false;
+  for (auto& w : s.box.walls)
+    w.active = false;
   const auto& t = s.templates[0];
   const double r = t.sphere_radii[0];
   const double half_length = t.sphere_centres.back().x() + r;
@@ -57,7 +58,8 @@ TEST(StateMeasures, LoveWeberStressOfOnePairIsForceTimesBranchOverVolume) {
   Specimen s;
   s.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
   s.box = WallBox::cube(Vec3::Constant(-0.01), Vec3::Constant(0.01));
-  for (auto& w : s.box.walls) w.active = false;
+  for (auto& w : s.box.walls)
+    w.active = false;
   const double delta = 1e-6, l = 2e-3 - delta;
   s.add_clump(0, Vec3::Zero(), Quat::Identity());
   s.add_clump(0, Vec3(0, 0, l), Quat::Identity());

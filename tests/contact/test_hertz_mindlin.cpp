@@ -14,12 +14,14 @@ TEST(HertzNormal, ForceAndStiffnessFollowTheFormulas) {
   const double e_star = glass.effective_young(), r_star = 0.5e-3;
   for (double delta : {1e-9, 1e-7, 3e-6}) {
     const auto n = contact::hertz_normal(e_star, r_star, delta);
-    EXPECT_NEAR(n.force, 4.0 / 3.0 * e_star * std::sqrt(r_star) * std::pow(delta, 1.5), 1e-12 * n.force);
+    EXPECT_NEAR(n.force, 4.0 / 3.0 * e_star * std::sqrt(r_star) * std::pow(delta, 1.5),
+                1e-12 * n.force);
     EXPECT_NEAR(n.contact_radius, std::sqrt(r_star * delta), 1e-15);
     // kn is the derivative of Fn: central difference with relative step 1e-5 (error ~1e-10).
     const double h = 1e-5 * delta;
     const double fd = (contact::hertz_normal(e_star, r_star, delta + h).force -
-                       contact::hertz_normal(e_star, r_star, delta - h).force) / (2 * h);
+                       contact::hertz_normal(e_star, r_star, delta - h).force) /
+                      (2 * h);
     EXPECT_NEAR(n.stiffness, fd, 1e-8 * fd);
   }
   EXPECT_EQ(contact::hertz_normal(e_star, r_star, -1e-9).force, 0.0);
@@ -31,7 +33,8 @@ TEST(MindlinStiffness, BothFormsOfDesignAgree) {
   for (double delta : {1e-8, 1e-6}) {
     const auto n = contact::hertz_normal(glass.effective_young(), r_star, delta);
     const double kt = contact::mindlin_stiffness(glass.effective_shear(), n.contact_radius);
-    const double alt = 2.0 * std::cbrt(3.0 * g * g * (1 - nu) * 2 * r_star) * std::cbrt(n.force) / (2 - nu);
+    const double alt =
+        2.0 * std::cbrt(3.0 * g * g * (1 - nu) * 2 * r_star) * std::cbrt(n.force) / (2 - nu);
     EXPECT_NEAR(kt, alt, 1e-10 * alt);
   }
 }
@@ -74,7 +77,8 @@ Specimen two_spheres(double radius, const Vec3& a, const Vec3& b) {
   Specimen s;
   s.templates.push_back(shape::collinear_template(1.0, 1, radius));
   s.box = WallBox::cube(Vec3::Constant(-1.0), Vec3::Constant(1.0));
-  for (auto& w : s.box.walls) w.active = false;
+  for (auto& w : s.box.walls)
+    w.active = false;
   s.add_clump(0, a, Quat::Identity());
   s.add_clump(0, b, Quat::Identity());
   return s;

@@ -24,7 +24,8 @@ TEST(Collision, HeadOnHertzConservesEnergyAndLastsTheHertzTime) {
   Specimen s;
   s.templates.push_back(shape::collinear_template(1.0, 1, r));
   s.box = WallBox::cube(Vec3::Constant(-1.0), Vec3::Constant(1.0));
-  for (auto& w : s.box.walls) w.active = false;
+  for (auto& w : s.box.walls)
+    w.active = false;
   s.material.local_damping = 0.0;
   s.add_clump(0, Vec3(-r - 1e-6, 0, 0), Quat::Identity());
   s.add_clump(0, Vec3(r + 1e-6, 0, 0), Quat::Identity());
@@ -68,7 +69,9 @@ TEST(FreeRotation, AsymmetricBodyConservesMomentumAndEnergyAndFollowsEuler) {
   const Vec3 l0(0.3, 2.0, 0.5); // near the unstable middle axis: a demanding case
   Quat q = Quat::Identity();
   Vec3 l = l0;
-  const auto energy = [&](const Vec3& m) { return 0.5 * m.cwiseProduct(m).cwiseQuotient(inertia).sum(); };
+  const auto energy = [&](const Vec3& m) {
+    return 0.5 * m.cwiseProduct(m).cwiseQuotient(inertia).sum();
+  };
   const double e0 = energy(l0), dt = 1e-3;
   const int steps = 20000; // ~ 13 periods of the body's tumbling
   double worst_energy = 0.0;
@@ -77,7 +80,8 @@ TEST(FreeRotation, AsymmetricBodyConservesMomentumAndEnergyAndFollowsEuler) {
     q.normalize();
     worst_energy = std::max(worst_energy, std::abs(energy(l) - e0) / e0);
     EXPECT_NEAR((q * l - l0).norm(), 0.0, 1e-11) << "world angular momentum at step " << k;
-    if (HasFailure()) break;
+    if (HasFailure())
+      break;
   }
   // Second-order splitting: energy error O(dt^2) with no drift.
   EXPECT_LT(worst_energy, 1e-5);
@@ -98,7 +102,8 @@ TEST(FreeRotation, AdvanceClumpsTumblesAClumpWithoutTorque) {
   };
   const Vec3 l0 = world_l();
   const double e0 = kinetic_energy(s);
-  for (int k = 0; k < 5000; ++k) advance_clumps(s, 1e-5);
+  for (int k = 0; k < 5000; ++k)
+    advance_clumps(s, 1e-5);
   EXPECT_NEAR((world_l() - l0).norm() / l0.norm(), 0.0, 1e-10);
   EXPECT_NEAR(kinetic_energy(s), e0, 1e-6 * e0);
 }

@@ -7,7 +7,9 @@
 namespace g0lab::io {
 namespace {
 
-PrepareInput parse(const std::string& text) { return read_prepare_input(toml::parse(text)); }
+PrepareInput parse(const std::string& text) {
+  return read_prepare_input(toml::parse(text));
+}
 
 // The InputError's key for `text`, or "" when it parses.
 std::string rejected_key(const std::string& text) {
@@ -34,15 +36,16 @@ TEST(PrepareInput, DefaultsAreTheProtocolAndUnitsResolveToSI) {
 }
 
 TEST(PrepareInput, BadValuesNameTheirKey) {
-  EXPECT_EQ(rejected_key("[specimen]\nparticle = 10\n"), "specimen.particle");          // typo
+  EXPECT_EQ(rejected_key("[specimen]\nparticle = 10\n"), "specimen.particle"); // typo
   EXPECT_EQ(rejected_key("[preparation]\nconfining_pressure_kPa = \"500 kPa\"\n"),
-            "preparation.confining_pressure_kPa");                                      // units
-  EXPECT_EQ(rejected_key("[preparation]\nfriction = -0.1\n"), "preparation.friction");  // range
+            "preparation.confining_pressure_kPa");                                     // units
+  EXPECT_EQ(rejected_key("[preparation]\nfriction = -0.1\n"), "preparation.friction"); // range
   EXPECT_EQ(rejected_key("[specimen]\nparticles = 2.5\n"), "specimen.particles");
   EXPECT_EQ(rejected_key("[specimen]\naspect_ratio = 1.6\n"), "specimen.aspect_ratio"); // no shape
   EXPECT_EQ(rejected_key("[specimen]\norientation = \"random\"\ndeposition_angle_deg = 30\n"),
             "specimen.deposition_angle_deg");
-  EXPECT_EQ(rejected_key("[specimen]\norientation = \"deposition\"\n"), "specimen.deposition_angle_deg");
+  EXPECT_EQ(rejected_key("[specimen]\norientation = \"deposition\"\n"),
+            "specimen.deposition_angle_deg");
   EXPECT_EQ(rejected_key("[material]\npoisson_ratio = 0.6\n"), "material.poisson_ratio");
   EXPECT_EQ(rejected_key("[material]\nshear_modulus_GPa = 0\n"), "material.shear_modulus_GPa");
   EXPECT_EQ(rejected_key("[specimen]\ntemplate_spheres_mm = [[0, 0, 0]]\n"),
@@ -68,7 +71,8 @@ TEST(PrepareInput, MessagesSayHowToFixIt) {
 
 TEST(PrepareInput, UnknownSectionsAreRejected) {
   try {
-    check_sections(toml::parse("[specimen]\n[preparations]\n"), {"specimen", "preparation"}, "f.toml");
+    check_sections(toml::parse("[specimen]\n[preparations]\n"), {"specimen", "preparation"},
+                   "f.toml");
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "preparations");

@@ -17,7 +17,8 @@ namespace {
 Specimen random_clumps() {
   Specimen s = test::generated_specimen(400, 1.75, 7);
   const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
-  for (auto& x : s.clumps.position) x = centre + 0.9 * (x - centre);
+  for (auto& x : s.clumps.position)
+    x = centre + 0.9 * (x - centre);
   s.update_sphere_positions();
   return s;
 }
@@ -25,7 +26,8 @@ Specimen random_clumps() {
 std::set<std::pair<int, int>> listed(const NeighborList& list) {
   std::set<std::pair<int, int>> out;
   for (int i = 0; i + 1 < static_cast<int>(list.row_start.size()); ++i)
-    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) out.insert({i, list.partner[e]});
+    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e)
+      out.insert({i, list.partner[e]});
   return out;
 }
 
@@ -34,9 +36,11 @@ std::set<std::pair<int, int>> brute_force(const Specimen& s, double reach) {
   const auto& sp = s.spheres;
   for (int i = 0; i < static_cast<int>(sp.size()); ++i)
     for (int j = i + 1; j < static_cast<int>(sp.size()); ++j) {
-      if (sp.clump[i] == sp.clump[j]) continue;
+      if (sp.clump[i] == sp.clump[j])
+        continue;
       const double cut = sp.radius[i] + sp.radius[j] + reach;
-      if ((sp.position[i] - sp.position[j]).squaredNorm() < cut * cut) out.insert({i, j});
+      if ((sp.position[i] - sp.position[j]).squaredNorm() < cut * cut)
+        out.insert({i, j});
     }
   return out;
 }
@@ -60,7 +64,8 @@ TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
   std::normal_distribution<double> step(0.0, 0.02 * skin);
   int rebuilds = 0;
   for (int k = 0; k < 200; ++k) {
-    for (auto& x : s.clumps.position) x += Vec3(step(rng), step(rng), step(rng));
+    for (auto& x : s.clumps.position)
+      x += Vec3(step(rng), step(rng), step(rng));
     for (auto& q : s.clumps.orientation)
       q = (q * Quat(Eigen::AngleAxisd(step(rng) / 1e-3, Vec3::UnitZ()))).normalized();
     s.update_sphere_positions();
@@ -70,7 +75,8 @@ TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
     }
     // Every touching pair must be listed, rebuilt or not.
     const auto have = listed(list);
-    for (const auto& p : brute_force(s, 0.0)) ASSERT_TRUE(have.count(p)) << "step " << k;
+    for (const auto& p : brute_force(s, 0.0))
+      ASSERT_TRUE(have.count(p)) << "step " << k;
   }
   EXPECT_GT(rebuilds, 0);
   EXPECT_LT(rebuilds, 100);
@@ -86,7 +92,8 @@ TEST(NeighborList, CarriesTheShearHistoryOfSurvivingPairsAcrossRebuilds) {
       list.shear[e] = Vec3(i, list.partner[e], 1.0);
       stored[{i, list.partner[e]}] = list.shear[e];
     }
-  for (auto& x : s.clumps.position) x *= 1.0001; // small move, forced rebuild
+  for (auto& x : s.clumps.position)
+    x *= 1.0001; // small move, forced rebuild
   s.update_sphere_positions();
   list.build(s);
   int survivors = 0;

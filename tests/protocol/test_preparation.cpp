@@ -60,7 +60,8 @@ TEST(Preparation, SmallFrictionalSpecimenReachesTheCriteria) {
   EXPECT_EQ(s.material.friction, p.probe_friction);
   EXPECT_FALSE(s.rotation_locked);
   const auto m = measure_specimen(s, p.skin);
-  for (double sigma : m.wall_stress) EXPECT_NEAR(sigma, 200e3, 0.005 * 200e3);
+  for (double sigma : m.wall_stress)
+    EXPECT_NEAR(sigma, 200e3, 0.005 * 200e3);
   // The Love-Weber stress of the contact forces is an independent measure of the same state:
   // in equilibrium it equals the wall stress (only the unbalanced forces separate them).
   EXPECT_NEAR(m.love_weber.trace() / 3, m.mean_stress, 0.005 * m.mean_stress);

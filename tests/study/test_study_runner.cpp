@@ -44,7 +44,8 @@ fs::path write_study(const std::string& name, const std::string& text) {
 std::map<std::string, fs::file_time_type> finished_files(const fs::path& out) {
   std::map<std::string, fs::file_time_type> times;
   for (const auto& e : fs::recursive_directory_iterator(out / "specimens"))
-    if (e.is_regular_file()) times[e.path().string()] = fs::last_write_time(e.path());
+    if (e.is_regular_file())
+      times[e.path().string()] = fs::last_write_time(e.path());
   return times;
 }
 
@@ -65,7 +66,8 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
     const auto summary = io::read_json(sdir / "summary.json");
     EXPECT_EQ(row["e0"], summary["e0"]);
     EXPECT_EQ(row["cn_sphere"], summary["cn_sphere"]);
-    const auto m = io::read_json(sdir / (row["measurement"] == "probe" ? "probe.json" : "stiffness.json"));
+    const auto m =
+        io::read_json(sdir / (row["measurement"] == "probe" ? "probe.json" : "stiffness.json"));
     EXPECT_EQ(row["G0_MPa"], m["G0_MPa"]);
     EXPECT_GT(row["G0_MPa"].get<double>(), 0.0);
   }
@@ -73,8 +75,8 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
   const auto& fit = results["fits"]["G0_vs_p0"]["dense"];
   ASSERT_TRUE(fit.contains("exponent")) << results["fits"].dump();
   EXPECT_GT(fit["exponent"].get<double>(), 0.2);
-  for (const char* f : {"figures/g0_vs_p0.png", "figures/g0_vs_p0.svg", "report.html", "report.md",
-                        "results.csv"})
+  for (const char* f :
+       {"figures/g0_vs_p0.png", "figures/g0_vs_p0.svg", "report.html", "report.md", "results.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 
   // kill -9 during the second specimen of a fresh run, then resume.
@@ -111,14 +113,17 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
   EXPECT_EQ(rejected_key("[study]\nname = \"x\"\n"), "series");
   EXPECT_EQ(rejected_key("[[series]]\nsweep = \"pressure\"\nvalues = [1]\n"), "series[0].sweep");
   EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\n"), "series[0].values");
-  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\nvalues = [100]\nvalue = 3\n"), "series[0].value");
-  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\nvalues = [\"100 kPa\"]\n"), "series[0].values");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\nvalues = [100]\nvalue = 3\n"),
+            "series[0].value");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"p0\"\nvalues = [\"100 kPa\"]\n"),
+            "series[0].values");
   EXPECT_EQ(rejected_key("[base.specimen]\nparticles = -3\n[[series]]\nsweep = \"base\"\n"),
             "base.specimen.particles");
   EXPECT_EQ(rejected_key("[study]\nmeasurements = [\"dynamic\"]\n[[series]]\nsweep = \"base\"\n"),
             "study.measurements");
   EXPECT_EQ(rejected_key("[probes]\n[[series]]\nsweep = \"base\"\n"), "probes");
-  EXPECT_EQ(rejected_key("[study\n"), (fs::temp_directory_path() / "g0lab_study_bad" / "study.toml").string());
+  EXPECT_EQ(rejected_key("[study\n"),
+            (fs::temp_directory_path() / "g0lab_study_bad" / "study.toml").string());
 }
 
 TEST(StudyPlan, SharedSpecimensArePreparedOnce) {
@@ -140,7 +145,8 @@ densities = ["dense", "loose"]
   // (the AR 1.5 shape specimen again) and random loose.
   EXPECT_EQ(plan.specimens.size(), 5u);
   int rows = 0;
-  for (const auto& sp : plan.specimens) rows += static_cast<int>(sp.rows.size());
+  for (const auto& sp : plan.specimens)
+    rows += static_cast<int>(sp.rows.size());
   EXPECT_EQ(rows, 6);
 }
 

@@ -17,8 +17,10 @@ OrientationHistogram orientation_histogram(const Specimen& specimen, double bin_
     const double to_x = std::acos(std::min(1.0, std::abs(a.x()))) * deg;
     ++h.angle_to_x[std::min(n90 - 1, static_cast<int>(to_x / bin_width_deg))];
     double proj = std::atan2(a.z(), a.x()) * deg;
-    if (proj < 0.0) proj += 180.0;
-    if (proj >= 180.0) proj -= 180.0;
+    if (proj < 0.0)
+      proj += 180.0;
+    if (proj >= 180.0)
+      proj -= 180.0;
     ++h.xz_projection[std::min(2 * n90 - 1, static_cast<int>(proj / bin_width_deg))];
   }
   return h;

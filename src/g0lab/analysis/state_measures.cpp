@@ -34,24 +34,28 @@ std::vector<ContactRecord> touching_contacts(const Specimen& specimen, const Nei
     for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
       const int j = list.partner[e];
       const auto g = contact::sphere_pair_geometry(sph, i, j);
-      if (!g.touching()) continue;
+      if (!g.touching())
+        continue;
       const double fn = contact::hertz_normal(e_star, g.radius, g.overlap).force;
-      out.push_back({i, j, sph.clump[i], sph.clump[j], -1, g.normal,
-                     list.shear[e] - fn * g.normal, g.arm1 - g.arm2});
+      out.push_back({i, j, sph.clump[i], sph.clump[j], -1, g.normal, list.shear[e] - fn * g.normal,
+                     g.arm1 - g.arm2});
     }
   for (std::size_t e = 0; e < list.wall_sphere.size(); ++e) {
     const int i = list.wall_sphere[e], w = list.wall_index[e];
     const auto g = contact::sphere_wall_geometry(sph, i, specimen.box.walls[w]);
-    if (!g.touching()) continue;
+    if (!g.touching())
+      continue;
     const double fn = contact::hertz_normal(e_star, g.radius, g.overlap).force;
-    out.push_back({i, -1, sph.clump[i], -1, w, g.normal, list.wall_shear[e] - fn * g.normal, g.arm1});
+    out.push_back(
+        {i, -1, sph.clump[i], -1, w, g.normal, list.wall_shear[e] - fn * g.normal, g.arm1});
   }
   return out;
 }
 
 double deviatoric_intensity(const Mat3& fabric) {
   const double tr = fabric.trace();
-  if (tr <= 0.0) return 0.0;
+  if (tr <= 0.0)
+    return 0.0;
   const Mat3 dev = fabric / tr - Mat3::Identity() / 3.0;
   return std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
 }
@@ -59,7 +63,8 @@ double deviatoric_intensity(const Mat3& fabric) {
 StateMeasures measure_state(const Specimen& specimen, const NeighborList& list) {
   StateMeasures m;
   const auto& box = specimen.box;
-  for (int a = 0; a < 3; ++a) m.wall_stress[a] = box.stress(a);
+  for (int a = 0; a < 3; ++a)
+    m.wall_stress[a] = box.stress(a);
   m.mean_stress = (m.wall_stress[0] + m.wall_stress[1] + m.wall_stress[2]) / 3.0;
   m.deviatoric_stress = m.wall_stress[2] - 0.5 * (m.wall_stress[0] + m.wall_stress[1]);
   const double volume = box.volume();
@@ -93,12 +98,14 @@ StateMeasures measure_state(const Specimen& specimen, const NeighborList& list) 
   }
   m.cn_sphere = coordination(sphere_count, sphere_contacts);
   m.cn_particle = coordination(particle_count, static_cast<int>(clump_pairs.size()));
-  if (normals > 0) m.contact_normal_fabric /= normals;
+  if (normals > 0)
+    m.contact_normal_fabric /= normals;
   for (const Quat& q : specimen.clumps.orientation) {
     const Vec3 axis = q * Vec3::UnitX();
     m.orientation_fabric += axis * axis.transpose();
   }
-  if (n > 0) m.orientation_fabric /= n;
+  if (n > 0)
+    m.orientation_fabric /= n;
   return m;
 }
 

@@ -21,9 +21,9 @@ struct WallDrive {
 // of its target the packing is not jammed and the cap is approach_strain_rate instead: the
 // gas-like approach needs no quasi-static rate and would otherwise dominate the run.
 struct ServoSettings {
-  double gain = 0.1;                    // dimensionless alpha_servo
-  double max_strain_rate = 5.0;         // 1/s, loaded walls
-  double approach_strain_rate = 50.0;   // 1/s, walls below approach_stress_fraction of target
+  double gain = 0.1;                  // dimensionless alpha_servo
+  double max_strain_rate = 5.0;       // 1/s, loaded walls
+  double approach_strain_rate = 50.0; // 1/s, walls below approach_stress_fraction of target
   double approach_stress_fraction = 0.05;
 };
 

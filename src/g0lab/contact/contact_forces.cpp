@@ -1,10 +1,9 @@
 #include "g0lab/contact/contact_forces.hpp"
 
 #include "g0lab/contact/contact_geometry.hpp"
-#include "g0lab/core/parallel.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/core/parallel.hpp"
 #include "g0lab/neighbor/pair_traversal.hpp"
-
 
 namespace g0lab {
 
@@ -49,12 +48,13 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
       const double kt = contact::mindlin_stiffness(g_star, normal.contact_radius);
       const Vec3 wa = clumps.angular_velocity[a], wb = clumps.angular_velocity[b];
-      const Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1) - clumps.velocity[b] - wb.cross(g.arm2);
+      const Vec3 v_rel =
+          clumps.velocity[a] + wa.cross(g.arm1) - clumps.velocity[b] - wb.cross(g.arm2);
       const Vec3 du = v_rel * dt;
       const Vec3 du_t = du - du.dot(g.normal) * g.normal;
       const double twist = 0.5 * (wa + wb).dot(g.normal) * dt;
-      const auto shear = contact::mindlin_update(contact::carry_shear(list.shear[e], g.normal, twist),
-                                                 du_t, kt, mu, normal.force);
+      const auto shear = contact::mindlin_update(
+          contact::carry_shear(list.shear[e], g.normal, twist), du_t, kt, mu, normal.force);
       list.shear[e] = shear.force;
       const Vec3 f = shear.force - normal.force * g.normal; // on clump a
       force[a] += f;
@@ -84,8 +84,9 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         const Vec3 du = v_rel * dt;
         const Vec3 du_t = du - du.dot(g.normal) * g.normal;
         const double twist = wa.dot(g.normal) * dt;
-        const auto upd = contact::mindlin_update(
-            contact::carry_shear(list.wall_shear[e], g.normal, twist), du_t, kt, mu_wall, normal.force);
+        const auto upd =
+            contact::mindlin_update(contact::carry_shear(list.wall_shear[e], g.normal, twist), du_t,
+                                    kt, mu_wall, normal.force);
         shear = upd.force;
       }
       list.wall_shear[e] = shear;
@@ -126,7 +127,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   stats.contacts = contacts;
   stats.sliding = sliding;
   stats.wall_contacts = wall_contacts;
-  for (double s : force_sum) stats.contact_force_sum += s;
+  for (double s : force_sum)
+    stats.contact_force_sum += s;
   return stats;
 }
 

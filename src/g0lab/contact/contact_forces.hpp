@@ -10,8 +10,8 @@
 namespace g0lab {
 
 struct ForceStats {
-  int contacts = 0;             // touching subsphere pairs
-  int sliding = 0;              // of which at the Coulomb cap
+  int contacts = 0; // touching subsphere pairs
+  int sliding = 0;  // of which at the Coulomb cap
   int wall_contacts = 0;
   double contact_force_sum = 0; // sum of |F| over all touching pairs, walls included
   double mean_contact_force() const {

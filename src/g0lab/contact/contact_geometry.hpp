@@ -7,11 +7,11 @@
 namespace g0lab::contact {
 
 struct ContactGeometry {
-  Vec3 normal;       // unit, from body 1 towards body 2 (for walls: from the sphere into the wall)
-  double overlap;    // > 0 when touching
-  double radius;     // effective radius R*
-  Vec3 arm1;         // contact point minus centroid of clump 1
-  Vec3 arm2;         // contact point minus centroid of clump 2 (unused for walls)
+  Vec3 normal;    // unit, from body 1 towards body 2 (for walls: from the sphere into the wall)
+  double overlap; // > 0 when touching
+  double radius;  // effective radius R*
+  Vec3 arm1;      // contact point minus centroid of clump 1
+  Vec3 arm2;      // contact point minus centroid of clump 2 (unused for walls)
   bool touching() const { return overlap > 0.0; }
 };
 
@@ -39,7 +39,8 @@ inline ContactGeometry sphere_wall_geometry(const SphereArrays& s, int i, const 
   ContactGeometry g;
   const double gap = wall.inward_sign() * (s.position[i][wall.axis] - wall.position);
   g.overlap = s.radius[i] - gap;
-  if (g.overlap <= 0.0) return g;
+  if (g.overlap <= 0.0)
+    return g;
   g.normal = Vec3::Zero();
   g.normal[wall.axis] = -wall.inward_sign();
   g.radius = s.radius[i];

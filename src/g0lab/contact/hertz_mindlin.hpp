@@ -16,10 +16,14 @@ struct NormalResponse {
 };
 
 // Effective radius of two spheres; a wall is a half-space, so R* is the sphere's radius.
-inline double effective_radius(double r1, double r2) { return r1 * r2 / (r1 + r2); }
+inline double effective_radius(double r1, double r2) {
+  return r1 * r2 / (r1 + r2);
+}
 
-inline NormalResponse hertz_normal(double effective_young, double effective_radius, double overlap) {
-  if (overlap <= 0.0) return {};
+inline NormalResponse hertz_normal(double effective_young, double effective_radius,
+                                   double overlap) {
+  if (overlap <= 0.0)
+    return {};
   const double a = std::sqrt(effective_radius * overlap);
   return {(4.0 / 3.0) * effective_young * a * overlap, 2.0 * effective_young * a, a};
 }
@@ -34,10 +38,12 @@ inline double mindlin_stiffness(double effective_shear, double contact_radius) {
 // turned about the normal by the pair's mean spin over the step (twist).
 inline Vec3 carry_shear(const Vec3& old_shear, const Vec3& normal, double twist_angle) {
   const double old_norm2 = old_shear.squaredNorm();
-  if (old_norm2 == 0.0) return Vec3::Zero();
+  if (old_norm2 == 0.0)
+    return Vec3::Zero();
   Vec3 shear = old_shear - old_shear.dot(normal) * normal;
   const double new_norm2 = shear.squaredNorm();
-  if (new_norm2 == 0.0) return Vec3::Zero();
+  if (new_norm2 == 0.0)
+    return Vec3::Zero();
   shear *= std::sqrt(old_norm2 / new_norm2);
   if (twist_angle != 0.0) {
     double s, c;
@@ -48,8 +54,8 @@ inline Vec3 carry_shear(const Vec3& old_shear, const Vec3& normal, double twist_
 }
 
 struct ShearUpdate {
-  Vec3 force;     // tangential force on body 1
-  bool sliding;   // true when the Coulomb cap is active
+  Vec3 force;   // tangential force on body 1
+  bool sliding; // true when the Coulomb cap is active
 };
 
 // Incremental Mindlin update Ft <- carry(Ft_old) - kt du_t, capped at mu Fn.

@@ -47,11 +47,13 @@ template <class Term> double ordered_sum(int n, Term&& term) {
   {
     double s = 0.0;
 #pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) s += term(i);
+    for (int i = 0; i < n; ++i)
+      s += term(i);
     partial[thread_id()] = s;
   }
   double total = 0.0;
-  for (double p : partial) total += p;
+  for (double p : partial)
+    total += p;
   return total;
 }
 

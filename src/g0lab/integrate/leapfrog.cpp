@@ -14,7 +14,8 @@ namespace {
 // momentum turns by -theta about the same axis (its k component is unchanged).
 inline void rotate_about_axis(Quat& q, Vec3& l, const Vec3& inverse_inertia, int k, double h) {
   const double half = 0.5 * l[k] * inverse_inertia[k] * h;
-  if (half == 0.0) return;
+  if (half == 0.0)
+    return;
   double s, c;
   sin_cos(half, s, c);
   Quat r(c, 0.0, 0.0, 0.0);
@@ -30,7 +31,8 @@ inline void rotate_about_axis(Quat& q, Vec3& l, const Vec3& inverse_inertia, int
 // A body with equal principal moments turns about its fixed angular velocity: q <- exp(w dt/2) q.
 inline void rotate_isotropic(Quat& q, const Vec3& omega, double dt) {
   const double x2 = 0.25 * dt * dt * omega.squaredNorm(); // (half angle)^2
-  if (x2 == 0.0) return;
+  if (x2 == 0.0)
+    return;
   double sinc, c;
   sinc_cos_from_square(x2, sinc, c);
   const Vec3 v = (0.5 * dt * sinc) * omega;
@@ -59,7 +61,8 @@ void advance_clumps(Specimen& specimen, double dt) {
 #pragma omp parallel for schedule(static)
   for (int k = 0; k < n; ++k) {
     const Vec3 contact = c.force[k] - c.mass[k] * gravity;
-    c.velocity[k] += local_damping(c.force[k], contact, c.velocity[k], alpha) * (dt * c.inverse_mass[k]);
+    c.velocity[k] +=
+        local_damping(c.force[k], contact, c.velocity[k], alpha) * (dt * c.inverse_mass[k]);
     c.position[k] += c.velocity[k] * dt;
     if (locked) {
       c.angular_velocity[k].setZero();
@@ -91,7 +94,8 @@ void advance_clumps(Specimen& specimen, double dt) {
 
 double rayleigh_time_step(const Specimen& specimen) {
   const auto& m = specimen.material;
-  const double rmin = *std::min_element(specimen.spheres.radius.begin(), specimen.spheres.radius.end());
+  const double rmin =
+      *std::min_element(specimen.spheres.radius.begin(), specimen.spheres.radius.end());
   return contact::rayleigh_time_step(rmin, m.density * m.density_scaling, m.shear_modulus,
                                      m.poisson_ratio);
 }

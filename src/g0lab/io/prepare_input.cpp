@@ -10,7 +10,8 @@ namespace {
 
 const toml::table* section(const toml::table& root, const char* name) {
   const toml::node* node = root.get(name);
-  if (node && !node->is_table()) throw InputError(name, "must be a [section]");
+  if (node && !node->is_table())
+    throw InputError(name, "must be a [section]");
   return node ? node->as_table() : nullptr;
 }
 
@@ -33,7 +34,8 @@ PrepareInput read_prepare_input(const toml::table& root) {
     if (orientation == "deposition" && !angle)
       throw InputError("specimen.deposition_angle_deg",
                        "orientation = \"deposition\" needs deposition_angle_deg (0 to 90)");
-    if (angle) s.generation.deposition_angle = *angle * pi / 180.0;
+    if (angle)
+      s.generation.deposition_angle = *angle * pi / 180.0;
     s.generation.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
     s.generation.initial_solid_fraction = r.number("initial_solid_fraction", 0.25, 0.01, 0.45);
     s.generation.attempts_per_clump =
@@ -87,7 +89,8 @@ shape::ClumpTemplate make_template(const SpecimenInput& s) {
     const double volume = 4.0 / 3.0 * pi * std::pow(s.equivalent_radius, 3);
     return shape::union_template(centres, radii, volume);
   }
-  if (s.subspheres > 0) return shape::collinear_template(s.aspect_ratio, s.subspheres, s.equivalent_radius);
+  if (s.subspheres > 0)
+    return shape::collinear_template(s.aspect_ratio, s.subspheres, s.equivalent_radius);
   return shape::protocol_template(s.aspect_ratio, s.equivalent_radius);
 }
 
@@ -103,8 +106,10 @@ nlohmann::json to_json(const PrepareInput& in) {
                          {"initial_solid_fraction", s.generation.initial_solid_fraction},
                          {"placement_attempts", s.generation.attempts_per_clump},
                          {"equivalent_radius_mm", s.equivalent_radius * 1e3}};
-  if (s.generation.deposition_angle) spec["deposition_angle_deg"] = *s.generation.deposition_angle * 180.0 / pi;
-  if (!s.spheres.empty()) spec["template_spheres_mm"] = s.spheres;
+  if (s.generation.deposition_angle)
+    spec["deposition_angle_deg"] = *s.generation.deposition_angle * 180.0 / pi;
+  if (!s.spheres.empty())
+    spec["template_spheres_mm"] = s.spheres;
   return {{"specimen", spec},
           {"material",
            {{"density_kg_m3", m.density},

@@ -13,9 +13,9 @@ namespace g0lab::io {
 struct SpecimenInput {
   GenerationSettings generation;
   double aspect_ratio = 1.5;
-  int subspheres = 0;                        // 0: the protocol's count for the aspect ratio
-  std::vector<std::vector<double>> spheres;  // user template [x, y, z, r] in mm (overrides AR)
-  double equivalent_radius = 1e-3;           // m
+  int subspheres = 0;                       // 0: the protocol's count for the aspect ratio
+  std::vector<std::vector<double>> spheres; // user template [x, y, z, r] in mm (overrides AR)
+  double equivalent_radius = 1e-3;          // m
 };
 
 struct PrepareInput {

@@ -31,19 +31,25 @@ void write_vtu(const Specimen& s, const std::filesystem::path& path) {
          "byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n";
   out += fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n<Points>\n", n, n);
   out += "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const Vec3& p : sph.position) out += fmt::format("{:.9g} {:.9g} {:.9g}\n", p[0], p[1], p[2]);
+  for (const Vec3& p : sph.position)
+    out += fmt::format("{:.9g} {:.9g} {:.9g}\n", p[0], p[1], p[2]);
   out += "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
          "format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{}\n", i);
+  for (std::size_t i = 0; i < n; ++i)
+    out += fmt::format("{}\n", i);
   out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{}\n", i + 1);
+  for (std::size_t i = 0; i < n; ++i)
+    out += fmt::format("{}\n", i + 1);
   out += "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out += "1\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out += "1\n";
   out += "</DataArray>\n</Cells>\n<PointData Scalars=\"radius\">\n";
   out += "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-  for (double r : sph.radius) out += fmt::format("{:.9g}\n", r);
+  for (double r : sph.radius)
+    out += fmt::format("{:.9g}\n", r);
   out += "</DataArray>\n<DataArray type=\"Int32\" Name=\"clump_id\" format=\"ascii\">\n";
-  for (int c : sph.clump) out += fmt::format("{}\n", c);
+  for (int c : sph.clump)
+    out += fmt::format("{}\n", c);
   out += "</DataArray>\n<DataArray type=\"Float64\" Name=\"long_axis\" NumberOfComponents=\"3\" "
          "format=\"ascii\">\n";
   for (int c : sph.clump) {
@@ -66,27 +72,31 @@ nlohmann::json to_json(const Mat3& m) {
 
 nlohmann::json to_json(const StateMeasures& m) {
   const auto cn = [](const CoordinationNumber& c) {
-    return nlohmann::json{{"raw", c.raw}, {"mechanical", c.mechanical}, {"contacts", c.contacts},
-                          {"N0", c.n0}, {"N1", c.n1}};
+    return nlohmann::json{{"raw", c.raw},
+                          {"mechanical", c.mechanical},
+                          {"contacts", c.contacts},
+                          {"N0", c.n0},
+                          {"N1", c.n1}};
   };
-  return {{"wall_stress_kPa", {m.wall_stress[0] / 1e3, m.wall_stress[1] / 1e3, m.wall_stress[2] / 1e3}},
-          {"p_mean_kPa", m.mean_stress / 1e3},
-          {"q_kPa", m.deviatoric_stress / 1e3},
-          {"love_weber_stress_kPa", to_json(Mat3(m.love_weber / 1e3))},
-          {"love_weber_p_kPa", m.love_weber.trace() / 3e3},
-          {"e0", m.void_ratio},
-          {"solid_fraction", m.solid_fraction},
-          {"cn_particle", m.cn_particle.raw},
-          {"cn_sphere", m.cn_sphere.raw},
-          {"cn_particle_mech", m.cn_particle.mechanical},
-          {"cn_sphere_mech", m.cn_sphere.mechanical},
-          {"coordination_particle", cn(m.cn_particle)},
-          {"coordination_sphere", cn(m.cn_sphere)},
-          {"wall_contacts", m.wall_contacts},
-          {"contact_normal_fabric", to_json(m.contact_normal_fabric)},
-          {"contact_normal_anisotropy", deviatoric_intensity(m.contact_normal_fabric)},
-          {"orientation_fabric", to_json(m.orientation_fabric)},
-          {"orientation_anisotropy", deviatoric_intensity(m.orientation_fabric)}};
+  return {
+      {"wall_stress_kPa", {m.wall_stress[0] / 1e3, m.wall_stress[1] / 1e3, m.wall_stress[2] / 1e3}},
+      {"p_mean_kPa", m.mean_stress / 1e3},
+      {"q_kPa", m.deviatoric_stress / 1e3},
+      {"love_weber_stress_kPa", to_json(Mat3(m.love_weber / 1e3))},
+      {"love_weber_p_kPa", m.love_weber.trace() / 3e3},
+      {"e0", m.void_ratio},
+      {"solid_fraction", m.solid_fraction},
+      {"cn_particle", m.cn_particle.raw},
+      {"cn_sphere", m.cn_sphere.raw},
+      {"cn_particle_mech", m.cn_particle.mechanical},
+      {"cn_sphere_mech", m.cn_sphere.mechanical},
+      {"coordination_particle", cn(m.cn_particle)},
+      {"coordination_sphere", cn(m.cn_sphere)},
+      {"wall_contacts", m.wall_contacts},
+      {"contact_normal_fabric", to_json(m.contact_normal_fabric)},
+      {"contact_normal_anisotropy", deviatoric_intensity(m.contact_normal_fabric)},
+      {"orientation_fabric", to_json(m.orientation_fabric)},
+      {"orientation_anisotropy", deviatoric_intensity(m.orientation_fabric)}};
 }
 
 void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
@@ -95,7 +105,8 @@ void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
 
 nlohmann::json read_json(const std::filesystem::path& path) {
   std::ifstream f(path);
-  if (!f) throw RunError(fmt::format("cannot read {}", path.string()));
+  if (!f)
+    throw RunError(fmt::format("cannot read {}", path.string()));
   try {
     return nlohmann::json::parse(f);
   } catch (const nlohmann::json::exception& e) {
@@ -107,22 +118,27 @@ namespace {
 std::atomic<bool> progress_silenced{false};
 } // namespace
 
-void ProgressDisplay::silence() { progress_silenced = true; }
+void ProgressDisplay::silence() {
+  progress_silenced = true;
+}
 
 ProgressDisplay::ProgressDisplay(std::string label)
     : label_(std::move(label)), enabled_(!progress_silenced && ::isatty(::fileno(stderr)) != 0) {}
 
 void ProgressDisplay::operator()(const HistoryRow& row) const {
-  if (!enabled_) return;
+  if (!enabled_)
+    return;
   const double p = (row.wall_stress[0] + row.wall_stress[1] + row.wall_stress[2]) / 3e3;
-  std::fprintf(stderr, "\r\033[K%s %-16s step %9lld  p %9.2f kPa  e %.4f  ratio %.2e  %6.0f steps/s",
+  std::fprintf(stderr,
+               "\r\033[K%s %-16s step %9lld  p %9.2f kPa  e %.4f  ratio %.2e  %6.0f steps/s",
                label_.c_str(), row.stage.c_str(), static_cast<long long>(row.step), p,
                row.void_ratio, row.unbalanced_ratio, row.steps_per_second);
   std::fflush(stderr);
 }
 
 void ProgressDisplay::done() const {
-  if (enabled_) std::fprintf(stderr, "\n");
+  if (enabled_)
+    std::fprintf(stderr, "\n");
 }
 
 } // namespace g0lab::io

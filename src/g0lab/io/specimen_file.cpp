@@ -24,7 +24,8 @@ public:
   }
   template <class T> void vec(const std::vector<T>& v) {
     pod<std::uint64_t>(v.size());
-    for (const auto& x : v) item(x);
+    for (const auto& x : v)
+      item(x);
   }
   void item(const Vec3& v) { pod(std::array<double, 3>{v[0], v[1], v[2]}); }
   void item(const Quat& q) { pod(std::array<double, 4>{q.w(), q.x(), q.y(), q.z()}); }
@@ -40,7 +41,8 @@ class Reader {
 public:
   Reader(std::string data, std::string name) : in(std::move(data)), file(std::move(name)) {}
   template <class T> T pod() {
-    if (at + sizeof(T) > in.size()) throw RunError(fmt::format("{}: truncated specimen file", file));
+    if (at + sizeof(T) > in.size())
+      throw RunError(fmt::format("{}: truncated specimen file", file));
     T v;
     std::memcpy(&v, in.data() + at, sizeof(T));
     at += sizeof(T);
@@ -48,9 +50,11 @@ public:
   }
   template <class T> void vec(std::vector<T>& v) {
     const auto n = pod<std::uint64_t>();
-    if (n > in.size()) throw RunError(fmt::format("{}: corrupt specimen file", file));
+    if (n > in.size())
+      throw RunError(fmt::format("{}: corrupt specimen file", file));
     v.resize(n);
-    for (auto& x : v) item(x);
+    for (auto& x : v)
+      item(x);
   }
   void item(Vec3& v) {
     const auto a = pod<std::array<double, 3>>();
@@ -63,7 +67,8 @@ public:
   template <class T> void item(T& v) { v = pod<T>(); }
   std::string str() {
     const auto n = pod<std::uint64_t>();
-    if (at + n > in.size()) throw RunError(fmt::format("{}: truncated specimen file", file));
+    if (at + n > in.size())
+      throw RunError(fmt::format("{}: truncated specimen file", file));
     std::string s = in.substr(at, n);
     at += n;
     return s;
@@ -97,7 +102,8 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   w.vec(c.force);
   w.vec(c.torque);
   w.vec(c.template_id);
-  for (const Wall& wall : s.box.walls) w.pod(wall);
+  for (const Wall& wall : s.box.walls)
+    w.pod(wall);
   w.item(s.gravity);
   w.pod(s.rotation_locked);
   w.pod(s.time);
@@ -111,7 +117,8 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
 
 Specimen load_specimen(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw RunError(fmt::format("cannot open specimen file {}", path.string()));
+  if (!f)
+    throw RunError(fmt::format("cannot open specimen file {}", path.string()));
   Reader r(std::string(std::istreambuf_iterator<char>(f), {}), path.string());
   if (r.in.size() < sizeof(magic) || std::memcmp(r.in.data(), magic, sizeof(magic)) != 0)
     throw RunError(fmt::format("{} is not a g0lab specimen file (version 1)", path.string()));
@@ -148,7 +155,8 @@ Specimen load_specimen(const std::filesystem::path& path) {
   s.clumps.angular_velocity = saved.angular_velocity;
   s.clumps.force = saved.force;
   s.clumps.torque = saved.torque;
-  for (Wall& wall : s.box.walls) wall = r.pod<Wall>();
+  for (Wall& wall : s.box.walls)
+    wall = r.pod<Wall>();
   r.item(s.gravity);
   s.rotation_locked = r.pod<bool>();
   s.time = r.pod<double>();

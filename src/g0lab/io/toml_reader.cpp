@@ -16,12 +16,15 @@ const toml::node* TableReader::get(const std::string& key) {
   return table_ ? table_->get(key) : nullptr;
 }
 
-bool TableReader::has(const std::string& key) const { return table_ && table_->contains(key); }
+bool TableReader::has(const std::string& key) const {
+  return table_ && table_->contains(key);
+}
 
 std::optional<double> TableReader::optional_number(const std::string& key, double lo, double hi,
                                                    const std::string& unit) {
   const toml::node* node = get(key);
-  if (!node) return std::nullopt;
+  if (!node)
+    return std::nullopt;
   const std::string in_unit = unit.empty() ? "" : " in " + unit;
   std::optional<double> v = node->value<double>();
   if (!node->is_number() || !v) {
@@ -31,7 +34,8 @@ std::optional<double> TableReader::optional_number(const std::string& key, doubl
                                  in_unit, key));
   }
   if (!std::isfinite(*v) || *v < lo || *v > hi)
-    throw InputError(dotted(key), fmt::format("must be in [{}, {}]{}, got {}", lo, hi, in_unit, *v));
+    throw InputError(dotted(key),
+                     fmt::format("must be in [{}, {}]{}, got {}", lo, hi, in_unit, *v));
   return v;
 }
 
@@ -43,9 +47,11 @@ double TableReader::number(const std::string& key, double fallback, double lo, d
 std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback, std::int64_t lo,
                                   std::int64_t hi) {
   const toml::node* node = get(key);
-  if (!node) return fallback;
+  if (!node)
+    return fallback;
   const auto v = node->value_exact<std::int64_t>();
-  if (!v) throw InputError(dotted(key), "must be a whole number (no quotes, no decimal point)");
+  if (!v)
+    throw InputError(dotted(key), "must be a whole number (no quotes, no decimal point)");
   if (*v < lo || *v > hi)
     throw InputError(dotted(key), fmt::format("must be in [{}, {}], got {}", lo, hi, *v));
   return *v;
@@ -54,18 +60,22 @@ std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback,
 std::string TableReader::choice(const std::string& key, const std::string& fallback,
                                 const std::vector<std::string>& allowed) {
   const toml::node* node = get(key);
-  if (!node) return fallback;
+  if (!node)
+    return fallback;
   const auto v = node->value_exact<std::string>();
   if (!v || std::find(allowed.begin(), allowed.end(), *v) == allowed.end())
-    throw InputError(dotted(key), fmt::format("must be one of \"{}\"", fmt::join(allowed, "\", \"")));
+    throw InputError(dotted(key),
+                     fmt::format("must be one of \"{}\"", fmt::join(allowed, "\", \"")));
   return *v;
 }
 
 std::string TableReader::text(const std::string& key, const std::string& fallback) {
   const toml::node* node = get(key);
-  if (!node) return fallback;
+  if (!node)
+    return fallback;
   const auto v = node->value_exact<std::string>();
-  if (!v) throw InputError(dotted(key), "must be a string in quotes");
+  if (!v)
+    throw InputError(dotted(key), "must be a string in quotes");
   return *v;
 }
 
@@ -73,10 +83,12 @@ std::vector<std::string> TableReader::strings(const std::string& key,
                                               const std::vector<std::string>& fallback,
                                               const std::vector<std::string>& allowed) {
   const toml::node* node = get(key);
-  if (!node) return fallback;
+  if (!node)
+    return fallback;
   const toml::array* arr = node->as_array();
   const std::string hint = fmt::format("must be a list of \"{}\"", fmt::join(allowed, "\", \""));
-  if (!arr || arr->empty()) throw InputError(dotted(key), hint);
+  if (!arr || arr->empty())
+    throw InputError(dotted(key), hint);
   std::vector<std::string> out;
   for (const auto& x : *arr) {
     const auto v = x.value_exact<std::string>();
@@ -87,22 +99,28 @@ std::vector<std::string> TableReader::strings(const std::string& key,
   return out;
 }
 
-std::vector<double> TableReader::numbers(const std::string& key, const std::vector<double>& fallback,
-                                         double lo, double hi, const std::string& unit) {
+std::vector<double> TableReader::numbers(const std::string& key,
+                                         const std::vector<double>& fallback, double lo, double hi,
+                                         const std::string& unit) {
   const toml::node* node = get(key);
-  if (!node) return fallback;
+  if (!node)
+    return fallback;
   const std::string in_unit = unit.empty() ? "" : " in " + unit;
   std::vector<double> out;
   const auto take = [&](const toml::node& x) {
     const auto v = x.value<double>();
-    if (!x.is_number() || !v) throw InputError(dotted(key), "must be a list of numbers" + in_unit);
+    if (!x.is_number() || !v)
+      throw InputError(dotted(key), "must be a list of numbers" + in_unit);
     if (!std::isfinite(*v) || *v < lo || *v > hi)
-      throw InputError(dotted(key), fmt::format("values must be in [{}, {}]{}, got {}", lo, hi, in_unit, *v));
+      throw InputError(dotted(key),
+                       fmt::format("values must be in [{}, {}]{}, got {}", lo, hi, in_unit, *v));
     out.push_back(*v);
   };
   if (const toml::array* arr = node->as_array()) {
-    for (const auto& x : *arr) take(x);
-    if (out.empty()) throw InputError(dotted(key), "must not be empty");
+    for (const auto& x : *arr)
+      take(x);
+    if (out.empty())
+      throw InputError(dotted(key), "must not be empty");
   } else {
     take(*node);
   }
@@ -111,28 +129,34 @@ std::vector<double> TableReader::numbers(const std::string& key, const std::vect
 
 bool TableReader::flag(const std::string& key, bool fallback) {
   const toml::node* node = get(key);
-  if (!node) return fallback;
+  if (!node)
+    return fallback;
   const auto v = node->value_exact<bool>();
-  if (!v) throw InputError(dotted(key), "must be true or false");
+  if (!v)
+    throw InputError(dotted(key), "must be true or false");
   return *v;
 }
 
 std::vector<std::vector<double>> TableReader::rows(const std::string& key, std::size_t width) {
   const toml::node* node = get(key);
   std::vector<std::vector<double>> out;
-  if (!node) return out;
+  if (!node)
+    return out;
   const auto fail = [&] {
     throw InputError(dotted(key), fmt::format("must be an array of [{}]-number arrays", width));
   };
   const toml::array* arr = node->as_array();
-  if (!arr) fail();
+  if (!arr)
+    fail();
   for (const auto& row : *arr) {
     const toml::array* r = row.as_array();
-    if (!r || r->size() != width) fail();
+    if (!r || r->size() != width)
+      fail();
     std::vector<double> values;
     for (const auto& x : *r) {
       const auto v = x.value<double>();
-      if (!x.is_number() || !v) fail();
+      if (!x.is_number() || !v)
+        fail();
       values.push_back(*v);
     }
     out.push_back(std::move(values));
@@ -141,7 +165,8 @@ std::vector<std::vector<double>> TableReader::rows(const std::string& key, std::
 }
 
 void TableReader::finish() const {
-  if (!table_) return;
+  if (!table_)
+    return;
   for (const auto& [k, v] : *table_) {
     const std::string key(k.str());
     if (!read_.count(key))

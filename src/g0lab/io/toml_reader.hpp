@@ -33,8 +33,8 @@ public:
   std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback,
                                    const std::vector<std::string>& allowed);
   // An array of numbers in [lo, hi] (a single number is taken as a list of one).
-  std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback, double lo,
-                              double hi, const std::string& unit = "");
+  std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback,
+                              double lo, double hi, const std::string& unit = "");
   bool flag(const std::string& key, bool fallback);
   // An array of arrays of numbers, each of `width` entries (e.g. sphere lists [x, y, z, r]).
   std::vector<std::vector<double>> rows(const std::string& key, std::size_t width);

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numeric>
 
-
 namespace g0lab {
 
 namespace {
@@ -39,7 +38,8 @@ struct CellGrid {
     std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
     members.resize(n);
     std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[cell_of[i]]++] = static_cast<int>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      members[fill[cell_of[i]]++] = static_cast<int>(i);
   }
 
   std::array<int, 3> coord(const Vec3& p) const {
@@ -61,15 +61,18 @@ int find_sorted(const std::vector<int>& keys, int first, int last, int j) {
 } // namespace
 
 bool NeighborList::needs_rebuild(const Specimen& specimen) const {
-  if (force_rebuild_ || position_at_build_.size() != specimen.spheres.size()) return true;
+  if (force_rebuild_ || position_at_build_.size() != specimen.spheres.size())
+    return true;
   const auto& pos = specimen.spheres.position;
   const int n = static_cast<int>(pos.size());
   double max_move2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_move2)
-  for (int i = 0; i < n; ++i) max_move2 = std::max(max_move2, (pos[i] - position_at_build_[i]).squaredNorm());
+  for (int i = 0; i < n; ++i)
+    max_move2 = std::max(max_move2, (pos[i] - position_at_build_[i]).squaredNorm());
   double max_wall_move = 0.0;
   for (int w = 0; w < 6; ++w)
-    max_wall_move = std::max(max_wall_move, std::abs(specimen.box.walls[w].position - wall_at_build_[w]));
+    max_wall_move =
+        std::max(max_wall_move, std::abs(specimen.box.walls[w].position - wall_at_build_[w]));
   const double max_move = std::sqrt(max_move2);
   // Two subspheres approach by at most 2 max_move; a subsphere and a wall by max_move + wall move.
   return 2.0 * max_move > skin_ || max_move + max_wall_move > skin_;
@@ -103,9 +106,11 @@ void NeighborList::build(const Specimen& specimen) {
             const int cell = grid.index(nc);
             for (int m = grid.cell_start[cell]; m < grid.cell_start[cell + 1]; ++m) {
               const int j = grid.members[m];
-              if (j <= i || sph.clump[j] == sph.clump[i]) continue; // no intra-clump contacts
+              if (j <= i || sph.clump[j] == sph.clump[i])
+                continue; // no intra-clump contacts
               const double cut = sph.radius[i] + sph.radius[j] + skin_;
-              if ((sph.position[j] - pi_).squaredNorm() < cut * cut) mine.push_back(j);
+              if ((sph.position[j] - pi_).squaredNorm() < cut * cut)
+                mine.push_back(j);
             }
           }
       std::sort(mine.begin() + row_begin, mine.end());
@@ -113,10 +118,12 @@ void NeighborList::build(const Specimen& specimen) {
     }
   }
   std::vector<int> new_start(n + 1, 0);
-  for (int i = 0; i < n; ++i) new_start[i + 1] = new_start[i] + count[i];
+  for (int i = 0; i < n; ++i)
+    new_start[i + 1] = new_start[i] + count[i];
   std::vector<int> new_partner;
   new_partner.reserve(new_start[n]);
-  for (const auto& block : local_partner) new_partner.insert(new_partner.end(), block.begin(), block.end());
+  for (const auto& block : local_partner)
+    new_partner.insert(new_partner.end(), block.begin(), block.end());
 
   // Pass 2: carry the tangential history of entries that survive.
   std::vector<Vec3> new_shear(new_partner.size(), Vec3::Zero());
@@ -126,7 +133,8 @@ void NeighborList::build(const Specimen& specimen) {
   for (int i = 0; i < old_rows; ++i)
     for (int e = new_start[i]; e < new_start[i + 1]; ++e) {
       const int old = find_sorted(partner, row_start[i], row_start[i + 1], new_partner[e]);
-      if (old >= 0) new_shear[e] = shear[old];
+      if (old >= 0)
+        new_shear[e] = shear[old];
     }
   row_start = std::move(new_start);
   partner = std::move(new_partner);
@@ -139,9 +147,11 @@ void NeighborList::build(const Specimen& specimen) {
   for (int i = 0; i < n; ++i)
     for (int w = 0; w < 6; ++w) {
       const Wall& wall = specimen.box.walls[w];
-      if (!wall.active) continue;
+      if (!wall.active)
+        continue;
       const double gap = wall.inward_sign() * (sph.position[i][wall.axis] - wall.position);
-      if (gap >= sph.radius[i] + skin_) continue;
+      if (gap >= sph.radius[i] + skin_)
+        continue;
       ws.push_back(i);
       wi.push_back(w);
       while (old < wall_sphere.size() &&
@@ -155,7 +165,8 @@ void NeighborList::build(const Specimen& specimen) {
   wall_shear = std::move(wsh);
 
   position_at_build_ = sph.position;
-  for (int w = 0; w < 6; ++w) wall_at_build_[w] = specimen.box.walls[w].position;
+  for (int w = 0; w < 6; ++w)
+    wall_at_build_[w] = specimen.box.walls[w].position;
   force_rebuild_ = false;
   ++builds_;
 }
@@ -163,22 +174,27 @@ void NeighborList::build(const Specimen& specimen) {
 void NeighborList::seed_history(const PairHistory& pairs, const WallHistory& walls) {
   // Lay the stored records out as an "old" list; build() then matches them like any history.
   int n = 0;
-  for (const auto& p : pairs.pair) n = std::max(n, p[0] + 1);
+  for (const auto& p : pairs.pair)
+    n = std::max(n, p[0] + 1);
   std::vector<std::size_t> order(pairs.pair.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return pairs.pair[a] < pairs.pair[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](auto a, auto b) { return pairs.pair[a] < pairs.pair[b]; });
   row_start.assign(1, 0);
   partner.clear();
   shear.clear();
   for (std::size_t k : order) {
-    while (static_cast<int>(row_start.size()) <= pairs.pair[k][0]) row_start.push_back(static_cast<int>(partner.size()));
+    while (static_cast<int>(row_start.size()) <= pairs.pair[k][0])
+      row_start.push_back(static_cast<int>(partner.size()));
     partner.push_back(pairs.pair[k][1]);
     shear.push_back(pairs.shear[k]);
   }
-  while (static_cast<int>(row_start.size()) <= n) row_start.push_back(static_cast<int>(partner.size()));
+  while (static_cast<int>(row_start.size()) <= n)
+    row_start.push_back(static_cast<int>(partner.size()));
   std::vector<std::size_t> worder(walls.pair.size());
   std::iota(worder.begin(), worder.end(), 0);
-  std::sort(worder.begin(), worder.end(), [&](auto a, auto b) { return walls.pair[a] < walls.pair[b]; });
+  std::sort(worder.begin(), worder.end(),
+            [&](auto a, auto b) { return walls.pair[a] < walls.pair[b]; });
   wall_sphere.clear();
   wall_index.clear();
   wall_shear.clear();

@@ -25,7 +25,8 @@ public:
   int builds() const { return builds_; }
   std::size_t pair_entries() const { return partner.size(); }
 
-  // Half list in CSR form: subsphere i's partners j > i are partner[row_start[i] .. row_start[i+1]).
+  // Half list in CSR form: subsphere i's partners j > i are partner[row_start[i] ..
+  // row_start[i+1]).
   std::vector<int> row_start;
   std::vector<int> partner;
   std::vector<Vec3> shear; // tangential force on i, one per entry

@@ -39,9 +39,11 @@ public:
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const auto it = cells_.find(pack(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it == cells_.end()) continue;
+          if (it == cells_.end())
+            continue;
           for (const auto& [q, rq] : it->second)
-            if ((q - p).squaredNorm() < (r + rq) * (r + rq)) return true;
+            if ((q - p).squaredNorm() < (r + rq) * (r + rq))
+              return true;
         }
     return false;
   }
@@ -52,10 +54,13 @@ public:
 
 private:
   std::array<long, 3> key(const Vec3& p) const {
-    return {static_cast<long>(std::floor(p[0] / cell_)), static_cast<long>(std::floor(p[1] / cell_)),
+    return {static_cast<long>(std::floor(p[0] / cell_)),
+            static_cast<long>(std::floor(p[1] / cell_)),
             static_cast<long>(std::floor(p[2] / cell_))};
   }
-  static long pack(long x, long y, long z) { return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L); }
+  static long pack(long x, long y, long z) {
+    return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L);
+  }
   double cell_;
   std::unordered_map<long, std::vector<std::pair<Vec3, double>>> cells_;
 };
@@ -75,8 +80,9 @@ void place_clumps(Specimen& specimen, const GenerationSettings& settings, const 
   for (int k = 0; k < settings.particles; ++k) {
     bool placed = false;
     for (int attempt = 0; attempt < settings.attempts_per_clump && !placed; ++attempt) {
-      const Quat q = settings.deposition_angle ? deposition_rotation(*settings.deposition_angle, rng)
-                                               : random_rotation(rng);
+      const Quat q = settings.deposition_angle
+                         ? deposition_rotation(*settings.deposition_angle, rng)
+                         : random_rotation(rng);
       const Mat3 rot = q.toRotationMatrix();
       // Keep every subsphere inside the region: no wall contacts at the start.
       Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
@@ -89,14 +95,17 @@ void place_clumps(Specimen& specimen, const GenerationSettings& settings, const 
       bool fits = true;
       for (int a = 0; a < 3; ++a) {
         const double from = lower[a] - lo[a], to = upper[a] - hi[a];
-        if (to <= from) fits = false;
+        if (to <= from)
+          fits = false;
         x[a] = from + (to - from) * u(rng);
       }
-      if (!fits) break;
+      if (!fits)
+        break;
       bool clear = true;
       for (std::size_t s = 0; s < t.sphere_radii.size() && clear; ++s)
         clear = !grid.overlaps(x + rot * t.sphere_centres[s], t.sphere_radii[s]);
-      if (!clear) continue;
+      if (!clear)
+        continue;
       for (std::size_t s = 0; s < t.sphere_radii.size(); ++s)
         grid.insert(x + rot * t.sphere_centres[s], t.sphere_radii[s]);
       positions.push_back(x);
@@ -121,7 +130,8 @@ void place_clumps(Specimen& specimen, const GenerationSettings& settings, const 
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return cell_key(positions[a]) < cell_key(positions[b]); });
-  for (int k : order) specimen.add_clump(0, positions[k], orientations[k]);
+  for (int k : order)
+    specimen.add_clump(0, positions[k], orientations[k]);
 }
 
 void generate_specimen(Specimen& specimen, const GenerationSettings& settings) {
@@ -129,8 +139,8 @@ void generate_specimen(Specimen& specimen, const GenerationSettings& settings) {
     throw InputError("specimen.initial_solid_fraction",
                      fmt::format("must be in (0, 0.5) for random placement, got {}",
                                  settings.initial_solid_fraction));
-  const double side =
-      std::cbrt(settings.particles * specimen.templates.at(0).volume / settings.initial_solid_fraction);
+  const double side = std::cbrt(settings.particles * specimen.templates.at(0).volume /
+                                settings.initial_solid_fraction);
   specimen.box = WallBox::cube(Vec3::Zero(), Vec3::Constant(side));
   place_clumps(specimen, settings, Vec3::Zero(), Vec3::Constant(side));
 }

@@ -12,8 +12,8 @@ struct GenerationSettings {
   int particles = 4000;
   std::optional<double> deposition_angle; // rad; long axes at (cos, 0, sin); none = random
   std::uint64_t seed = 1;
-  double initial_solid_fraction = 0.25;   // of the cube, sets its size
-  int attempts_per_clump = 20000;         // random sequential addition gives up after this
+  double initial_solid_fraction = 0.25; // of the cube, sets its size
+  int attempts_per_clump = 20000;       // random sequential addition gives up after this
 };
 
 // Fills `specimen` (whose material and templates[0] are set) with clumps of template 0 in a

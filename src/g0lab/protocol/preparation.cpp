@@ -27,7 +27,8 @@ PreparationResult prepare_specimen(Specimen& specimen, const PreparationSettings
   PreparationResult result;
   result.time_step = preparation_time_step(specimen, settings);
   const double p0 = settings.confining_pressure;
-  const double p_lock = settings.rotation_lock_pressure > 0.0 ? settings.rotation_lock_pressure : p0;
+  const double p_lock =
+      settings.rotation_lock_pressure > 0.0 ? settings.rotation_lock_pressure : p0;
   specimen.material.friction = settings.friction;
   specimen.rotation_locked = true;
   Simulation sim(specimen, settings.skin, result.time_step);
@@ -38,8 +39,9 @@ PreparationResult prepare_specimen(Specimen& specimen, const PreparationSettings
                                  settings.limits, sink));
   specimen.rotation_locked = false;
   sim.drives = servo_all(p0);
-  add(result, run_to_equilibrium(sim, "compress", equilibrium(settings, p0, settings.equilibrium_ratio),
-                                 settings.limits, sink));
+  add(result,
+      run_to_equilibrium(sim, "compress", equilibrium(settings, p0, settings.equilibrium_ratio),
+                         settings.limits, sink));
   specimen.material.friction = settings.probe_friction;
   add(result, run_to_equilibrium(sim, "probe-friction",
                                  equilibrium(settings, p0, settings.equilibrium_ratio),

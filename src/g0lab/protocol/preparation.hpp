@@ -10,15 +10,15 @@
 namespace g0lab {
 
 struct PreparationSettings {
-  double friction = 0.0;                 // mu during compression (0 dense ... 0.5 loose)
-  double confining_pressure = 500e3;     // p0, Pa
-  double rotation_lock_pressure = 0.0;   // Pa; 0 = p0
+  double friction = 0.0;               // mu during compression (0 dense ... 0.5 loose)
+  double confining_pressure = 500e3;   // p0, Pa
+  double rotation_lock_pressure = 0.0; // Pa; 0 = p0
   double probe_friction = 0.5;
   double rotation_free_ratio = 1e-3;
   double equilibrium_ratio = 1e-5;
   double stress_tolerance = 0.005;
-  double timestep_fraction = 0.25;       // of the Rayleigh time step
-  double skin = 0.1e-3;                  // m, neighbour-list skin
+  double timestep_fraction = 0.25; // of the Rayleigh time step
+  double skin = 0.1e-3;            // m, neighbour-list skin
   ServoSettings servo;
   StageLimits limits;
 };

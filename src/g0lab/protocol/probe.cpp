@@ -26,7 +26,9 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
   return denom != 0.0 ? (n * sxy - sx * sy) / denom : 0.0;
 }
 
-std::array<int, 2> lateral_axes(int axis) { return {(axis + 1) % 3, (axis + 2) % 3}; }
+std::array<int, 2> lateral_axes(int axis) {
+  return {(axis + 1) % 3, (axis + 2) % 3};
+}
 
 ProbePoint probe_point(const Simulation& sim, const std::array<double, 3>& length0, int axis) {
   const Specimen& s = sim.specimen();
@@ -49,17 +51,21 @@ ProbePoint probe_point(const Simulation& sim, const std::array<double, 3>& lengt
 // three axes, from a least-squares fit of strain against time (robust to servo jitter).
 double measure_drift(Simulation& sim, std::int64_t steps) {
   std::array<double, 3> length0;
-  for (int a = 0; a < 3; ++a) length0[a] = sim.specimen().box.length(a);
+  for (int a = 0; a < 3; ++a)
+    length0[a] = sim.specimen().box.length(a);
   std::vector<double> t;
   std::array<std::vector<double>, 3> eps;
   for (std::int64_t k = 0; k < steps; ++k) {
     sim.step();
-    if (k % 10) continue;
+    if (k % 10)
+      continue;
     t.push_back(sim.specimen().time);
-    for (int a = 0; a < 3; ++a) eps[a].push_back((length0[a] - sim.specimen().box.length(a)) / length0[a]);
+    for (int a = 0; a < 3; ++a)
+      eps[a].push_back((length0[a] - sim.specimen().box.length(a)) / length0[a]);
   }
   double drift = 0.0;
-  for (int a = 0; a < 3; ++a) drift = std::max(drift, std::abs(slope(t, eps[a])));
+  for (int a = 0; a < 3; ++a)
+    drift = std::max(drift, std::abs(slope(t, eps[a])));
   return drift;
 }
 
@@ -70,14 +76,17 @@ LevelResult fit_probe(const std::vector<ProbePoint>& curve, int axis, double gam
   std::vector<double> gamma, half_dsigma, eps1, eps_lat;
   const ProbePoint& start = curve.front();
   for (const auto& p : curve) {
-    if (p.gamma > gamma_max * (1 + 1e-12)) break;
+    if (p.gamma > gamma_max * (1 + 1e-12))
+      break;
     gamma.push_back(p.gamma - start.gamma);
     half_dsigma.push_back(0.5 * (p.stress[axis] - start.stress[axis]));
     eps1.push_back(p.strain[axis] - start.strain[axis]);
-    eps_lat.push_back(0.5 * (p.strain[lat[0]] + p.strain[lat[1]] - start.strain[lat[0]] - start.strain[lat[1]]));
+    eps_lat.push_back(
+        0.5 * (p.strain[lat[0]] + p.strain[lat[1]] - start.strain[lat[0]] - start.strain[lat[1]]));
   }
   LevelResult r;
-  if (gamma.size() < 3) throw RunError("probe: fewer than 3 recorded points; lower probe record_interval");
+  if (gamma.size() < 3)
+    throw RunError("probe: fewer than 3 recorded points; lower probe record_interval");
   r.gamma = gamma.back();
   r.g0 = slope(gamma, half_dsigma);
   r.nu0 = -slope(eps1, eps_lat);
@@ -104,7 +113,8 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
       HistoryRow row = history_row(sim, "probe-hold", sim.unbalanced_ratio());
       sink(row);
     }
-    if (result.drift_rate <= allowed) break;
+    if (result.drift_rate <= allowed)
+      break;
     if (result.holds > settings.max_holds)
       throw RunError(fmt::format(
           "probe: the specimen still creeps at {:.3g} 1/s after {} holds of {} steps at p0, more "
@@ -117,29 +127,35 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
   // The probe: axial walls at a constant speed each, lateral walls servo-controlled at p0.
   const int axis = settings.axis;
   std::array<double, 3> length0;
-  for (int a = 0; a < 3; ++a) length0[a] = specimen.box.length(a);
+  for (int a = 0; a < 3; ++a)
+    length0[a] = specimen.box.length(a);
   const double speed = 0.5 * settings.strain_rate * length0[axis];
   for (Wall* w : {&specimen.box.lower(axis), &specimen.box.upper(axis)})
     sim.drives[w - specimen.box.walls.data()] = WallDrive{WallMode::velocity, 0.0, speed};
-  const double gamma_max = *std::max_element(settings.gamma_levels.begin(), settings.gamma_levels.end());
+  const double gamma_max =
+      *std::max_element(settings.gamma_levels.begin(), settings.gamma_levels.end());
   sim.step();
   result.curve.push_back(probe_point(sim, length0, axis));
   result.initial_sliding_fraction = result.curve.back().sliding_fraction;
   for (std::int64_t k = 1;; ++k) {
     sim.step();
-    if (k % settings.record_interval) continue;
+    if (k % settings.record_interval)
+      continue;
     result.curve.push_back(probe_point(sim, length0, axis));
     const ProbePoint& p = result.curve.back();
     result.max_sliding_fraction = std::max(result.max_sliding_fraction, p.sliding_fraction);
-    if (sink && k % (100 * settings.record_interval) == 0) sink(history_row(sim, "probe", p.unbalanced_ratio));
-    if (p.gamma >= gamma_max) break;
+    if (sink && k % (100 * settings.record_interval) == 0)
+      sink(history_row(sim, "probe", p.unbalanced_ratio));
+    if (p.gamma >= gamma_max)
+      break;
     if (p.strain[axis] > 1000 * gamma_max)
       throw RunError("probe: gamma does not grow with the axial strain (lateral walls run away?)");
   }
   result.residual_ratio = result.curve.back().unbalanced_ratio;
   std::vector<double> levels = settings.gamma_levels;
   std::sort(levels.begin(), levels.end());
-  for (double g : levels) result.levels.push_back(fit_probe(result.curve, axis, g));
+  for (double g : levels)
+    result.levels.push_back(fit_probe(result.curve, axis, g));
   sim.store_history();
   result.steps = specimen.step - step0;
   result.wall_time = std::chrono::duration<double>(clock::now() - start).count();

@@ -11,24 +11,24 @@
 namespace g0lab {
 
 struct ProbeSettings {
-  int axis = 2;                            // 0 = x, 1 = y, 2 = z
-  double strain_rate = 5e-4;               // axial strain rate, 1/s
-  std::vector<double> gamma_levels{1e-6};  // stop at the largest; report each
-  double confining_pressure = 500e3;       // p0, Pa (lateral servo target)
+  int axis = 2;                           // 0 = x, 1 = y, 2 = z
+  double strain_rate = 5e-4;              // axial strain rate, 1/s
+  std::vector<double> gamma_levels{1e-6}; // stop at the largest; report each
+  double confining_pressure = 500e3;      // p0, Pa (lateral servo target)
   double skin = 0.1e-3;
-  double time_step = 0.0;                  // s; the preparation's
+  double time_step = 0.0; // s; the preparation's
   ServoSettings servo;
-  double creep_margin = 100.0;             // probe rate / drift rate must exceed this
-  std::int64_t hold_steps = 10000;         // length of one drift measurement
-  int max_holds = 10;                      // extra equilibration allowed before failing
-  int record_interval = 10;                // steps between probe.csv rows
+  double creep_margin = 100.0;     // probe rate / drift rate must exceed this
+  std::int64_t hold_steps = 10000; // length of one drift measurement
+  int max_holds = 10;              // extra equilibration allowed before failing
+  int record_interval = 10;        // steps between probe.csv rows
 };
 
 struct ProbePoint {
   std::int64_t step = 0;
   double time = 0.0;
-  std::array<double, 3> strain{};  // compression positive, from wall positions
-  std::array<double, 3> stress{};  // wall stresses, Pa
+  std::array<double, 3> strain{}; // compression positive, from wall positions
+  std::array<double, 3> stress{}; // wall stresses, Pa
   double gamma = 0.0;
   double sliding_fraction = 0.0;
   double unbalanced_ratio = 0.0;
@@ -47,7 +47,7 @@ struct ProbeResult {
   int holds = 0;
   double initial_sliding_fraction = 0.0;
   double max_sliding_fraction = 0.0;
-  double residual_ratio = 0.0;     // unbalanced ratio at the end of the probe
+  double residual_ratio = 0.0; // unbalanced ratio at the end of the probe
   std::int64_t steps = 0;
   double wall_time = 0.0;
 };

@@ -15,7 +15,8 @@ Simulation::Simulation(Specimen& specimen, double skin, double time_step)
 }
 
 void Simulation::step() {
-  if (list_.needs_rebuild(specimen_)) list_.build(specimen_);
+  if (list_.needs_rebuild(specimen_))
+    list_.build(specimen_);
   stats_ = forces_.compute(specimen_, list_, dt_);
   advance_clumps(specimen_, dt_);
   drive_walls(specimen_.box, drives, servo, dt_);
@@ -25,7 +26,8 @@ void Simulation::step() {
 
 double Simulation::unbalanced_ratio() const {
   const double mean_contact = stats_.mean_contact_force();
-  if (mean_contact <= 0.0) return std::numeric_limits<double>::infinity();
+  if (mean_contact <= 0.0)
+    return std::numeric_limits<double>::infinity();
   const auto& f = specimen_.clumps.force;
   const int n = static_cast<int>(f.size());
   return ordered_sum(n, [&](int c) { return f[c].norm(); }) / n / mean_contact;

@@ -15,7 +15,8 @@ public:
 
   void step();
   void run(std::int64_t steps) {
-    for (std::int64_t k = 0; k < steps; ++k) step();
+    for (std::int64_t k = 0; k < steps; ++k)
+      step();
   }
 
   Specimen& specimen() { return specimen_; }

@@ -10,11 +10,13 @@
 namespace g0lab {
 
 bool criteria_met(const Simulation& sim, const EquilibriumCriteria& criteria, double ratio) {
-  if (!(ratio < criteria.max_ratio)) return false;
+  if (!(ratio < criteria.max_ratio))
+    return false;
   const auto& box = sim.specimen().box;
   for (const Wall& wall : box.walls) {
     const double stress = wall.force / box.area(wall.axis);
-    if (std::abs(stress - criteria.target_stress) > criteria.stress_tolerance * criteria.target_stress)
+    if (std::abs(stress - criteria.target_stress) >
+        criteria.stress_tolerance * criteria.target_stress)
       return false;
   }
   return true;
@@ -26,7 +28,8 @@ HistoryRow history_row(const Simulation& sim, const std::string& stage, double r
   row.stage = stage;
   row.step = s.step;
   row.time = s.time;
-  for (int a = 0; a < 3; ++a) row.wall_stress[a] = s.box.stress(a);
+  for (int a = 0; a < 3; ++a)
+    row.wall_stress[a] = s.box.stress(a);
   row.void_ratio = s.void_ratio();
   row.unbalanced_ratio = ratio;
   row.cn_sphere = 2.0 * sim.stats().contacts / static_cast<double>(s.clumps.size());
@@ -45,16 +48,19 @@ StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
     sim.step();
     const bool check = k % limits.check_interval == 0;
     const bool log = k % limits.log_interval == 0;
-    if (!check && !log) continue;
+    if (!check && !log)
+      continue;
     const double ratio = sim.unbalanced_ratio();
     const bool done = check && criteria_met(sim, criteria, ratio);
     if (log || done) {
       const auto now = clock::now();
       HistoryRow row = history_row(sim, name, ratio);
-      row.steps_per_second = (k - last_log_step) / std::chrono::duration<double>(now - last_log).count();
+      row.steps_per_second =
+          (k - last_log_step) / std::chrono::duration<double>(now - last_log).count();
       last_log = now;
       last_log_step = k;
-      if (sink) sink(row);
+      if (sink)
+        sink(row);
     }
     if (done) {
       result.steps = k;

@@ -13,7 +13,8 @@ WallBox WallBox::cube(const Vec3& lower, const Vec3& upper) {
 
 void Specimen::add_clump(int template_id, const Vec3& position, const Quat& orientation) {
   const auto& t = templates.at(template_id);
-  if (clumps.first_sphere.empty()) clumps.first_sphere.push_back(0);
+  if (clumps.first_sphere.empty())
+    clumps.first_sphere.push_back(0);
   clumps.position.push_back(position);
   clumps.orientation.push_back(orientation.normalized());
   clumps.velocity.push_back(Vec3::Zero());
@@ -43,7 +44,8 @@ void Specimen::add_clump(int template_id, const Vec3& position, const Quat& orie
 void Specimen::update_sphere_positions() {
   const int n = static_cast<int>(clumps.size());
 #pragma omp parallel for schedule(static)
-  for (int c = 0; c < n; ++c) place_spheres(c);
+  for (int c = 0; c < n; ++c)
+    place_spheres(c);
 }
 
 void Specimen::update_mass_properties() {
@@ -59,7 +61,8 @@ void Specimen::update_mass_properties() {
 
 double Specimen::solid_volume() const {
   double v = 0.0;
-  for (int id : clumps.template_id) v += templates[id].volume;
+  for (int id : clumps.template_id)
+    v += templates[id].volume;
   return v;
 }
 

@@ -22,7 +22,7 @@ struct ClumpArrays {
   std::vector<Vec3> torque; // net torque about the centroid, world frame
   std::vector<double> mass;
   std::vector<Vec3> inertia;
-  std::vector<double> inverse_mass;   // the stepper multiplies: no division per step
+  std::vector<double> inverse_mass; // the stepper multiplies: no division per step
   std::vector<Vec3> inverse_inertia;
   std::vector<int> template_id;
   // 1 for a single centred sphere: it looks the same in every orientation, so its orientation
@@ -38,8 +38,8 @@ struct SphereArrays {
   std::vector<int> clump;
   std::vector<Vec3> body_offset; // centre in the clump's body frame
   std::vector<double> radius;
-  std::vector<Vec3> position;    // world centre
-  std::vector<Vec3> arm;         // world centre minus clump centroid
+  std::vector<Vec3> position; // world centre
+  std::vector<Vec3> arm;      // world centre minus clump centroid
 
   std::size_t size() const { return clump.size(); }
 };
@@ -47,13 +47,13 @@ struct SphereArrays {
 // One rigid planar wall of the box, normal to `axis`, facing inward. Walls are bodies: their
 // position is driven (servo or prescribed velocity) and their contact force is measured.
 struct Wall {
-  int axis = 0;             // 0 = x, 1 = y, 2 = z
-  int side = -1;            // -1: lower wall (inward normal +axis), +1: upper wall (normal -axis)
-  double position = 0.0;    // coordinate of the plane along `axis`
-  double velocity = 0.0;    // along +axis
-  bool active = true;       // inactive walls exert no force (the open top of a pour)
-  double force = 0.0;       // measured compressive normal force on the wall, N
-  double stiffness = 0.0;   // sum of contact normal stiffnesses on the wall, N/m
+  int axis = 0;           // 0 = x, 1 = y, 2 = z
+  int side = -1;          // -1: lower wall (inward normal +axis), +1: upper wall (normal -axis)
+  double position = 0.0;  // coordinate of the plane along `axis`
+  double velocity = 0.0;  // along +axis
+  bool active = true;     // inactive walls exert no force (the open top of a pour)
+  double force = 0.0;     // measured compressive normal force on the wall, N
+  double stiffness = 0.0; // sum of contact normal stiffnesses on the wall, N/m
   int contacts = 0;
 
   double inward_sign() const { return side < 0 ? 1.0 : -1.0; }

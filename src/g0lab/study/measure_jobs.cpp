@@ -16,14 +16,18 @@ namespace g0lab::study {
 
 namespace {
 
-const char* axis_name(int axis) { return axis == 0 ? "x" : (axis == 1 ? "y" : "z"); }
+const char* axis_name(int axis) {
+  return axis == 0 ? "x" : (axis == 1 ? "y" : "z");
+}
 
 nlohmann::json microstructure(const Specimen& s, double skin) {
   nlohmann::json j = io::to_json(measure_specimen(s, skin));
   const auto h = orientation_histogram(s);
   std::vector<double> edges90, edges180;
-  for (std::size_t k = 0; k <= h.angle_to_x.size(); ++k) edges90.push_back(k * h.bin_width_deg);
-  for (std::size_t k = 0; k <= h.xz_projection.size(); ++k) edges180.push_back(k * h.bin_width_deg);
+  for (std::size_t k = 0; k <= h.angle_to_x.size(); ++k)
+    edges90.push_back(k * h.bin_width_deg);
+  for (std::size_t k = 0; k <= h.xz_projection.size(); ++k)
+    edges180.push_back(k * h.bin_width_deg);
   j["orientation_histogram"] = {{"bin_edges_deg", edges90},
                                 {"angle_to_x", h.angle_to_x},
                                 {"xz_projection_edges_deg", edges180},
@@ -73,10 +77,13 @@ nlohmann::json analyse_directory(const std::filesystem::path& dir) {
 }
 
 nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& o) {
-  if (o.axis < 0 || o.axis > 2) throw InputError("--axis", "must be x, y or z");
-  if (!(o.strain_rate > 0.0)) throw InputError("--strain-rate", "must be positive");
+  if (o.axis < 0 || o.axis > 2)
+    throw InputError("--axis", "must be x, y or z");
+  if (!(o.strain_rate > 0.0))
+    throw InputError("--strain-rate", "must be positive");
   for (double g : o.gamma_levels)
-    if (!(g > 0.0 && g < 1e-2)) throw InputError("--gamma", "levels must be in (0, 1e-2)");
+    if (!(g > 0.0 && g < 1e-2))
+      throw InputError("--gamma", "levels must be in (0, 1e-2)");
   const ProbeSettings settings = probe_settings(dir, o);
   const io::ProgressDisplay progress(fmt::format("probe {}", axis_name(o.axis)));
   const auto sink = [&](const HistoryRow& row) { progress(row); };
@@ -108,8 +115,11 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   j["wall_time_s"] = r.wall_time;
   j["threads"] = thread_count();
   for (const auto& l : r.levels)
-    j["levels"].push_back({{"gamma", l.gamma}, {"G0_MPa", l.g0 / 1e6}, {"nu0", l.nu0},
-                           {"G0_secant_MPa", l.g0_secant / 1e6}, {"nu0_secant", l.nu0_secant}});
+    j["levels"].push_back({{"gamma", l.gamma},
+                           {"G0_MPa", l.g0 / 1e6},
+                           {"nu0", l.nu0},
+                           {"G0_secant_MPa", l.g0_secant / 1e6},
+                           {"nu0_secant", l.nu0_secant}});
   if (o.check_rate) {
     ProbeSettings half = settings;
     half.strain_rate *= 0.5;

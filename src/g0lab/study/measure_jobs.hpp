@@ -11,10 +11,10 @@ namespace g0lab::study {
 
 struct ProbeOptions {
   int axis = 2;
-  double strain_rate = 5e-4;          // 1/s
+  double strain_rate = 5e-4; // 1/s
   std::vector<double> gamma_levels{1e-6};
-  bool check_rate = false;            // repeat at half the rate and compare G0
-  double rate_tolerance = 0.01;       // warn above this relative G0 change
+  bool check_rate = false;      // repeat at half the rate and compare G0
+  double rate_tolerance = 0.01; // warn above this relative G0 change
 };
 
 // Microstructure of the specimen as prepared -> DIR/analysis.json.

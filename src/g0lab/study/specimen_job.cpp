@@ -55,7 +55,8 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const std::fi
   summary["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary["unbalanced_ratio"] = result.stages.back().unbalanced_ratio;
-  if (!continue_from.empty()) summary["continued_from"] = continue_from.filename().string();
+  if (!continue_from.empty())
+    summary["continued_from"] = continue_from.filename().string();
   for (const auto& st : result.stages)
     summary["stages"].push_back({{"name", st.name},
                                  {"steps", st.steps},

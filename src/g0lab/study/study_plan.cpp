@@ -14,26 +14,33 @@ namespace g0lab::study {
 
 namespace {
 
-const std::vector<std::string> sweep_names = {"p0", "friction", "deposition_angle", "aspect_ratio",
-                                              "particles", "seed", "base"};
+const std::vector<std::string> sweep_names = {
+    "p0", "friction", "deposition_angle", "aspect_ratio", "particles", "seed", "base"};
 const std::vector<std::string> measurement_names = {"probe", "linear"};
 
 // The base specimen with one swept parameter set, in the units of its key. A negative
 // deposition angle stands for random orientation.
 toml::table with_sweep(toml::table base, const std::string& sweep, double value) {
   for (const char* section : {"specimen", "material", "preparation"})
-    if (!base.contains(section)) base.insert(section, toml::table{});
+    if (!base.contains(section))
+      base.insert(section, toml::table{});
   auto& specimen = *base["specimen"].as_table();
   auto& preparation = *base["preparation"].as_table();
-  if (sweep == "p0") preparation.insert_or_assign("confining_pressure_kPa", value);
-  if (sweep == "friction") preparation.insert_or_assign("friction", value);
-  if (sweep == "aspect_ratio") specimen.insert_or_assign("aspect_ratio", value);
-  if (sweep == "particles") specimen.insert_or_assign("particles", static_cast<std::int64_t>(value));
-  if (sweep == "seed") specimen.insert_or_assign("seed", static_cast<std::int64_t>(value));
+  if (sweep == "p0")
+    preparation.insert_or_assign("confining_pressure_kPa", value);
+  if (sweep == "friction")
+    preparation.insert_or_assign("friction", value);
+  if (sweep == "aspect_ratio")
+    specimen.insert_or_assign("aspect_ratio", value);
+  if (sweep == "particles")
+    specimen.insert_or_assign("particles", static_cast<std::int64_t>(value));
+  if (sweep == "seed")
+    specimen.insert_or_assign("seed", static_cast<std::int64_t>(value));
   if (sweep == "deposition_angle") {
     specimen.erase("orientation");
     specimen.erase("deposition_angle_deg");
-    if (value >= 0) specimen.insert("deposition_angle_deg", value);
+    if (value >= 0)
+      specimen.insert("deposition_angle_deg", value);
   }
   return base;
 }
@@ -51,12 +58,13 @@ std::string readable_label(const io::PrepareInput& in) {
 std::string specimen_id(const io::PrepareInput& in, const std::string& continues) {
   const std::string key = io::to_json(in).dump() + "|" + continues;
   return fmt::format("{}-{:08x}", readable_label(in),
-                     static_cast<std::uint32_t>(std::hash<std::string>{}(key) & 0xffffffffu));
+                     static_cast<std::uint32_t>(std::hash<std::string>{}(key)&0xffffffffu));
 }
 
 const toml::table* table_at(const toml::table& root, const std::string& key) {
   const toml::node* node = root.get(key);
-  if (node && !node->is_table()) throw InputError(key, "must be a [section]");
+  if (node && !node->is_table())
+    throw InputError(key, "must be a [section]");
   return node ? node->as_table() : nullptr;
 }
 
@@ -78,7 +86,8 @@ StudyPlan read_study(const std::string& path) {
   StudyPlan plan;
   io::TableReader study(table_at(root, "study"), "study");
   plan.name = study.text("name", "study");
-  const auto default_measurements = study.strings("measurements", {"probe", "linear"}, measurement_names);
+  const auto default_measurements =
+      study.strings("measurements", {"probe", "linear"}, measurement_names);
   const double dense_friction = study.number("dense_friction", 0.0, 0.0, 10.0);
   const double loose_friction = study.number("loose_friction", 0.5, 0.0, 10.0);
   study.finish();
@@ -104,7 +113,8 @@ StudyPlan read_study(const std::string& path) {
                        const std::vector<std::string>& measurements, const RowSpec& row) {
     const std::string id = specimen_id(in, continues);
     auto [it, fresh] = index_of.emplace(id, static_cast<int>(plan.specimens.size()));
-    if (fresh) plan.specimens.push_back({id, in, continues, {}, {}});
+    if (fresh)
+      plan.specimens.push_back({id, in, continues, {}, {}});
     SpecimenPlan& sp = plan.specimens[it->second];
     for (const auto& m : measurements)
       if (std::find(sp.measurements.begin(), sp.measurements.end(), m) == sp.measurements.end())
@@ -116,23 +126,32 @@ StudyPlan read_study(const std::string& path) {
   for (std::size_t k = 0; k < series->size(); ++k) {
     const std::string where = fmt::format("series[{}]", k);
     const toml::table* t = (*series)[k].as_table();
-    if (!t) throw InputError(where, "must be a [[series]] table");
+    if (!t)
+      throw InputError(where, "must be a [[series]] table");
     io::TableReader r(t, where);
     const std::string name = r.text("name", fmt::format("series{}", k + 1));
-    if (!names.insert(name).second) throw InputError(r.dotted("name"), "two series share the name " + name);
+    if (!names.insert(name).second)
+      throw InputError(r.dotted("name"), "two series share the name " + name);
     const std::string sweep = r.choice("sweep", "", sweep_names);
-    if (sweep.empty()) throw InputError(r.dotted("sweep"), "is required (one of p0, friction, ...)");
-    std::vector<double> values = sweep == "base" ? std::vector<double>{0.0} : r.numbers("values", {}, -1e9, 1e9);
-    if (values.empty()) throw InputError(r.dotted("values"), "is required: the values the sweep takes");
+    if (sweep.empty())
+      throw InputError(r.dotted("sweep"), "is required (one of p0, friction, ...)");
+    std::vector<double> values =
+        sweep == "base" ? std::vector<double>{0.0} : r.numbers("values", {}, -1e9, 1e9);
+    if (values.empty())
+      throw InputError(r.dotted("values"), "is required: the values the sweep takes");
     const auto densities = r.strings("densities", {"dense"}, {"dense", "loose"});
     const auto measurements = r.strings("measurements", default_measurements, measurement_names);
     const bool include_random = r.flag("include_random", sweep == "deposition_angle");
     r.finish();
-    if (sweep == "deposition_angle" && include_random) values.push_back(-1.0);
-    if (sweep == "p0") std::sort(values.begin(), values.end());
-    for (const std::string& density : sweep == "friction" ? std::vector<std::string>{"dense"} : densities) {
+    if (sweep == "deposition_angle" && include_random)
+      values.push_back(-1.0);
+    if (sweep == "p0")
+      std::sort(values.begin(), values.end());
+    for (const std::string& density :
+         sweep == "friction" ? std::vector<std::string>{"dense"} : densities) {
       toml::table dense_or_loose = base;
-      if (!dense_or_loose.contains("preparation")) dense_or_loose.insert("preparation", toml::table{});
+      if (!dense_or_loose.contains("preparation"))
+        dense_or_loose.insert("preparation", toml::table{});
       if (sweep != "friction")
         dense_or_loose["preparation"].as_table()->insert_or_assign(
             "friction", density == "dense" ? dense_friction : loose_friction);
@@ -142,7 +161,8 @@ StudyPlan read_study(const std::string& path) {
         const io::PrepareInput in = resolve(with_sweep(dense_or_loose, sweep, v), name);
         RowSpec row{name, sweep, density};
         if (sweep == "friction")
-          row.density = v == dense_friction ? "dense" : (v == loose_friction ? "loose" : "intermediate");
+          row.density =
+              v == dense_friction ? "dense" : (v == loose_friction ? "loose" : "intermediate");
         const std::string continues = sweep == "p0" ? previous : "";
         const int idx = add(in, continues, measurements, row);
         if (sweep == "p0") {
@@ -150,15 +170,18 @@ StudyPlan read_study(const std::string& path) {
           chain.specimens.push_back(idx);
         }
       }
-      if (!chain.specimens.empty()) plan.chains.push_back(chain);
+      if (!chain.specimens.empty())
+        plan.chains.push_back(chain);
     }
   }
   // Every specimen not in a pressure chain runs alone.
   std::vector<bool> chained(plan.specimens.size(), false);
   for (const auto& c : plan.chains)
-    for (int i : c.specimens) chained[i] = true;
+    for (int i : c.specimens)
+      chained[i] = true;
   for (std::size_t i = 0; i < plan.specimens.size(); ++i)
-    if (!chained[i]) plan.chains.push_back({{static_cast<int>(i)}});
+    if (!chained[i])
+      plan.chains.push_back({{static_cast<int>(i)}});
   plan.resolved = {{"name", plan.name},
                    {"file", path},
                    {"specimens", plan.specimens.size()},

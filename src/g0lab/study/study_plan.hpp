@@ -16,14 +16,15 @@ namespace g0lab::study {
 // One row of the results before it is measured: which series it belongs to.
 struct RowSpec {
   std::string series;
-  std::string sweep;   // "p0", "friction", "deposition_angle", "aspect_ratio", "particles", "seed", "base"
+  std::string
+      sweep; // "p0", "friction", "deposition_angle", "aspect_ratio", "particles", "seed", "base"
   std::string density; // "dense", "loose", "intermediate"
 };
 
 struct SpecimenPlan {
-  std::string id;                 // folder name: readable label + hash of every input
+  std::string id; // folder name: readable label + hash of every input
   io::PrepareInput input;
-  std::string continues;          // id of the specimen it recompresses (pressure chains), or ""
+  std::string continues; // id of the specimen it recompresses (pressure chains), or ""
   std::vector<std::string> measurements; // "probe", "linear"
   std::vector<RowSpec> rows;
 };

@@ -25,10 +25,12 @@ namespace fs = std::filesystem;
 namespace {
 
 bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
-  if (!fs::exists(file)) return false;
+  if (!fs::exists(file))
+    return false;
   const auto j = io::read_json(file);
   std::vector<double> levels;
-  for (const auto& l : j.value("levels", nlohmann::json::array())) levels.push_back(l.at("gamma"));
+  for (const auto& l : j.value("levels", nlohmann::json::array()))
+    levels.push_back(l.at("gamma"));
   return j.value("strain_rate", 0.0) == o.strain_rate && j.contains("rate_check") == o.check_rate &&
          levels.size() == o.gamma_levels.size();
 }
@@ -44,7 +46,8 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
     const fs::path from = sp.continues.empty() ? fs::path{} : root / "specimens" / sp.continues;
     prepare_to_directory(sp.input, dir, sp.id, from);
   }
-  if (!fs::exists(dir / "analysis.json")) analyse_directory(dir);
+  if (!fs::exists(dir / "analysis.json"))
+    analyse_directory(dir);
   for (const auto& m : sp.measurements) {
     if (m == "probe" && !probe_is_current(dir / "probe.json", plan.probe))
       probe_directory(dir, plan.probe);
@@ -74,17 +77,21 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
         {"p0_kPa", sp.input.preparation.confining_pressure / 1e3},
         {"particles", g.particles},
         {"seed", g.seed}};
-    if (!errors[k].empty()) common["error"] = errors[k];
+    if (!errors[k].empty())
+      common["error"] = errors[k];
     if (fs::exists(dir / "summary.json")) {
       const auto summary = io::read_json(dir / "summary.json");
-      for (const char* key : {"e0", "cn_particle", "cn_sphere", "cn_particle_mech", "cn_sphere_mech",
-                              "orientation_anisotropy", "contact_normal_anisotropy", "steps"})
+      for (const char* key :
+           {"e0", "cn_particle", "cn_sphere", "cn_particle_mech", "cn_sphere_mech",
+            "orientation_anisotropy", "contact_normal_anisotropy", "steps"})
         common[key] = summary.at(key);
       common["prepare_wall_time_s"] = summary.at("wall_time_s");
-      if (summary.contains("continued_from")) common["continued_from"] = summary["continued_from"];
+      if (summary.contains("continued_from"))
+        common["continued_from"] = summary["continued_from"];
     }
     if (fs::exists(dir / "analysis.json"))
-      common["orientation_histogram"] = io::read_json(dir / "analysis.json").at("orientation_histogram");
+      common["orientation_histogram"] =
+          io::read_json(dir / "analysis.json").at("orientation_histogram");
     for (const auto& m : sp.measurements) {
       nlohmann::json row = common;
       row["measurement"] = m;
@@ -97,7 +104,8 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
         if (m == "probe") {
           row["sliding_fraction"] = r.at("sliding_fraction");
           row["G0_secant_MPa"] = r.at("G0_secant_MPa");
-          if (r.contains("rate_check")) row["rate_change"] = r["rate_check"]["relative_change"];
+          if (r.contains("rate_check"))
+            row["rate_change"] = r["rate_check"]["relative_change"];
         }
       } else {
         row["G0_MPa"] = nullptr;
@@ -115,18 +123,39 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
 }
 
 void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
-  const std::vector<std::string> columns = {
-      "series", "sweep", "density", "measurement", "specimen", "aspect_ratio", "orientation",
-      "deposition_angle_deg", "friction_prep", "p0_kPa", "particles", "seed", "e0", "cn_particle",
-      "cn_sphere", "cn_particle_mech", "cn_sphere_mech", "orientation_anisotropy", "G0_MPa", "nu0",
-      "prepare_wall_time_s", "measure_wall_time_s", "error"};
+  const std::vector<std::string> columns = {"series",
+                                            "sweep",
+                                            "density",
+                                            "measurement",
+                                            "specimen",
+                                            "aspect_ratio",
+                                            "orientation",
+                                            "deposition_angle_deg",
+                                            "friction_prep",
+                                            "p0_kPa",
+                                            "particles",
+                                            "seed",
+                                            "e0",
+                                            "cn_particle",
+                                            "cn_sphere",
+                                            "cn_particle_mech",
+                                            "cn_sphere_mech",
+                                            "orientation_anisotropy",
+                                            "G0_MPa",
+                                            "nu0",
+                                            "prepare_wall_time_s",
+                                            "measure_wall_time_s",
+                                            "error"};
   std::string out;
-  for (std::size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + columns[c];
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    out += (c ? "," : "") + columns[c];
   out += "\n";
   for (const auto& row : rows) {
     for (std::size_t c = 0; c < columns.size(); ++c) {
-      if (c) out += ",";
-      if (!row.contains(columns[c]) || row[columns[c]].is_null()) continue;
+      if (c)
+        out += ",";
+      if (!row.contains(columns[c]) || row[columns[c]].is_null())
+        continue;
       const auto& v = row[columns[c]];
       out += v.is_string() ? "\"" + v.get<std::string>() + "\"" : v.dump();
     }
@@ -135,16 +164,20 @@ void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
   io::write_atomically(path, out);
 }
 
-std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
+std::string python() {
+  return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
 
 fs::path plots_dir() {
-  if (const char* env = std::getenv("G0LAB_PLOTS")) return env;
+  if (const char* env = std::getenv("G0LAB_PLOTS"))
+    return env;
   return fs::path(G0LAB_SOURCE_DIR) / "plots";
 }
 
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  for (char c : s)
+    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
 
@@ -155,8 +188,9 @@ void build_report(const fs::path& out) {
   results["fits"] = study_fits(results.at("rows"));
   io::write_json(results, out / "results.json");
   for (const char* script : {"study_figures.py", "study_report.py"}) {
-    const std::string cmd = fmt::format("{} {} {}", python(), shell_quote((plots_dir() / script).string()),
-                                        shell_quote(out.string()));
+    const std::string cmd =
+        fmt::format("{} {} {}", python(), shell_quote((plots_dir() / script).string()),
+                    shell_quote(out.string()));
     if (std::system(cmd.c_str()) != 0)
       throw RunError(fmt::format("{} failed (is python3-matplotlib installed?): {}", script, cmd));
   }
@@ -175,12 +209,14 @@ int run_study(const std::string& study_file, const fs::path& out) {
   const int workers = std::max(1, std::min<int>(cores, static_cast<int>(plan.chains.size())));
   const int threads_per_worker = std::max(1, cores / workers);
   std::vector<int> order(plan.chains.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    order[k] = static_cast<int>(k);
   // Longest chains first, so the last worker does not start a long one alone.
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     const auto cost = [&](int c) {
       double sum = 0;
-      for (int i : plan.chains[c].specimens) sum += plan.specimens[i].input.specimen.generation.particles;
+      for (int i : plan.chains[c].specimens)
+        sum += plan.specimens[i].input.specimen.generation.particles;
       return sum;
     };
     return cost(a) > cost(b);
@@ -190,8 +226,8 @@ int run_study(const std::string& study_file, const fs::path& out) {
   std::mutex print;
   int done = 0;
   const int total = static_cast<int>(plan.specimens.size());
-  fmt::print("study '{}': {} specimens in {} chains, {} worker(s) x {} thread(s) -> {}\n", plan.name,
-             total, plan.chains.size(), workers, threads_per_worker, out.string());
+  fmt::print("study '{}': {} specimens in {} chains, {} worker(s) x {} thread(s) -> {}\n",
+             plan.name, total, plan.chains.size(), workers, threads_per_worker, out.string());
   std::fflush(stdout);
   const auto work = [&] {
 #ifdef _OPENMP
@@ -212,11 +248,13 @@ int run_study(const std::string& study_file, const fs::path& out) {
             chain_failed = true;
           }
         }
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::lock_guard lock(print);
         errors[i] = error;
         ++done;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const double eta = elapsed / done * (total - done);
         fmt::print("[{}/{}] {} {} in {:.1f} s (elapsed {:.0f} s, ETA {:.0f} s)\n", done, total,
                    plan.specimens[i].id, error.empty() ? "done" : "FAILED: " + error, seconds,
@@ -226,12 +264,15 @@ int run_study(const std::string& study_file, const fs::path& out) {
     }
   };
   std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+  for (int w = 0; w < workers; ++w)
+    pool.emplace_back(work);
+  for (auto& t : pool)
+    t.join();
 
   nlohmann::json results;
   results["study"] = plan.resolved;
-  results["study"]["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  results["study"]["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   results["study"]["threads"] = cores;
   results["study"]["workers"] = workers;
   const std::time_t now = std::time(nullptr);
@@ -244,7 +285,8 @@ int run_study(const std::string& study_file, const fs::path& out) {
   write_results_csv(results["rows"], out / "results.csv");
   build_report(out);
   int failed = 0;
-  for (const auto& e : errors) failed += !e.empty();
+  for (const auto& e : errors)
+    failed += !e.empty();
   fmt::print("study '{}' finished in {:.0f} s: {} specimens, {} failed; report: {}\n", plan.name,
              results["study"]["wall_time_s"].get<double>(), total, failed,
              (out / "report.html").string());
