@@ -17,12 +17,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Two sphere specimens of 60 clumps, a pressure chain 100 -> 200 kPa, probe and linear response.
+// Two sphere specimens of 120 clumps, a pressure chain 100 -> 200 kPa, probe and linear response.
 const char* two_specimen_study = R"(
 [study]
 name = "two"
 [base.specimen]
-particles = 60
+particles = 120
 aspect_ratio = 1.0
 seed = 3
 [base.preparation]
@@ -79,12 +79,13 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
        {"figures/g0_vs_p0.png", "figures/g0_vs_p0.svg", "report.html", "report.md", "results.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 
-  // kill -9 during the second specimen of a fresh run, then resume.
+  // kill -9 a fresh run as soon as its first specimen is prepared (its measurements and the
+  // second specimen still to come), then resume.
   const fs::path out2 = dir / "out2";
   const std::string first = (out2 / "specimens" / plan.specimens[0].id / "specimen").string();
   const std::string cmd = "(" G0LAB_BINARY " --threads 1 study " + (dir / "study.toml").string() +
                           " -o " + out2.string() + " >/dev/null 2>&1 & pid=$!; while [ ! -f " +
-                          first + " ]; do sleep 0.05; done; sleep 0.3; kill -9 $pid; wait $pid)";
+                          first + " ]; do sleep 0.01; done; kill -9 $pid; wait $pid)";
   std::system(cmd.c_str());
   ASSERT_TRUE(fs::exists(first));
   ASSERT_FALSE(fs::exists(out2 / "results.json")) << "the run finished before it was killed";
