@@ -80,6 +80,9 @@ int main(int argc, char** argv) {
                       "include the geometric stiffness of the contact forces");
   stiffness->add_option("--strain", stiffness_options.strain,
                         "axial strain of the solve (default 1e-6)");
+  stiffness->add_option("--path-steps", stiffness_options.path_steps,
+                        "increments in which the triaxial probe is followed (default 20; 0: the "
+                        "tangent at vanishing strain only)");
 
   std::string study_file, study_dir;
   auto* study =

@@ -1,5 +1,7 @@
 // The linear-response solve and the dynamic probe on the same prepared specimen (DESIGN.md
-// section 3: they must agree). Dense AR 1.5 clumps, where no contact is at the Coulomb limit.
+// section 3: they must agree, issue target: G0 within 2 %, nu0 within 0.02). Dense AR 1.5 clumps
+// (no contact at the Coulomb limit) and loose ones prepared with friction, where contacts reach
+// the limit during the probe and only the followed path agrees.
 #include "../support/specimens.hpp"
 
 #include "g0lab/linear/stiffness_solver.hpp"
@@ -12,17 +14,22 @@
 namespace g0lab {
 namespace {
 
-TEST(LinearVersusProbe, DenseClumpSpecimenAgreesWithinTwoPercent) {
-  Specimen s = test::generated_specimen(250, 1.5, 4);
+struct Comparison {
+  nlohmann::json linear;
+  LevelResult dynamic;
+};
+
+Comparison probe_both_ways(double preparation_friction, int seed) {
+  Specimen s = test::generated_specimen(250, 1.5, seed);
   PreparationSettings prep;
-  prep.friction = 0.0;
+  prep.friction = preparation_friction;
   prep.confining_pressure = 500e3;
   const double dt = prepare_specimen(s, prep, nullptr).time_step;
 
   linear::StiffnessOptions options;
   options.axes = {2};
   options.skin = prep.skin;
-  const auto linear_report = linear::stiffness_report(s, options);
+  Comparison c{linear::stiffness_report(s, options), {}};
 
   ProbeSettings settings;
   settings.confining_pressure = prep.confining_pressure;
@@ -30,11 +37,23 @@ TEST(LinearVersusProbe, DenseClumpSpecimenAgreesWithinTwoPercent) {
   settings.skin = prep.skin;
   settings.servo = prep.servo;
   Specimen probed = s;
-  const auto dynamic = run_probe(probed, settings, nullptr).levels.back();
+  c.dynamic = run_probe(probed, settings, nullptr).levels.back();
+  return c;
+}
 
-  const double g_linear = linear_report["G0_MPa"].get<double>() * 1e6;
-  EXPECT_NEAR(dynamic.g0 / g_linear, 1.0, 0.02);
-  EXPECT_NEAR(dynamic.nu0, linear_report["nu0"].get<double>(), 0.02);
+TEST(LinearVersusProbe, DenseClumpSpecimenAgreesWithinTwoPercent) {
+  const Comparison c = probe_both_ways(0.0, 4);
+  EXPECT_NEAR(c.dynamic.g0 / (c.linear["G0_MPa"].get<double>() * 1e6), 1.0, 0.02);
+  EXPECT_NEAR(c.dynamic.nu0, c.linear["nu0"].get<double>(), 0.02);
+}
+
+TEST(LinearVersusProbe, LooseClumpSpecimenAgreesAlongTheFollowedPath) {
+  const Comparison c = probe_both_ways(0.5, 5);
+  const auto& z = c.linear["z"];
+  EXPECT_GT(c.linear["contacts_at_limit"].get<int>(), 0); // the case the path is for
+  EXPECT_NEAR(c.dynamic.g0 / (z["G0_MPa"].get<double>() * 1e6), 1.0, 0.02);
+  EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02);
+  EXPECT_NEAR(c.dynamic.g0_secant / (z["G0_secant_MPa"].get<double>() * 1e6), 1.0, 0.02);
 }
 
 } // namespace

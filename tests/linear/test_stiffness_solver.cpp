@@ -54,8 +54,15 @@ TEST(StiffnessSolver, SimpleCubicLatticeGivesTheAnalyticalModuli) {
     const double expected =
         test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}, a) / 1e6;
     const auto& probe = report[names[a]];
-    EXPECT_NEAR(probe["G0_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+    EXPECT_NEAR(probe["G0_tangent_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
     EXPECT_NEAR(probe["G0_no_slip_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+    EXPECT_LT(std::abs(probe["nu0_tangent"].get<double>()), 1e-9);
+    // The followed path stiffens with the Hertz overlap: kn ~ delta^(1/2) grows by half the
+    // relative overlap increase, here 1e-6 x 2 mm / 1.6 um ~ 1.3e-3 at the end, so the fitted
+    // G0 lies above the tangent by less than 1e-3 (and nu0 stays zero).
+    const double stiffening = probe["G0_MPa"].get<double>() / expected - 1.0;
+    EXPECT_GT(stiffening, 0.0);
+    EXPECT_LT(stiffening, 1e-3);
     EXPECT_LT(std::abs(probe["nu0"].get<double>()), 1e-9);
     EXPECT_EQ(probe["sliding_contacts"], 0);
     // No Poisson coupling: the normal stiffness block is diagonal with the chain moduli.
@@ -95,7 +102,7 @@ TEST(StiffnessSolver, RattlersArePeeledIterativelyAndLeaveG0Unchanged) {
   EXPECT_EQ(report["dofs"], 6 * counts[0] * counts[1] * counts[2] + 6);
   const double expected =
       test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}) / 1e6;
-  EXPECT_NEAR(report["G0_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+  EXPECT_NEAR(report["z"]["G0_tangent_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
 }
 
 // Two spheres whose contact normal is at 45 degrees in the x-z plane; A leans on the x- and z-
@@ -227,7 +234,7 @@ TEST(StiffnessSolver, PrestressChangesTheLatticeG0ByTheBoundaryTermsOnly) {
     EXPECT_NEAR(probe["nu0_prestress"].get<double>(), e.nu0, 1e-9);
     EXPECT_NEAR(probe["prestress_change"].get<double>(), e.g0 / plain - 1.0, 1e-9);
     EXPECT_LT(probe["prestress_change"].get<double>(), -1e-4); // about -p0 / E
-    EXPECT_NEAR(probe["G0_MPa"].get<double>() / (plain / 1e6) - 1.0, 0.0, 1e-6);
+    EXPECT_NEAR(probe["G0_tangent_MPa"].get<double>() / (plain / 1e6) - 1.0, 0.0, 1e-6);
   }
   EXPECT_EQ(report["prestress_change"], report["z"]["prestress_change"]);
 }
@@ -426,6 +433,9 @@ TEST(StiffnessSolver, RejectsBadOptions) {
   o = {};
   o.skin = -1.0;
   EXPECT_EQ(key_of(o), "stiffness.skin");
+  o = {};
+  o.path_steps = 1; // a followed path needs at least three points to fit
+  EXPECT_EQ(key_of(o), "stiffness.path_steps");
 }
 
 TEST(StiffnessSolver, CommandWritesStiffnessJsonBesideTheSpecimen) {
@@ -440,7 +450,7 @@ TEST(StiffnessSolver, CommandWritesStiffnessJsonBesideTheSpecimen) {
   const nlohmann::json j = io::read_json(dir / "stiffness.json");
   const double expected =
       test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}) / 1e6;
-  EXPECT_NEAR(j["G0_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
+  EXPECT_NEAR(j["z"]["G0_tangent_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
   std::filesystem::remove_all(dir);
 }
 

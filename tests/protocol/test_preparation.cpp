@@ -55,7 +55,9 @@ TEST(Preparation, SmallFrictionalSpecimenReachesTheCriteria) {
   p.friction = 0.3;
   p.confining_pressure = 200e3;
   const auto result = prepare_specimen(s, p, nullptr);
-  ASSERT_EQ(result.stages.size(), 3u);
+  ASSERT_EQ(result.stages.size(), 4u);
+  EXPECT_EQ(result.stages.back().name, "rest");
+  EXPECT_GE(result.stages.back().steps, p.rest_steps);
   EXPECT_LT(result.stages.back().unbalanced_ratio, p.equilibrium_ratio);
   EXPECT_EQ(s.material.friction, p.probe_friction);
   EXPECT_FALSE(s.rotation_locked);

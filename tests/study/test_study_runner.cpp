@@ -92,10 +92,12 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
   const auto before = finished_files(out2);
   ASSERT_EQ(run_study((dir / "study.toml").string(), out2), 0);
   const auto after = finished_files(out2);
-  for (const auto& [file, time] : before)
+  for (const auto& [file, time] : before) {
     if (file.find(plan.specimens[0].id) != std::string::npos &&
-        file.find(".tmp") == std::string::npos && fs::exists(file))
+        file.find(".tmp") == std::string::npos && fs::exists(file)) {
       EXPECT_EQ(after.at(file), time) << file << " was recomputed";
+    }
+  }
   EXPECT_EQ(io::read_json(out2 / "results.json")["rows"].size(), 4u);
   fs::remove_all(dir);
 }

@@ -7,7 +7,7 @@
 
 namespace g0lab {
 
-ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt) {
+ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt, bool measure) {
   auto& clumps = specimen.clumps;
   const auto& sph = specimen.spheres;
   const int nc = static_cast<int>(clumps.size());
@@ -63,7 +63,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       torque[b] -= g.arm2.cross(f);
       ++contacts;
       sliding += shear.sliding;
-      local_force_sum += f.norm();
+      if (measure)
+        local_force_sum += f.norm();
     });
 
     for_each_wall_pair(list, [&](int i, int w, int e) {
@@ -97,7 +98,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       thread_wall_stiffness_[6 * t + w] += normal.stiffness;
       ++thread_wall_contacts_[6 * t + w];
       ++wall_contacts;
-      local_force_sum += f.norm();
+      if (measure)
+        local_force_sum += f.norm();
     });
     force_sum[t] = local_force_sum;
 #pragma omp barrier
@@ -127,6 +129,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   stats.contacts = contacts;
   stats.sliding = sliding;
   stats.wall_contacts = wall_contacts;
+  stats.measured = measure;
   for (double s : force_sum)
     stats.contact_force_sum += s;
   return stats;

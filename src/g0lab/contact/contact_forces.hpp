@@ -13,6 +13,7 @@ struct ForceStats {
   int contacts = 0; // touching subsphere pairs
   int sliding = 0;  // of which at the Coulomb cap
   int wall_contacts = 0;
+  bool measured = false;        // contact_force_sum was accumulated (it costs a sqrt per contact)
   double contact_force_sum = 0; // sum of |F| over all touching pairs, walls included
   double mean_contact_force() const {
     const int all = contacts + wall_contacts;
@@ -23,8 +24,9 @@ struct ForceStats {
 class ContactForces {
 public:
   // Advances the tangential history by one step of length dt using the leapfrog velocities
-  // (the motion over the last step), then accumulates forces, torques and gravity.
-  ForceStats compute(Specimen& specimen, NeighborList& list, double dt);
+  // (the motion over the last step), then accumulates forces, torques and gravity. `measure`
+  // also sums |F| for the mean contact force (the unbalanced ratio needs it only now and then).
+  ForceStats compute(Specimen& specimen, NeighborList& list, double dt, bool measure = true);
 
 private:
   // Per-thread accumulators, so the half list needs no atomics and sums are reproducible.

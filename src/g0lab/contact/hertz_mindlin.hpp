@@ -37,14 +37,16 @@ inline double mindlin_stiffness(double effective_shear, double contact_radius) {
 // the new normal is removed with the magnitude kept (rotation of the normal), then the force is
 // turned about the normal by the pair's mean spin over the step (twist).
 inline Vec3 carry_shear(const Vec3& old_shear, const Vec3& normal, double twist_angle) {
-  const double old_norm2 = old_shear.squaredNorm();
-  if (old_norm2 == 0.0)
+  const double along = old_shear.dot(normal);
+  Vec3 shear = old_shear - along * normal;
+  const double tangential2 = shear.squaredNorm();
+  if (tangential2 == 0.0)
     return Vec3::Zero();
-  Vec3 shear = old_shear - old_shear.dot(normal) * normal;
-  const double new_norm2 = shear.squaredNorm();
-  if (new_norm2 == 0.0)
-    return Vec3::Zero();
-  shear *= std::sqrt(old_norm2 / new_norm2);
+  // Keep the magnitude: |old|^2 / |new|^2 = 1 + x, x = along^2 / |new|^2. The normal turns by
+  // ~1e-5 rad per step, so x is tiny and the series (error 5x^4/128 < 4e-18 for x < 1e-4) spares
+  // a square root per contact.
+  const double x = along * along / tangential2;
+  shear *= x < 1e-4 ? 1.0 + x * (0.5 - x * (0.125 - 0.0625 * x)) : std::sqrt(1.0 + x);
   if (twist_angle != 0.0) {
     double s, c;
     sin_cos(twist_angle, s, c);

@@ -65,8 +65,9 @@ PrepareInput read_prepare_input(const toml::table& root) {
     p.rotation_free_ratio = r.number("rotation_free_ratio", 1e-3, 1e-12, 1.0);
     p.equilibrium_ratio = r.number("equilibrium_ratio", 1e-5, 1e-12, 1.0);
     p.stress_tolerance = r.number("stress_tolerance", 0.005, 1e-8, 0.5);
-    p.timestep_fraction = r.number("timestep_fraction", 0.25, 1e-4, 0.7);
+    p.timestep_fraction = r.number("timestep_fraction", 0.5, 1e-4, 0.7);
     p.skin = 1e-3 * r.number("skin_mm", 0.1, 1e-6, 10.0, "mm");
+    p.rest_steps = r.integer("rest_steps", 10000, 0, 100'000'000);
     p.servo.gain = r.number("servo_gain", 0.1, 1e-6, 1.0);
     p.servo.max_strain_rate = r.number("max_strain_rate_per_s", 5.0, 1e-6, 1e4, "1/s");
     p.servo.approach_strain_rate = r.number("approach_strain_rate_per_s", 50.0, 1e-6, 1e5, "1/s");
@@ -128,6 +129,7 @@ nlohmann::json to_json(const PrepareInput& in) {
             {"stress_tolerance", p.stress_tolerance},
             {"timestep_fraction", p.timestep_fraction},
             {"skin_mm", p.skin * 1e3},
+            {"rest_steps", p.rest_steps},
             {"servo_gain", p.servo.gain},
             {"max_strain_rate_per_s", p.servo.max_strain_rate},
             {"approach_strain_rate_per_s", p.servo.approach_strain_rate},

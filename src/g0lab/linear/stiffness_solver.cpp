@@ -7,6 +7,7 @@
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/specimen_file.hpp"
 #include "g0lab/neighbor/neighbor_list.hpp"
+#include "g0lab/protocol/probe.hpp"
 
 #include <algorithm>
 #include <cholmod.h>
@@ -59,13 +60,14 @@ std::string wall_name(int w) {
 struct Contact {
   int clump1 = -1, clump2 = -1; // clump2 = -1 for a wall contact
   int wall = -1;
-  Vec3 normal;                   // from body 1 to body 2 (into the wall)
-  double kn = 0, kt = 0, fn = 0; // kt = 0: frictionless
-  Vec3 shear = Vec3::Zero();     // tangential force on body 1, in the tangent plane
-  Vec3 arm1, arm2;               // contact point minus the centroids
-  Vec3 centre1, centre2;         // subsphere centres minus the centroids
-  double reach1 = 0, reach2 = 0; // subsphere centre to contact point, r - overlap / 2
-  double distance = 0;           // between the subsphere centres
+  Vec3 normal;                    // from body 1 to body 2 (into the wall)
+  double kn = 0, kt = 0, fn = 0;  // kt = 0: frictionless
+  Vec3 shear = Vec3::Zero();      // tangential force on body 1, in the tangent plane
+  Vec3 arm1, arm2;                // contact point minus the centroids
+  Vec3 centre1, centre2;          // subsphere centres minus the centroids
+  double reach1 = 0, reach2 = 0;  // subsphere centre to contact point, r - overlap / 2
+  double distance = 0;            // between the subsphere centres
+  double overlap = 0, radius = 0; // Hertz overlap and effective radius R*
   bool at_limit = false;
 };
 
@@ -89,6 +91,8 @@ std::vector<Contact> gather_contacts(const Specimen& s, double skin) {
     c.normal = g.normal;
     c.kn = normal.stiffness;
     c.fn = normal.force;
+    c.overlap = g.overlap;
+    c.radius = g.radius;
     c.arm1 = g.arm1;
     c.arm2 = g.arm2;
     c.centre1 = sph.arm[r.sphere1];
@@ -872,13 +876,12 @@ struct LoadAnswer {
   int floppy = 0;
 };
 
-// Iterates the sliding set of one load case from `start` until it reproduces itself.
-LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
-                      double strain, bool prestress, std::vector<int> start, double mu) {
+// Iterates the sliding set of one load case from `start` until it reproduces itself (no_slip is
+// left empty). `walls` and `particles` receive the displacements of the final set.
+LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
+                        double strain, bool prestress, std::vector<int> start, double mu,
+                        Vec6* walls = nullptr, Eigen::VectorXd* particles = nullptr) {
   LoadAnswer p;
-  const Response& plain = solver.response({}, prestress, all_walls);
-  p.no_slip = increments(plain.walls, wall_displacements(plain.walls, load, strain, prestress, b),
-                         prestress, b);
   std::vector<std::vector<int>> seen;
   p.sliding = std::move(start);
   for (;; ++p.iterations) {
@@ -886,7 +889,12 @@ LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, con
     const Vec6 w = wall_displacements(r.walls, load, strain, prestress, b);
     p.answer = increments(r.walls, w, prestress, b);
     p.floppy = r.floppy;
-    std::vector<int> next = loaded_further(net, r.particles * w, mu);
+    Eigen::VectorXd x = r.particles * w;
+    std::vector<int> next = loaded_further(net, x, mu);
+    if (walls)
+      *walls = w;
+    if (particles)
+      *particles = std::move(x);
     if (next == p.sliding)
       return p;
     seen.push_back(p.sliding);
@@ -897,6 +905,94 @@ LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, con
     }
     p.sliding = std::move(next);
   }
+}
+
+// The no-slip answer, then the sliding set iterated from `start`.
+LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
+                      double strain, bool prestress, std::vector<int> start, double mu) {
+  const Response& plain = solver.response({}, prestress, all_walls);
+  const Increment no_slip = increments(
+      plain.walls, wall_displacements(plain.walls, load, strain, prestress, b), prestress, b);
+  LoadAnswer p = iterate_slip(solver, net, b, load, strain, prestress, std::move(start), mu);
+  p.no_slip = no_slip;
+  return p;
+}
+
+// Advances every contact of `net` by the increment (wall displacements w, scaled particle
+// displacements x) with the laws of the time stepper: Hertz on the new overlap, the Mindlin
+// shear carried by kt of the solved tangent and capped at mu Fn. Contacts that reach the cap join
+// the at-limit set; a contact that opens loses its force and stiffness.
+void advance_contacts(Network& net, const Vec6& w, const Eigen::VectorXd& x,
+                      const Material& material) {
+  const double e_star = material.effective_young(), g_star = material.effective_shear();
+  const double mu = material.friction;
+  net.at_limit.clear();
+  for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
+    Contact& c = net.contacts[k];
+    const int p = net.kept[c.clump1];
+    Vec3 d = point_map(c.arm1, net.length[p]) * x.segment<6>(6 * p);
+    if (c.wall >= 0) {
+      d -= w[c.wall] * Vec3::Unit(c.wall / 2);
+    } else {
+      const int q = net.kept[c.clump2];
+      d -= point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
+    }
+    const double normal_motion = c.normal.dot(d);
+    c.overlap += normal_motion;
+    const auto normal = contact::hertz_normal(e_star, c.radius, c.overlap);
+    c.fn = normal.force;
+    c.kn = normal.stiffness;
+    if (c.kt == 0.0)
+      continue; // frictionless: walls, or a specimen without friction
+    c.shear = contact::mindlin_update(c.shear, d - normal_motion * c.normal, c.kt, mu, c.fn).force;
+    c.kt = c.fn > 0.0 ? contact::mindlin_stiffness(g_star, normal.contact_radius) : 0.0;
+    c.at_limit = c.fn > 0.0 && c.shear.norm() >= mu * c.fn * (1.0 - limit_tolerance);
+    if (c.at_limit)
+      net.at_limit.push_back(k);
+  }
+}
+
+struct PathAnswer {
+  LevelResult fit;             // least-squares and secant moduli over the path, as the probe fits
+  std::size_t max_sliding = 0; // largest sliding set of an increment
+  int increments = 0;
+  bool converged = true;
+};
+
+// The triaxial probe followed in `steps` equal increments to `strain`: each is solved on the
+// tangent of the contact state the previous ones left (sliding set iterated), so contacts that
+// are near the Coulomb limit and reach it during the probe slide from then on, as in the dynamic
+// probe; the curve is fitted exactly like the dynamic one.
+PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, double strain, int steps,
+                        const Material& material, bool rotation_locked) {
+  Network net = start;
+  PathAnswer out;
+  std::vector<ProbePoint> curve(1);
+  for (int a = 0; a < 3; ++a)
+    curve[0].stress[a] = b.stress[a];
+  std::vector<int> sliding;
+  for (int s = 1; s <= steps; ++s) {
+    Solver solver(net, material, rotation_locked);
+    Vec6 w;
+    Eigen::VectorXd x;
+    const LoadAnswer p = iterate_slip(solver, net, b, {axis, true}, strain / steps, false, sliding,
+                                      material.friction, &w, &x);
+    out.converged = out.converged && p.converged;
+    out.max_sliding = std::max(out.max_sliding, p.sliding.size());
+    ProbePoint point = curve.back();
+    for (int a = 0; a < 3; ++a) {
+      point.strain[a] += p.answer.strain[a];
+      point.stress[a] += p.answer.stress[a];
+    }
+    const auto lat = std::array<int, 2>{(axis + 1) % 3, (axis + 2) % 3};
+    point.gamma = point.strain[axis] - 0.5 * (point.strain[lat[0]] + point.strain[lat[1]]);
+    curve.push_back(point);
+    advance_contacts(net, w, x, material);
+    sliding = loaded_further(net, x, material.friction); // the next increment starts from it
+    ++out.increments;
+  }
+  out.fit = fit_probe(curve, axis, std::abs(curve.back().gamma));
+  return out;
 }
 
 struct Moduli {
@@ -918,6 +1014,9 @@ void check_options(const Specimen& s, const StiffnessOptions& o) {
   if (!std::isfinite(o.strain) || o.strain == 0.0 || std::abs(o.strain) > 1e-3)
     throw InputError("stiffness.strain",
                      fmt::format("must be non-zero with magnitude at most 1e-3, got {}", o.strain));
+  if (o.path_steps < 0 || o.path_steps == 1 || o.path_steps > 1000)
+    throw InputError("stiffness.path_steps",
+                     fmt::format("must be 0 (tangent only) or 2 to 1000, got {}", o.path_steps));
   if (!std::isfinite(o.skin) || o.skin < 0.0)
     throw InputError("stiffness.skin", fmt::format("must be >= 0 m, got {}", o.skin));
   if (s.material.wall_friction != 0.0)
@@ -956,12 +1055,25 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     const Moduli m = moduli(p.answer, axis), m0 = moduli(p.no_slip, axis);
     nlohmann::json j = {{"G0_MPa", m.g0 / 1e6},
                         {"nu0", m.nu0},
+                        {"G0_tangent_MPa", m.g0 / 1e6},
+                        {"nu0_tangent", m.nu0},
                         {"G0_no_slip_MPa", m0.g0 / 1e6},
                         {"nu0_no_slip", m0.nu0},
                         {"sliding_contacts", p.sliding.size()},
                         {"slip_iterations", p.iterations},
                         {"slip_converged", p.converged},
                         {"floppy_modes", p.floppy}};
+    if (options.path_steps > 0) {
+      const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
+                                           specimen.material, specimen.rotation_locked);
+      j["G0_MPa"] = path.fit.g0 / 1e6;
+      j["nu0"] = path.fit.nu0;
+      j["G0_secant_MPa"] = path.fit.g0_secant / 1e6;
+      j["nu0_secant"] = path.fit.nu0_secant;
+      j["path_increments"] = path.increments;
+      j["path_max_sliding_contacts"] = path.max_sliding;
+      j["path_converged"] = path.converged;
+    }
     if (options.prestress) {
       const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);
       const Moduli mg = moduli(g.answer, axis), mg0 = moduli(g.no_slip, axis);
@@ -1002,6 +1114,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     report["normal_stiffness_prestress_MPa"] = to_json_mpa(normal_prestress);
 
   report["strain"] = strain;
+  report["path_steps"] = options.path_steps;
   report["prestress"] = options.prestress;
   report["rotation_locked"] = specimen.rotation_locked;
   report["contacts"] = net.pair_contacts;

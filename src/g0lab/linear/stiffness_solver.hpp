@@ -18,9 +18,12 @@
 //   symmetric) is inverted exactly by the Woodbury identity on the Cholesky factor; the optional
 //   geometric (prestress) stiffness by GMRES preconditioned with that inverse. The floppy modes
 //   are those of the symmetric part and stay fixed in the prestressed solve.
-// - this is the tangent at vanishing strain: contacts that are near (not at) the limit and reach
-//   it during a finite probe are not followed, so a specimen with many of them (loose, prepared
-//   with friction) is stiffer here than in a dynamic probe to gamma = 1e-6.
+// - the tangent at vanishing strain misses contacts that are near (not at) the limit and reach it
+//   during a finite probe, so a specimen with many of them (loose, prepared with friction) is
+//   stiffer there than in a dynamic probe to gamma = 1e-6. The triaxial probes are therefore also
+//   followed in path_steps strain increments, each solved on the tangent of the contact state the
+//   last one left (overlaps and shears advanced by the Hertz-Mindlin laws of the time stepper),
+//   and the curve is fitted like the dynamic probe's (least squares, secant alongside).
 #pragma once
 
 #include "g0lab/state/specimen.hpp"
@@ -36,17 +39,20 @@ struct StiffnessOptions {
   bool prestress = false;            // also solve with the geometric stiffness of the forces
   std::vector<int> axes = {2, 0, 1}; // triaxial probe axes; the first one is the top-level answer
   double strain = 1e-6;              // prescribed axial strain, compression positive
+  int path_steps = 20;               // increments of the followed probe; 0: the tangent only
   double skin = 1e-4;                // neighbour-list skin used to find the touching contacts, m
 };
 
 // The stiffness report (all moduli in MPa): top level "G0_MPa", "nu0" of the first probe axis;
-// per axis ("x", "y", "z") G0 and nu0 with sliding and with no slip, the sliding set and its
-// iteration count; "normal_stiffness_MPa" d_sigma_i/d_eps_j, column j from uniaxial strain along
-// j with the other four walls fixed (with sliding, and "normal_stiffness_no_slip_MPa"); matrix
-// size, rattlers, floppy modes and solve time. With prestress the geometric stiffness and the
-// change of the wall areas under the constant lateral stress are added ("G0_prestress_MPa",
-// "prestress_change" = G0_prestress / G0 - 1). Clumps stay rotation-free if the specimen has
-// rotation_locked. Throws InputError for bad options, RunError for a specimen it cannot solve.
+// per axis ("x", "y", "z") G0 and nu0 of the followed probe (least squares, and "_secant"), of
+// the tangent at vanishing strain ("_tangent", sliding set iterated) and with no slip, the
+// sliding set and its iteration count, the largest sliding set along the path;
+// "normal_stiffness_MPa" d_sigma_i/d_eps_j, column j from uniaxial strain along j with the other
+// four walls fixed (with sliding, and "normal_stiffness_no_slip_MPa"); matrix size, rattlers,
+// floppy modes and solve time. With prestress the geometric stiffness and the change of the wall
+// areas under the constant lateral stress are added ("G0_prestress_MPa", "prestress_change" =
+// G0_prestress / G0 - 1). Clumps stay rotation-free if the specimen has rotation_locked. Throws
+// InputError for bad options, RunError for a specimen it cannot solve.
 nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
 
 // `g0lab stiffness DIR`: loads DIR/specimen, writes DIR/stiffness.json and prints one line.

@@ -16,6 +16,14 @@ void add(PreparationResult& result, const StageResult& stage) {
   result.wall_time += stage.wall_time;
 }
 
+void rest(Simulation& sim, const PreparationSettings& s, PreparationResult& result,
+          const RowSink& sink) {
+  if (s.rest_steps > 0)
+    add(result,
+        run_to_equilibrium(sim, "rest", equilibrium(s, s.confining_pressure, s.equilibrium_ratio),
+                           s.limits, sink, s.rest_steps));
+}
+
 } // namespace
 
 double preparation_time_step(const Specimen& specimen, const PreparationSettings& settings) {
@@ -46,6 +54,7 @@ PreparationResult prepare_specimen(Specimen& specimen, const PreparationSettings
   add(result, run_to_equilibrium(sim, "probe-friction",
                                  equilibrium(settings, p0, settings.equilibrium_ratio),
                                  settings.limits, sink));
+  rest(sim, settings, result, sink);
   sim.store_history();
   return result;
 }
@@ -63,6 +72,7 @@ PreparationResult recompress_specimen(Specimen& specimen, const PreparationSetti
                   sim, "recompress",
                   equilibrium(settings, settings.confining_pressure, settings.equilibrium_ratio),
                   settings.limits, sink));
+  rest(sim, settings, result, sink);
   sim.store_history();
   return result;
 }

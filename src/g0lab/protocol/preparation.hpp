@@ -17,8 +17,13 @@ struct PreparationSettings {
   double rotation_free_ratio = 1e-3;
   double equilibrium_ratio = 1e-5;
   double stress_tolerance = 0.005;
-  double timestep_fraction = 0.25; // of the Rayleigh time step
-  double skin = 0.1e-3;            // m, neighbour-list skin
+  double timestep_fraction = 0.5; // of the Rayleigh time step
+  double skin = 0.1e-3;           // m, neighbour-list skin
+  // The last stage holds the specimen at p0 for at least this many steps (criteria still apply):
+  // the equilibrium check stops while contacts are still sliding at the Coulomb limit, and a rest
+  // lets the servo settle them below it, as the probe's creep hold would. The stored specimen is
+  // then the state that both the dynamic probe and the linear solve start from.
+  std::int64_t rest_steps = 10000;
   ServoSettings servo;
   StageLimits limits;
 };

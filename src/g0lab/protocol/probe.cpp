@@ -56,7 +56,7 @@ double measure_drift(Simulation& sim, std::int64_t steps) {
   std::vector<double> t;
   std::array<std::vector<double>, 3> eps;
   for (std::int64_t k = 0; k < steps; ++k) {
-    sim.step();
+    sim.step(k + 1 == steps); // the caller logs the ratio after the hold
     if (k % 10)
       continue;
     t.push_back(sim.specimen().time);
@@ -134,12 +134,13 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
     sim.drives[w - specimen.box.walls.data()] = WallDrive{WallMode::velocity, 0.0, speed};
   const double gamma_max =
       *std::max_element(settings.gamma_levels.begin(), settings.gamma_levels.end());
-  sim.step();
+  sim.step(true);
   result.curve.push_back(probe_point(sim, length0, axis));
   result.initial_sliding_fraction = result.curve.back().sliding_fraction;
   for (std::int64_t k = 1;; ++k) {
-    sim.step();
-    if (k % settings.record_interval)
+    const bool record = k % settings.record_interval == 0;
+    sim.step(record);
+    if (!record)
       continue;
     result.curve.push_back(probe_point(sim, length0, axis));
     const ProbePoint& p = result.curve.back();

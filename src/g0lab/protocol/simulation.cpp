@@ -4,6 +4,7 @@
 #include "g0lab/integrate/leapfrog.hpp"
 
 #include <limits>
+#include <stdexcept>
 
 namespace g0lab {
 
@@ -14,10 +15,10 @@ Simulation::Simulation(Specimen& specimen, double skin, double time_step)
   list_.seed_history(specimen_.pair_history, specimen_.wall_history);
 }
 
-void Simulation::step() {
+void Simulation::step(bool measure) {
   if (list_.needs_rebuild(specimen_))
     list_.build(specimen_);
-  stats_ = forces_.compute(specimen_, list_, dt_);
+  stats_ = forces_.compute(specimen_, list_, dt_, measure);
   advance_clumps(specimen_, dt_);
   drive_walls(specimen_.box, drives, servo, dt_);
   specimen_.time += dt_;
@@ -25,6 +26,8 @@ void Simulation::step() {
 }
 
 double Simulation::unbalanced_ratio() const {
+  if (!stats_.measured)
+    throw std::logic_error("unbalanced_ratio() after a step that did not measure");
   const double mean_contact = stats_.mean_contact_force();
   if (mean_contact <= 0.0)
     return std::numeric_limits<double>::infinity();

@@ -13,10 +13,12 @@ public:
   // Starts from the specimen's stored contact history.
   Simulation(Specimen& specimen, double skin, double time_step);
 
-  void step();
+  // `measure` also sums the contact force magnitudes, which unbalanced_ratio() needs after it.
+  void step(bool measure = false);
+  // The last step measures.
   void run(std::int64_t steps) {
-    for (std::int64_t k = 0; k < steps; ++k)
-      step();
+    for (std::int64_t k = 1; k <= steps; ++k)
+      step(k == steps);
   }
 
   Specimen& specimen() { return specimen_; }
@@ -26,7 +28,8 @@ public:
   const ForceStats& stats() const { return stats_; }
   double time_step() const { return dt_; }
 
-  // Mean unbalanced force on the clumps over the mean contact force (infinite without contacts).
+  // Mean unbalanced force on the clumps over the mean contact force (infinite without contacts)
+  // after a measuring step; throws std::logic_error after one that did not measure.
   double unbalanced_ratio() const;
   // Copies the live contact history into the specimen (before saving it).
   void store_history();

@@ -38,20 +38,20 @@ HistoryRow history_row(const Simulation& sim, const std::string& stage, double r
 
 StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
                                const EquilibriumCriteria& criteria, const StageLimits& limits,
-                               const RowSink& sink) {
+                               const RowSink& sink, std::int64_t min_steps) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto last_log = start;
   std::int64_t last_log_step = 0;
   StageResult result{name};
   for (std::int64_t k = 1;; ++k) {
-    sim.step();
     const bool check = k % limits.check_interval == 0;
     const bool log = k % limits.log_interval == 0;
+    sim.step(check || log);
     if (!check && !log)
       continue;
     const double ratio = sim.unbalanced_ratio();
-    const bool done = check && criteria_met(sim, criteria, ratio);
+    const bool done = check && k >= min_steps && criteria_met(sim, criteria, ratio);
     if (log || done) {
       const auto now = clock::now();
       HistoryRow row = history_row(sim, name, ratio);

@@ -47,9 +47,9 @@ struct StageLimits {
 bool criteria_met(const Simulation& sim, const EquilibriumCriteria& criteria, double ratio);
 HistoryRow history_row(const Simulation& sim, const std::string& stage, double ratio);
 
-// Steps until the criteria hold; throws RunError after limits.max_steps.
+// Steps until the criteria hold, and at least min_steps; throws RunError after limits.max_steps.
 StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
                                const EquilibriumCriteria& criteria, const StageLimits& limits,
-                               const RowSink& sink);
+                               const RowSink& sink, std::int64_t min_steps = 0);
 
 } // namespace g0lab

@@ -35,8 +35,13 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
          levels.size() == o.gamma_levels.size();
 }
 
+// A stiffness.json of another strain or path (or of a version without the followed path) reruns.
 bool stiffness_is_current(const fs::path& file, double strain) {
-  return fs::exists(file) && io::read_json(file).value("strain", -1.0) == strain;
+  if (!fs::exists(file))
+    return false;
+  const nlohmann::json j = io::read_json(file);
+  return j.value("strain", -1.0) == strain &&
+         j.value("path_steps", -1) == linear::StiffnessOptions{}.path_steps;
 }
 
 // Prepares (or recompresses) and measures one specimen; skips whatever is already finished.
