@@ -50,7 +50,8 @@ TEST(LinearVersusProbe, DenseClumpSpecimenAgreesWithinTwoPercent) {
 TEST(LinearVersusProbe, LooseClumpSpecimenAgreesAlongTheFollowedPath) {
   const Comparison c = probe_both_ways(0.5, 5);
   const auto& z = c.linear["z"];
-  EXPECT_GT(c.linear["contacts_at_limit"].get<int>(), 0); // the case the path is for
+  EXPECT_GT(z["contacts_reaching_limit"].get<int>(), 0); // the case the path is for
+  EXPECT_EQ(z["path_increments"], linear::StiffnessOptions{}.path_steps);
   EXPECT_NEAR(c.dynamic.g0 / (z["G0_MPa"].get<double>() * 1e6), 1.0, 0.02);
   EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02);
   EXPECT_NEAR(c.dynamic.g0_secant / (z["G0_secant_MPa"].get<double>() * 1e6), 1.0, 0.02);

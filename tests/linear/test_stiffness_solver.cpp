@@ -57,12 +57,11 @@ TEST(StiffnessSolver, SimpleCubicLatticeGivesTheAnalyticalModuli) {
     EXPECT_NEAR(probe["G0_tangent_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
     EXPECT_NEAR(probe["G0_no_slip_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);
     EXPECT_LT(std::abs(probe["nu0_tangent"].get<double>()), 1e-9);
-    // The followed path stiffens with the Hertz overlap: kn ~ delta^(1/2) grows by half the
-    // relative overlap increase, here 1e-6 x 2 mm / 1.6 um ~ 1.3e-3 at the end, so the fitted
-    // G0 lies above the tangent by less than 1e-3 (and nu0 stays zero).
-    const double stiffening = probe["G0_MPa"].get<double>() / expected - 1.0;
-    EXPECT_GT(stiffening, 0.0);
-    EXPECT_LT(stiffening, 1e-3);
+    // Every contact is normal to an axis with no shear: none reaches the Coulomb limit, so no
+    // path is followed and the answer is the tangent.
+    EXPECT_EQ(probe["contacts_reaching_limit"], 0);
+    EXPECT_FALSE(probe.contains("path_increments"));
+    EXPECT_EQ(probe["G0_MPa"], probe["G0_tangent_MPa"]);
     EXPECT_LT(std::abs(probe["nu0"].get<double>()), 1e-9);
     EXPECT_EQ(probe["sliding_contacts"], 0);
     // No Poisson coupling: the normal stiffness block is diagonal with the chain moduli.

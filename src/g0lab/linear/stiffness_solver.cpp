@@ -921,12 +921,14 @@ LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, con
 // Advances every contact of `net` by the increment (wall displacements w, scaled particle
 // displacements x) with the laws of the time stepper: Hertz on the new overlap, the Mindlin
 // shear carried by kt of the solved tangent and capped at mu Fn. Contacts that reach the cap join
-// the at-limit set; a contact that opens loses its force and stiffness.
-void advance_contacts(Network& net, const Vec6& w, const Eigen::VectorXd& x,
-                      const Material& material) {
+// the at-limit set; a contact that opens loses its force and stiffness. Returns how many
+// contacts reached the limit in this increment.
+int advance_contacts(Network& net, const Vec6& w, const Eigen::VectorXd& x,
+                     const Material& material) {
   const double e_star = material.effective_young(), g_star = material.effective_shear();
   const double mu = material.friction;
   net.at_limit.clear();
+  int reached = 0;
   for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
     Contact& c = net.contacts[k];
     const int p = net.kept[c.clump1];
@@ -946,10 +948,13 @@ void advance_contacts(Network& net, const Vec6& w, const Eigen::VectorXd& x,
       continue; // frictionless: walls, or a specimen without friction
     c.shear = contact::mindlin_update(c.shear, d - normal_motion * c.normal, c.kt, mu, c.fn).force;
     c.kt = c.fn > 0.0 ? contact::mindlin_stiffness(g_star, normal.contact_radius) : 0.0;
+    const bool was_at_limit = c.at_limit;
     c.at_limit = c.fn > 0.0 && c.shear.norm() >= mu * c.fn * (1.0 - limit_tolerance);
     if (c.at_limit)
       net.at_limit.push_back(k);
+    reached += c.at_limit && !was_at_limit;
   }
+  return reached;
 }
 
 struct PathAnswer {
@@ -1063,7 +1068,14 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
                         {"slip_iterations", p.iterations},
                         {"slip_converged", p.converged},
                         {"floppy_modes", p.floppy}};
-    if (options.path_steps > 0) {
+    // The path matters only if the tangent's own answer carries a contact to the Coulomb limit
+    // (dense specimens: none, and the tangent is exact up to the Hertz curvature, ~1e-4).
+    Vec6 w;
+    Eigen::VectorXd x;
+    iterate_slip(solver, net, box, load, strain, false, p.sliding, mu, &w, &x);
+    Network trial = net;
+    j["contacts_reaching_limit"] = advance_contacts(trial, w, x, specimen.material);
+    if (options.path_steps > 0 && j["contacts_reaching_limit"].get<int>() > 0) {
       const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
                                            specimen.material, specimen.rotation_locked);
       j["G0_MPa"] = path.fit.g0 / 1e6;
@@ -1115,6 +1127,9 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
 
   report["strain"] = strain;
   report["path_steps"] = options.path_steps;
+  report["path_followed"] = std::any_of(options.axes.begin(), options.axes.end(), [&](int a) {
+    return report[axis_name(a)].contains("path_increments");
+  });
   report["prestress"] = options.prestress;
   report["rotation_locked"] = specimen.rotation_locked;
   report["contacts"] = net.pair_contacts;

@@ -23,7 +23,9 @@
 //   stiffer there than in a dynamic probe to gamma = 1e-6. The triaxial probes are therefore also
 //   followed in path_steps strain increments, each solved on the tangent of the contact state the
 //   last one left (overlaps and shears advanced by the Hertz-Mindlin laws of the time stepper),
-//   and the curve is fitted like the dynamic probe's (least squares, secant alongside).
+//   and the curve is fitted like the dynamic probe's (least squares, secant alongside). Only when
+//   the tangent's own answer carries some contact to the limit ("contacts_reaching_limit" > 0):
+//   otherwise the tangent is the answer.
 #pragma once
 
 #include "g0lab/state/specimen.hpp"
