@@ -38,6 +38,10 @@ constexpr double floppy_shift = 1e-12;
 // |Ft| >= mu Fn within this relative tolerance is at the Coulomb limit.
 constexpr double limit_tolerance = 1e-9;
 constexpr int max_slip_iterations = 30;
+// The probe is followed when more than this fraction of the contacts reaches the Coulomb limit
+// within it. Below it the path is not worth its cost (~1 s per increment at 4000 clumps): on the
+// dense 4000-clump AR 1.5 specimen 2 of 22,000 contacts reached it and the path moved G0 by 0.04 %.
+constexpr double path_threshold = 1e-3;
 constexpr int max_floppy_rounds = 50;
 constexpr double gmres_tolerance = 1e-12;
 // Most sliding contacts whose coupling is inverted exactly (memory: dofs x this many doubles).
@@ -1068,14 +1072,15 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
                         {"slip_iterations", p.iterations},
                         {"slip_converged", p.converged},
                         {"floppy_modes", p.floppy}};
-    // The path matters only if the tangent's own answer carries a contact to the Coulomb limit
-    // (dense specimens: none, and the tangent is exact up to the Hertz curvature, ~1e-4).
+    // The path matters only if the tangent's own answer carries contacts to the Coulomb limit
+    // (otherwise the tangent is exact up to the Hertz curvature, ~1e-4).
     Vec6 w;
     Eigen::VectorXd x;
     iterate_slip(solver, net, box, load, strain, false, p.sliding, mu, &w, &x);
     Network trial = net;
-    j["contacts_reaching_limit"] = advance_contacts(trial, w, x, specimen.material);
-    if (options.path_steps > 0 && j["contacts_reaching_limit"].get<int>() > 0) {
+    const int reaching = advance_contacts(trial, w, x, specimen.material);
+    j["contacts_reaching_limit"] = reaching;
+    if (options.path_steps > 0 && reaching > path_threshold * net.pair_contacts) {
       const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
                                            specimen.material, specimen.rotation_locked);
       j["G0_MPa"] = path.fit.g0 / 1e6;

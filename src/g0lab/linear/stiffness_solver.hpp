@@ -24,8 +24,8 @@
 //   followed in path_steps strain increments, each solved on the tangent of the contact state the
 //   last one left (overlaps and shears advanced by the Hertz-Mindlin laws of the time stepper),
 //   and the curve is fitted like the dynamic probe's (least squares, secant alongside). Only when
-//   the tangent's own answer carries some contact to the limit ("contacts_reaching_limit" > 0):
-//   otherwise the tangent is the answer.
+//   the tangent's own answer carries more than 1 in 1000 contacts to the limit
+//   ("contacts_reaching_limit"): otherwise the tangent is the answer.
 #pragma once
 
 #include "g0lab/state/specimen.hpp"
