@@ -70,6 +70,12 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
         io::read_json(sdir / (row["measurement"] == "probe" ? "probe.json" : "stiffness.json"));
     EXPECT_EQ(row["G0_MPa"], m["G0_MPa"]);
     EXPECT_GT(row["G0_MPa"].get<double>(), 0.0);
+    if (row["measurement"] == "probe") { // a dense specimen: a linear, small-strain response
+      EXPECT_NEAR(m["linearity_deviation"].get<double>(),
+                  std::abs(m["G0_secant_MPa"].get<double>() / m["G0_MPa"].get<double>() - 1),
+                  1e-12);
+      EXPECT_TRUE(m["small_strain"].get<bool>());
+    }
   }
   // The power law G0 = A p0^n through two points is exact.
   const auto& fit = results["fits"]["G0_vs_p0"]["dense"];

@@ -114,6 +114,17 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   j["time_step_s"] = settings.time_step;
   j["wall_time_s"] = r.wall_time;
   j["threads"] = thread_count();
+  // A response that leaves the small-strain range (many contacts sliding, a collapsing fabric)
+  // shows as a gap between the secant and least-squares moduli, whatever gamma says.
+  const double deviation = std::abs(last.g0_secant / last.g0 - 1.0);
+  j["linearity_deviation"] = deviation;
+  j["small_strain"] = deviation <= o.linearity_tolerance;
+  if (deviation > o.linearity_tolerance)
+    std::fprintf(stderr,
+                 "g0lab: warning: the secant G0 differs from the least-squares G0 by %.1f %% (> "
+                 "%.0f %%) with %.0f %% of the contacts sliding: this is not a small-strain "
+                 "response; check the specimen's stability or probe to a smaller --gamma\n",
+                 100 * deviation, 100 * o.linearity_tolerance, 100 * r.max_sliding_fraction);
   for (const auto& l : r.levels)
     j["levels"].push_back({{"gamma", l.gamma},
                            {"G0_MPa", l.g0 / 1e6},

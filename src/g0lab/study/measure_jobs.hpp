@@ -15,6 +15,9 @@ struct ProbeOptions {
   std::vector<double> gamma_levels{1e-6};
   bool check_rate = false;      // repeat at half the rate and compare G0
   double rate_tolerance = 0.01; // warn above this relative G0 change
+  // Warn when the secant G0 differs from the least-squares one by more than this: a linear
+  // response has them equal (dense 4000-clump specimens: 0.4 %, loose: 2.6 %).
+  double linearity_tolerance = 0.05;
 };
 
 // Microstructure of the specimen as prepared -> DIR/analysis.json.

@@ -109,6 +109,7 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
         if (m == "probe") {
           row["sliding_fraction"] = r.at("sliding_fraction");
           row["G0_secant_MPa"] = r.at("G0_secant_MPa");
+          row["small_strain"] = r.value("small_strain", true);
           if (r.contains("rate_check"))
             row["rate_change"] = r["rate_check"]["relative_change"];
         }
@@ -148,6 +149,7 @@ void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
                                             "orientation_anisotropy",
                                             "G0_MPa",
                                             "nu0",
+                                            "small_strain",
                                             "prepare_wall_time_s",
                                             "measure_wall_time_s",
                                             "error"};
