@@ -66,6 +66,14 @@ def orientation(row):
     return row.get("orientation") or MISSING
 
 
+def g0_cell(row):
+    """G0 with a mark where the probe flagged the response as not small-strain."""
+    value = num(row, "G0_MPa")
+    if value is None:
+        return MISSING
+    return f"{value:.1f}" + (" (not small-strain)" if row.get("small_strain") is False else "")
+
+
 def text(key):
     def cell(row):
         value = row.get(key)
@@ -86,7 +94,7 @@ ROW_COLUMNS = (
     ("CN-sphere", formatter("cn_sphere", ".3f")),
     ("CN-particle mech", formatter("cn_particle_mech", ".3f")),
     ("CN-sphere mech", formatter("cn_sphere_mech", ".3f")),
-    ("G0 (MPa)", formatter("G0_MPa", ".1f")),
+    ("G0 (MPa)", g0_cell),
     ("nu0 (-)", formatter("nu0", ".4f")),
     ("prepare (s)", formatter("prepare_wall_time_s", ".1f")),
     ("measure (s)", formatter("measure_wall_time_s", ".1f")),

@@ -76,8 +76,10 @@ def synthetic_rows():
     for p0 in (100.0, 200.0, 500.0, 1000.0, 2000.0):
         rows.append(row("p0", "dense", p0=p0, measurement="linear",
                         name=f"p0-dense-p{p0:g}-ar1.5-None"))
-    # A negative Poisson's ratio, left out of the nu0 power fits.
+    # A negative Poisson's ratio, left out of the nu0 power fits, from a probe that flagged its
+    # response as not small-strain.
     rows[0]["nu0"] = -0.01
+    rows[0]["small_strain"] = False
     return rows
 
 
@@ -171,6 +173,9 @@ class FullStudy(unittest.TestCase):
             prefix = f"| {r['specimen']} | {r['series']} | {r['measurement']} |"
             self.assertEqual(sum(line.startswith(prefix) for line in lines), 1, prefix)
         self.assertIn(f"## Results ({len(self.results['rows'])} rows)", self.md)
+        flagged = [line for line in lines if "(not small-strain)" in line]
+        self.assertEqual(len(flagged), 1)
+        self.assertTrue(flagged[0].startswith(f"| {self.results['rows'][0]['specimen']} |"))
         for name in FIGURES:
             self.assertIn(f"(figures/{name}.png)", self.md)
 
