@@ -857,13 +857,23 @@ Increment increments(const Mat6& s, const Vec6& w, bool prestress, const Boundar
 
 // Contacts at the limit that the increment x loads further: the elastic trial shear along the
 // slip direction grows faster than mu dFn. Neutral loading (within rounding) sticks.
+// Relative displacement d of a contact's point (body 1 minus body 2, or minus the wall) for the
+// scaled particle displacements x and the wall displacements w; the contact law acts on it.
+Vec3 contact_displacement(const Network& net, const Contact& c, const Eigen::VectorXd& x,
+                          const Vec6& w) {
+  const int p = net.kept[c.clump1];
+  Vec3 d = point_map(c.arm1, net.length[p]) * x.segment<6>(6 * p);
+  if (c.wall >= 0)
+    return d - w[c.wall] * Vec3::Unit(c.wall / 2);
+  const int q = net.kept[c.clump2];
+  return d - point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
+}
+
 std::vector<int> loaded_further(const Network& net, const Eigen::VectorXd& x, double mu) {
   std::vector<int> out;
   for (int k : net.at_limit) {
     const Contact& c = net.contacts[k];
-    const int p = net.kept[c.clump1], q = net.kept[c.clump2];
-    const Vec3 d = point_map(c.arm1, net.length[p]) * x.segment<6>(6 * p) -
-                   point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
+    const Vec3 d = contact_displacement(net, c, x, Vec6::Zero()); // pair contacts only
     const double shear_rate = -c.kt * c.shear.normalized().dot(d);
     const double cap_rate = mu * c.kn * c.normal.dot(d);
     if (shear_rate - cap_rate > limit_tolerance * (std::abs(shear_rate) + std::abs(cap_rate)))
@@ -911,52 +921,60 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
   }
 }
 
-// The no-slip answer, then the sliding set iterated from `start`.
+// The no-slip answer, then the sliding set iterated from `start` (displacements as iterate_slip).
 LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
-                      double strain, bool prestress, std::vector<int> start, double mu) {
+                      double strain, bool prestress, std::vector<int> start, double mu,
+                      Vec6* walls = nullptr, Eigen::VectorXd* particles = nullptr) {
   const Response& plain = solver.response({}, prestress, all_walls);
   const Increment no_slip = increments(
       plain.walls, wall_displacements(plain.walls, load, strain, prestress, b), prestress, b);
-  LoadAnswer p = iterate_slip(solver, net, b, load, strain, prestress, std::move(start), mu);
+  LoadAnswer p =
+      iterate_slip(solver, net, b, load, strain, prestress, std::move(start), mu, walls, particles);
   p.no_slip = no_slip;
   return p;
 }
 
-// Advances every contact of `net` by the increment (wall displacements w, scaled particle
-// displacements x) with the laws of the time stepper: Hertz on the new overlap, the Mindlin
-// shear carried by kt of the solved tangent and capped at mu Fn. Contacts that reach the cap join
-// the at-limit set; a contact that opens loses its force and stiffness. Returns how many
-// contacts reached the limit in this increment.
-int advance_contacts(Network& net, const Vec6& w, const Eigen::VectorXd& x,
-                     const Material& material) {
-  const double e_star = material.effective_young(), g_star = material.effective_shear();
+// Advances one contact by its contact-point displacement d with the laws of the time stepper:
+// Hertz on the new overlap, the Mindlin shear carried by kt of the solved tangent and capped at
+// mu Fn (a contact that opens loses its force and stiffness). Returns true when it reached the
+// cap in this increment.
+bool advance_contact(Contact& c, const Vec3& d, const Material& material) {
+  const double normal_motion = c.normal.dot(d);
+  c.overlap += normal_motion;
+  const auto normal = contact::hertz_normal(material.effective_young(), c.radius, c.overlap);
+  c.fn = normal.force;
+  c.kn = normal.stiffness;
+  if (c.kt == 0.0)
+    return false; // frictionless: walls, or a specimen without friction
   const double mu = material.friction;
+  c.shear = contact::mindlin_update(c.shear, d - normal_motion * c.normal, c.kt, mu, c.fn).force;
+  c.kt = c.fn > 0.0 ? contact::mindlin_stiffness(material.effective_shear(), normal.contact_radius)
+                    : 0.0;
+  const bool was_at_limit = c.at_limit;
+  c.at_limit = c.fn > 0.0 && c.shear.norm() >= mu * c.fn * (1.0 - limit_tolerance);
+  return c.at_limit && !was_at_limit;
+}
+
+// Advances every contact of `net` by the increment (scaled particle displacements x, wall
+// displacements w) and rebuilds its at-limit set.
+void advance_contacts(Network& net, const Vec6& w, const Eigen::VectorXd& x,
+                      const Material& material) {
   net.at_limit.clear();
-  int reached = 0;
   for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
     Contact& c = net.contacts[k];
-    const int p = net.kept[c.clump1];
-    Vec3 d = point_map(c.arm1, net.length[p]) * x.segment<6>(6 * p);
-    if (c.wall >= 0) {
-      d -= w[c.wall] * Vec3::Unit(c.wall / 2);
-    } else {
-      const int q = net.kept[c.clump2];
-      d -= point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
-    }
-    const double normal_motion = c.normal.dot(d);
-    c.overlap += normal_motion;
-    const auto normal = contact::hertz_normal(e_star, c.radius, c.overlap);
-    c.fn = normal.force;
-    c.kn = normal.stiffness;
-    if (c.kt == 0.0)
-      continue; // frictionless: walls, or a specimen without friction
-    c.shear = contact::mindlin_update(c.shear, d - normal_motion * c.normal, c.kt, mu, c.fn).force;
-    c.kt = c.fn > 0.0 ? contact::mindlin_stiffness(g_star, normal.contact_radius) : 0.0;
-    const bool was_at_limit = c.at_limit;
-    c.at_limit = c.fn > 0.0 && c.shear.norm() >= mu * c.fn * (1.0 - limit_tolerance);
+    advance_contact(c, contact_displacement(net, c, x, w), material);
     if (c.at_limit)
       net.at_limit.push_back(k);
-    reached += c.at_limit && !was_at_limit;
+  }
+}
+
+// How many contacts the increment would carry to the Coulomb cap (net unchanged).
+int contacts_reaching_limit(const Network& net, const Vec6& w, const Eigen::VectorXd& x,
+                            const Material& material) {
+  int reached = 0;
+  for (const Contact& c : net.contacts) {
+    Contact trial = c;
+    reached += advance_contact(trial, contact_displacement(net, c, x, w), material);
   }
   return reached;
 }
@@ -1060,7 +1078,9 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   nlohmann::json report;
   for (int axis : options.axes) {
     const LoadCase load{axis, true};
-    const LoadAnswer p = solve_load(solver, net, box, load, strain, false, {}, mu);
+    Vec6 w;
+    Eigen::VectorXd x;
+    const LoadAnswer p = solve_load(solver, net, box, load, strain, false, {}, mu, &w, &x);
     const Moduli m = moduli(p.answer, axis), m0 = moduli(p.no_slip, axis);
     nlohmann::json j = {{"G0_MPa", m.g0 / 1e6},
                         {"nu0", m.nu0},
@@ -1074,11 +1094,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
                         {"floppy_modes", p.floppy}};
     // The path matters only if the tangent's own answer carries contacts to the Coulomb limit
     // (otherwise the tangent is exact up to the Hertz curvature, ~1e-4).
-    Vec6 w;
-    Eigen::VectorXd x;
-    iterate_slip(solver, net, box, load, strain, false, p.sliding, mu, &w, &x);
-    Network trial = net;
-    const int reaching = advance_contacts(trial, w, x, specimen.material);
+    const int reaching = contacts_reaching_limit(net, w, x, specimen.material);
     j["contacts_reaching_limit"] = reaching;
     if (options.path_steps > 0 && reaching > path_threshold * net.pair_contacts) {
       const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
