@@ -89,6 +89,11 @@ int main(int argc, char** argv) {
       app.add_subcommand("study", "Run a whole study: specimens, probes, fits, figures, report");
   study->add_option("STUDY", study_file, "study TOML file")->required()->check(CLI::ExistingFile);
   study->add_option("-o,--output", study_dir, "result folder (rerun to resume)")->required();
+  std::vector<std::string> study_series;
+  study
+      ->add_option("--series", study_series,
+                   "run only these series (by name; the rest can follow later in the same folder)")
+      ->delimiter(',');
 
   std::string report_dir;
   auto* report = app.add_subcommand("report", "Rebuild fits, figures and report from results.json");
@@ -159,7 +164,7 @@ int main(int argc, char** argv) {
       stiffness_options.skin = summary.at("preparation").at("skin_mm").get<double>() * 1e-3;
       g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
     } else if (*study) {
-      return g0lab::study::run_study(study_file, study_dir) == 0 ? 0 : 3;
+      return g0lab::study::run_study(study_file, study_dir, study_series) == 0 ? 0 : 3;
     } else if (*report) {
       g0lab::study::build_report(report_dir);
     } else if (*bench) {

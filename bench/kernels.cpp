@@ -1,5 +1,6 @@
-// Kernel benchmarks: neighbour-list build and one force evaluation on a compressed packing of
-// AR 1.5 clumps, the two costs of a step. Run: build/g0lab_kernels
+// Kernel benchmarks: neighbour-list build, one force evaluation and one clump advance on a
+// compressed packing of 4000 spheres (argument 1) or AR 1.5 clumps (argument 2: 24000
+// subspheres), the costs of a step. Run: build/g0lab_kernels
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
 #include "g0lab/protocol/generation.hpp"
@@ -8,11 +9,11 @@
 
 namespace {
 
-// 4000 AR 1.5 clumps placed at solid fraction 0.3, then pulled 12 % towards the centre so that
-// most subspheres overlap their neighbours (a dense contact network for the force kernel).
-g0lab::Specimen packed_clumps() {
+// 4000 spheres or AR 1.5 clumps placed at solid fraction 0.3, then pulled 12 % towards the
+// centre so that most subspheres overlap their neighbours (a dense contact network).
+g0lab::Specimen packed_clumps(const benchmark::State& state) {
   g0lab::Specimen s;
-  s.templates.push_back(g0lab::shape::protocol_template(1.5));
+  s.templates.push_back(g0lab::shape::protocol_template(state.range(0) == 1 ? 1.0 : 1.5));
   g0lab::GenerationSettings g;
   g.particles = 4000;
   g0lab::generate_specimen(s, g);
@@ -24,7 +25,7 @@ g0lab::Specimen packed_clumps() {
 }
 
 void BM_NeighborBuild(benchmark::State& state) {
-  const auto s = packed_clumps();
+  const auto s = packed_clumps(state);
   g0lab::NeighborList list(0.1e-3);
   for (auto _ : state) {
     list.build(s);
@@ -33,10 +34,10 @@ void BM_NeighborBuild(benchmark::State& state) {
   state.counters["entries_per_sphere"] = double(list.pair_entries()) / s.spheres.size();
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
-BENCHMARK(BM_NeighborBuild)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NeighborBuild)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_ContactForces(benchmark::State& state) {
-  auto s = packed_clumps();
+  auto s = packed_clumps(state);
   g0lab::NeighborList list(0.1e-3);
   list.build(s);
   g0lab::ContactForces forces;
@@ -46,15 +47,15 @@ void BM_ContactForces(benchmark::State& state) {
   state.counters["contacts_per_sphere"] = double(stats.contacts) / s.spheres.size();
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
-BENCHMARK(BM_ContactForces)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_AdvanceClumps(benchmark::State& state) {
-  auto s = packed_clumps();
+  auto s = packed_clumps(state);
   for (auto _ : state)
     g0lab::advance_clumps(s, 1e-9);
   state.SetItemsProcessed(state.iterations() * s.clumps.size());
 }
-BENCHMARK(BM_AdvanceClumps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AdvanceClumps)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 } // namespace
 

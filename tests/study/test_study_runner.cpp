@@ -159,5 +159,53 @@ densities = ["dense", "loose"]
   EXPECT_EQ(rows, 6);
 }
 
+TEST(StudyPlan, SelectedSeriesKeepTheirSpecimensAndWholePressureChains) {
+  const fs::path dir = write_study("select", R"(
+[base.specimen]
+particles = 50
+[[series]]
+name = "shape"
+sweep = "aspect_ratio"
+values = [1.5, 2.0]
+[[series]]
+name = "pressure"
+sweep = "p0"
+values = [100, 200, 500]
+[[series]]
+name = "deposition"
+sweep = "deposition_angle"
+values = [0]
+)");
+  const StudyPlan full = read_study((dir / "study.toml").string());
+  StudyPlan shape = full;
+  select_series(shape, {"shape"}, "--series");
+  // AR 1.5 and 2.0; the AR 1.5 specimen is also deposition's random one, but only its shape
+  // row stays.
+  ASSERT_EQ(shape.specimens.size(), 2u);
+  EXPECT_EQ(shape.chains.size(), 2u);
+  for (const auto& sp : shape.specimens) {
+    ASSERT_EQ(sp.rows.size(), 1u);
+    EXPECT_EQ(sp.rows[0].series, "shape");
+    // Same folder as in the full study, so a later full run reuses it.
+    EXPECT_TRUE(std::any_of(full.specimens.begin(), full.specimens.end(),
+                            [&](const SpecimenPlan& f) { return f.id == sp.id; }));
+  }
+  StudyPlan pressure = full;
+  select_series(pressure, {"pressure"}, "--series");
+  ASSERT_EQ(pressure.chains.size(), 1u);
+  ASSERT_EQ(pressure.chains[0].specimens.size(), 3u);
+  EXPECT_EQ(pressure.specimens[pressure.chains[0].specimens[1]].continues,
+            pressure.specimens[pressure.chains[0].specimens[0]].id);
+  StudyPlan wrong = full;
+  try {
+    select_series(wrong, {"shapes"}, "--series");
+    FAIL() << "an unknown series was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "--series");
+    EXPECT_NE(std::string(e.what()).find("it has: deposition, pressure, shape"), std::string::npos)
+        << e.what();
+  }
+}
+
 } // namespace
 } // namespace g0lab::study

@@ -193,4 +193,51 @@ StudyPlan read_study(const std::string& path) {
   return plan;
 }
 
+void select_series(StudyPlan& plan, const std::vector<std::string>& names,
+                   const std::string& option) {
+  std::set<std::string> known;
+  for (const auto& sp : plan.specimens)
+    for (const auto& row : sp.rows)
+      known.insert(row.series);
+  for (const auto& name : names)
+    if (!known.count(name)) {
+      std::string list;
+      for (const auto& k : known)
+        list += (list.empty() ? "" : ", ") + k;
+      throw InputError(
+          option, fmt::format("no series '{}' in study '{}' (it has: {})", name, plan.name, list));
+    }
+  const std::set<std::string> wanted(names.begin(), names.end());
+  std::vector<bool> keep(plan.specimens.size(), false);
+  for (std::size_t i = 0; i < plan.specimens.size(); ++i) {
+    auto& rows = plan.specimens[i].rows;
+    std::erase_if(rows, [&](const RowSpec& r) { return !wanted.count(r.series); });
+    keep[i] = !rows.empty();
+  }
+  for (const auto& chain : plan.chains)
+    if (std::any_of(chain.specimens.begin(), chain.specimens.end(), [&](int i) { return keep[i]; }))
+      for (int i : chain.specimens)
+        keep[i] = true;
+  std::vector<int> new_index(plan.specimens.size(), -1);
+  std::vector<SpecimenPlan> kept;
+  for (std::size_t i = 0; i < plan.specimens.size(); ++i)
+    if (keep[i]) {
+      new_index[i] = static_cast<int>(kept.size());
+      kept.push_back(std::move(plan.specimens[i]));
+    }
+  std::vector<Chain> chains;
+  for (const auto& chain : plan.chains) {
+    Chain c;
+    for (int i : chain.specimens)
+      if (new_index[i] >= 0)
+        c.specimens.push_back(new_index[i]);
+    if (!c.specimens.empty())
+      chains.push_back(std::move(c));
+  }
+  plan.specimens = std::move(kept);
+  plan.chains = std::move(chains);
+  plan.resolved["specimens"] = plan.specimens.size();
+  plan.resolved["series_selected"] = names;
+}
+
 } // namespace g0lab::study

@@ -46,4 +46,11 @@ struct StudyPlan {
 // Reads and validates a study file; every error names the key.
 StudyPlan read_study(const std::string& path);
 
+// Keeps only the specimens with a row in one of the named series (and, for a pressure chain,
+// the whole chain they continue), dropping the rows of other series. The kept specimens have the
+// same folders as in the full study, so a later full run reuses them. `option` names the
+// command-line option in errors.
+void select_series(StudyPlan& plan, const std::vector<std::string>& names,
+                   const std::string& option);
+
 } // namespace g0lab::study

@@ -203,9 +203,12 @@ void build_report(const fs::path& out) {
   }
 }
 
-int run_study(const std::string& study_file, const fs::path& out) {
+int run_study(const std::string& study_file, const fs::path& out,
+              const std::vector<std::string>& series) {
   const auto start = std::chrono::steady_clock::now();
-  const StudyPlan plan = read_study(study_file);
+  StudyPlan plan = read_study(study_file);
+  if (!series.empty())
+    select_series(plan, series, "--series");
   fs::create_directories(out / "specimens");
   io::write_json(plan.resolved, out / "study.json");
   io::ProgressDisplay::silence();
@@ -218,16 +221,15 @@ int run_study(const std::string& study_file, const fs::path& out) {
   std::vector<int> order(plan.chains.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     order[k] = static_cast<int>(k);
-  // Longest chains first, so the last worker does not start a long one alone.
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    const auto cost = [&](int c) {
-      double sum = 0;
-      for (int i : plan.chains[c].specimens)
-        sum += plan.specimens[i].input.specimen.generation.particles;
-      return sum;
-    };
-    return cost(a) > cost(b);
-  });
+  // Longest chains first (cost ~ subspheres), so the last worker does not start a long one alone.
+  std::vector<double> cost(plan.chains.size(), 0.0);
+  for (std::size_t c = 0; c < cost.size(); ++c)
+    for (int i : plan.chains[c].specimens) {
+      const auto& specimen = plan.specimens[i].input.specimen;
+      cost[c] += static_cast<double>(specimen.generation.particles) *
+                 io::make_template(specimen).sphere_radii.size();
+    }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cost[a] > cost[b]; });
   std::vector<std::string> errors(plan.specimens.size());
   std::atomic<int> next{0};
   std::mutex print;

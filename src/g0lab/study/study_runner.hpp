@@ -4,11 +4,14 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace g0lab::study {
 
-// Returns the number of specimens that failed (their errors are in results.json).
-int run_study(const std::string& study_file, const std::filesystem::path& out);
+// Returns the number of specimens that failed (their errors are in results.json). A non-empty
+// `series` runs only those series of the study (see select_series).
+int run_study(const std::string& study_file, const std::filesystem::path& out,
+              const std::vector<std::string>& series = {});
 
 // Fits, figures, report.md and report.html from out/results.json.
 void build_report(const std::filesystem::path& out);
