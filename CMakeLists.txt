@@ -17,15 +17,18 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
-# SuiteSparse's CHOLMOD (Debian libsuitesparse-dev) for the linear-response solve, through Eigen.
+# SuiteSparse (Debian libsuitesparse-dev) for the linear-response solve, through Eigen: CHOLMOD
+# for the symmetric part, UMFPACK for the non-symmetric tangent of many sliding contacts.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 
 file(GLOB_RECURSE G0LAB_SOURCES CONFIGURE_DEPENDS src/g0lab/*.cpp)
 add_library(g0lab_core STATIC ${G0LAB_SOURCES})
 target_include_directories(g0lab_core PUBLIC src ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(g0lab_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                                        nlohmann_json::nlohmann_json fmt::fmt ${CHOLMOD_LIBRARY})
+                                        nlohmann_json::nlohmann_json fmt::fmt ${CHOLMOD_LIBRARY}
+                                        ${UMFPACK_LIBRARY})
 target_compile_options(g0lab_core PUBLIC -Wall -Wextra)
 if(G0LAB_NATIVE)
   target_compile_options(g0lab_core PUBLIC -march=native)

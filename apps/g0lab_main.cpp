@@ -14,19 +14,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace {
 
 void set_threads(int threads) {
-#ifdef _OPENMP
   if (threads > 0)
-    omp_set_num_threads(threads);
-#else
-  (void)threads;
-#endif
+    g0lab::set_thread_count(threads);
 }
 
 } // namespace
@@ -83,6 +75,12 @@ int main(int argc, char** argv) {
   stiffness->add_option("--path-steps", stiffness_options.path_steps,
                         "increments in which the triaxial probe is followed (default 20; 0: the "
                         "tangent at vanishing strain only)");
+  std::vector<std::string> stiffness_axes;
+  stiffness
+      ->add_option("--axes", stiffness_axes,
+                   "triaxial probe axes, the first one reported on top (default z,x,y)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"x", "y", "z"}));
 
   std::string study_file, study_dir;
   auto* study =
@@ -162,6 +160,11 @@ int main(int argc, char** argv) {
       const auto summary =
           g0lab::io::read_json(std::filesystem::path(stiffness_dir) / "input.json");
       stiffness_options.skin = summary.at("preparation").at("skin_mm").get<double>() * 1e-3;
+      if (!stiffness_axes.empty()) {
+        stiffness_options.axes.clear();
+        for (const auto& a : stiffness_axes)
+          stiffness_options.axes.push_back(a == "x" ? 0 : (a == "y" ? 1 : 2));
+      }
       g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
     } else if (*study) {
       return g0lab::study::run_study(study_file, study_dir, study_series) == 0 ? 0 : 3;

@@ -22,6 +22,11 @@ inline int thread_count() {
 #endif
 }
 
+// Sets the OpenMP threads of the calling thread and, when the BLAS under CHOLMOD and UMFPACK is
+// OpenBLAS, its (process-wide) threads too: idle OpenBLAS threads spin, and beside busy OpenMP
+// threads or other study workers a 300-clump solve took 43 s instead of 11 s.
+void set_thread_count(int threads);
+
 inline int thread_id() {
 #ifdef _OPENMP
   return omp_get_thread_num();

@@ -9,13 +9,13 @@
 #include "g0lab/neighbor/neighbor_list.hpp"
 #include "g0lab/protocol/probe.hpp"
 
+#include <Eigen/UmfPackSupport>
 #include <algorithm>
 #include <cholmod.h>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
-#include <unsupported/Eigen/IterativeSolvers>
 
 namespace g0lab::linear {
 
@@ -43,9 +43,9 @@ constexpr int max_slip_iterations = 30;
 // dense 4000-clump AR 1.5 specimen 2 of 22,000 contacts reached it and the path moved G0 by 0.04 %.
 constexpr double path_threshold = 1e-3;
 constexpr int max_floppy_rounds = 50;
-constexpr double gmres_tolerance = 1e-12;
-// Most sliding contacts whose coupling is inverted exactly (memory: dofs x this many doubles).
-constexpr int max_woodbury = 1000;
+// Most sliding contacts whose coupling goes through the Woodbury identity (one solve with the
+// Cholesky factor per contact); above it one sparse LU of the whole tangent is cheaper.
+constexpr int max_woodbury = 150;
 
 Mat3 cross_matrix(const Vec3& v) {
   Mat3 m;
@@ -565,16 +565,14 @@ private:
 
 // Inverse of the sliding tangent M - U V^T, where M is the factorised symmetric part and each
 // sliding contact adds the rank-one coupling mu kn (B^T t)(B^T n)^T (normal displacement to shear
-// along t), by the Woodbury identity: exact, with one block solve for all sliding contacts. Above
-// max_woodbury of them it is M^-1 alone, and GMRES takes the coupling. With prestress it is the
-// GMRES preconditioner of the full tangent.
-class TangentInverse {
+// along t), by the Woodbury identity: exact, with one solve per sliding contact.
+class WoodburyInverse {
 public:
-  TangentInverse(const CholeskyFactor& factor, const Network& net, const std::vector<int>& sliding,
-                 const std::vector<char>& fixed, double mu)
+  WoodburyInverse(const CholeskyFactor& factor, const Network& net, const std::vector<int>& sliding,
+                  const std::vector<char>& fixed, double mu)
       : factor_(&factor) {
     const int m = static_cast<int>(sliding.size());
-    if (m == 0 || m > max_woodbury)
+    if (m == 0)
       return;
     Eigen::MatrixXd u = Eigen::MatrixXd::Zero(net.dofs(), m);
     std::vector<Eigen::Triplet<double>> entries;
@@ -603,8 +601,6 @@ public:
                      "does not show (singular sliding tangent)");
   }
 
-  // True when solve() inverts the whole sliding tangent (no GMRES needed without prestress).
-  bool exact(const std::vector<int>& sliding) const { return sliding.empty() || z_.cols() > 0; }
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
     Eigen::MatrixXd y = factor_->solve(b);
     if (z_.cols() > 0)
@@ -617,20 +613,6 @@ private:
   Sparse v_;                                         // B^T n per sliding contact
   Eigen::MatrixXd z_;                                // M^-1 U
   Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_; // I - V^T M^-1 U
-};
-
-// Eigen's GMRES interface around a TangentInverse.
-class Preconditioner {
-public:
-  void attach(const TangentInverse* inverse) { inverse_ = inverse; }
-  template <class M> Preconditioner& analyzePattern(const M&) { return *this; }
-  template <class M> Preconditioner& factorize(const M&) { return *this; }
-  template <class M> Preconditioner& compute(const M&) { return *this; }
-  Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return inverse_->solve(b); }
-  Eigen::ComputationInfo info() const { return Eigen::Success; }
-
-private:
-  const TangentInverse* inverse_ = nullptr;
 };
 
 // Response of one tangent to unit wall displacements, column by column as load cases need them:
@@ -667,29 +649,22 @@ public:
     Eigen::MatrixXd rhs(net_.dofs(), missing.size());
     for (std::size_t i = 0; i < missing.size(); ++i)
       rhs.col(i) = -assembly_.coupling.col(missing[i]);
-    const TangentInverse inverse(factor_, net_, sliding, fixed_, mu_);
     Eigen::MatrixXd x(net_.dofs(), missing.size());
-    if (!prestress && inverse.exact(sliding)) {
-      x = inverse.solve(rhs);
+    if (!prestress && sliding.size() <= static_cast<std::size_t>(max_woodbury)) {
+      x = WoodburyInverse(factor_, net_, sliding, fixed_, mu_).solve(rhs);
     } else {
+      // The whole non-symmetric tangent (sliding coupling, geometric stiffness) by sparse LU.
       Sparse k = assemble_nonsymmetric(net_, flags(sliding), prestress, mu_);
       for (int d = 0; d < net_.dofs(); ++d)
         if (fixed_[d])
           constrain(k, d, 0.0);
       k += assembly_.sym;
-      Eigen::GMRES<Sparse, Preconditioner> gmres;
-      gmres.preconditioner().attach(&inverse);
-      gmres.setTolerance(gmres_tolerance);
-      gmres.setMaxIterations(1000);
-      gmres.set_restart(100);
-      gmres.compute(k);
-      for (std::size_t i = 0; i < missing.size(); ++i) {
-        x.col(i) = gmres.solve(rhs.col(i));
-        if (gmres.info() != Eigen::Success)
-          throw RunError(fmt::format(
-              "stiffness: GMRES on the {} tangent did not converge ({} iterations, error {:.2g})",
-              prestress ? "prestressed" : "sliding", gmres.iterations(), gmres.error()));
-      }
+      Eigen::UmfPackLU<Sparse> lu(k);
+      if (lu.info() != Eigen::Success)
+        throw RunError(fmt::format("stiffness: the {} tangent is singular: the sliding contacts "
+                                   "leave a mechanism that the symmetric part does not show",
+                                   prestress ? "prestressed" : "sliding"));
+      x = lu.solve(rhs);
     }
     for (std::size_t i = 0; i < missing.size(); ++i) {
       const int w = missing[i];
@@ -991,7 +966,7 @@ struct PathAnswer {
 // are near the Coulomb limit and reach it during the probe slide from then on, as in the dynamic
 // probe; the curve is fitted exactly like the dynamic one.
 PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, double strain, int steps,
-                        const Material& material, bool rotation_locked) {
+                        const Material& material, bool rotation_locked, bool prestress) {
   Network net = start;
   PathAnswer out;
   std::vector<ProbePoint> curve(1);
@@ -1002,8 +977,8 @@ PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, doubl
     Solver solver(net, material, rotation_locked);
     Vec6 w;
     Eigen::VectorXd x;
-    const LoadAnswer p = iterate_slip(solver, net, b, {axis, true}, strain / steps, false, sliding,
-                                      material.friction, &w, &x);
+    const LoadAnswer p = iterate_slip(solver, net, b, {axis, true}, strain / steps, prestress,
+                                      sliding, material.friction, &w, &x);
     out.converged = out.converged && p.converged;
     out.max_sliding = std::max(out.max_sliding, p.sliding.size());
     ProbePoint point = curve.back();
@@ -1098,7 +1073,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     j["contacts_reaching_limit"] = reaching;
     if (options.path_steps > 0 && reaching > path_threshold * net.pair_contacts) {
       const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
-                                           specimen.material, specimen.rotation_locked);
+                                           specimen.material, specimen.rotation_locked, false);
       j["G0_MPa"] = path.fit.g0 / 1e6;
       j["nu0"] = path.fit.nu0;
       j["G0_secant_MPa"] = path.fit.g0_secant / 1e6;
@@ -1112,6 +1087,13 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
       const Moduli mg = moduli(g.answer, axis), mg0 = moduli(g.no_slip, axis);
       j["G0_prestress_MPa"] = mg.g0 / 1e6;
       j["nu0_prestress"] = mg.nu0;
+      if (j.contains("path_increments")) {
+        const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
+                                             specimen.material, specimen.rotation_locked, true);
+        j["G0_prestress_MPa"] = path.fit.g0 / 1e6;
+        j["nu0_prestress"] = path.fit.nu0;
+        j["G0_prestress_tangent_MPa"] = mg.g0 / 1e6;
+      }
       j["G0_prestress_no_slip_MPa"] = mg0.g0 / 1e6;
       j["prestress_change"] = mg.g0 / m.g0 - 1.0;
       j["sliding_contacts_prestress"] = g.sliding.size();

@@ -239,9 +239,7 @@ int run_study(const std::string& study_file, const fs::path& out,
              plan.name, total, plan.chains.size(), workers, threads_per_worker, out.string());
   std::fflush(stdout);
   const auto work = [&] {
-#ifdef _OPENMP
-    omp_set_num_threads(threads_per_worker);
-#endif
+    set_thread_count(threads_per_worker);
     for (int k; (k = next++) < static_cast<int>(order.size());) {
       bool chain_failed = false;
       for (int i : plan.chains[order[k]].specimens) {
