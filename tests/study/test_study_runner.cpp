@@ -131,6 +131,10 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
   EXPECT_EQ(rejected_key("[study]\nmeasurements = [\"dynamic\"]\n[[series]]\nsweep = \"base\"\n"),
             "study.measurements");
   EXPECT_EQ(rejected_key("[probes]\n[[series]]\nsweep = \"base\"\n"), "probes");
+  EXPECT_EQ(rejected_key("[stiffness]\npath_steps = -1\n[[series]]\nsweep = \"base\"\n"),
+            "stiffness.path_steps");
+  EXPECT_EQ(rejected_key("[stiffness]\nprestress = \"yes\"\n[[series]]\nsweep = \"base\"\n"),
+            "stiffness.prestress");
   EXPECT_EQ(rejected_key("[study\n"),
             (fs::temp_directory_path() / "g0lab_study_bad" / "study.toml").string());
 }
@@ -161,6 +165,9 @@ densities = ["dense", "loose"]
 
 TEST(StudyPlan, SelectedSeriesKeepTheirSpecimensAndWholePressureChains) {
   const fs::path dir = write_study("select", R"(
+[stiffness]
+path_steps = 10
+prestress = true
 [base.specimen]
 particles = 50
 [[series]]
@@ -177,6 +184,8 @@ sweep = "deposition_angle"
 values = [0]
 )");
   const StudyPlan full = read_study((dir / "study.toml").string());
+  EXPECT_EQ(full.stiffness.path_steps, 10);
+  EXPECT_TRUE(full.stiffness.prestress);
   StudyPlan shape = full;
   select_series(shape, {"shape"}, "--series");
   // AR 1.5 and 2.0; the AR 1.5 specimen is also deposition's random one, but only its shape

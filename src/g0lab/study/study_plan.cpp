@@ -98,7 +98,10 @@ StudyPlan read_study(const std::string& path) {
     plan.probe.check_rate = probe.flag("check_rate", false);
     probe.finish();
     io::TableReader stiffness(table_at(root, "stiffness"), "stiffness");
-    plan.stiffness_strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
+    plan.stiffness.strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
+    plan.stiffness.path_steps =
+        static_cast<int>(stiffness.integer("path_steps", plan.stiffness.path_steps, 0, 1000));
+    plan.stiffness.prestress = stiffness.flag("prestress", false);
     stiffness.finish();
   }
   const toml::table* base_node = table_at(root, "base");
@@ -189,6 +192,9 @@ StudyPlan read_study(const std::string& path) {
                    {"loose_friction", loose_friction},
                    {"probe_strain_rate_per_s", plan.probe.strain_rate},
                    {"probe_gamma", plan.probe.gamma_levels},
+                   {"stiffness_strain", plan.stiffness.strain},
+                   {"stiffness_path_steps", plan.stiffness.path_steps},
+                   {"stiffness_prestress", plan.stiffness.prestress},
                    {"base", io::to_json(resolve(with_sweep(base, "base", 0), "base"))}};
   return plan;
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "g0lab/io/prepare_input.hpp"
+#include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/study/measure_jobs.hpp"
 
 #include <nlohmann/json.hpp>
@@ -40,7 +41,7 @@ struct StudyPlan {
   std::vector<SpecimenPlan> specimens;
   std::vector<Chain> chains;
   ProbeOptions probe;
-  double stiffness_strain = 1e-6;
+  linear::StiffnessOptions stiffness; // [stiffness]: strain, path_steps, prestress
 };
 
 // Reads and validates a study file; every error names the key.

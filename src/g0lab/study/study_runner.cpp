@@ -36,12 +36,13 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
 }
 
 // A stiffness.json of another strain or path (or of a version without the followed path) reruns.
-bool stiffness_is_current(const fs::path& file, double strain) {
+bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& options) {
   if (!fs::exists(file))
     return false;
   const nlohmann::json j = io::read_json(file);
-  return j.value("strain", -1.0) == strain &&
-         j.value("path_steps", -1) == linear::StiffnessOptions{}.path_steps;
+  return j.value("strain", -1.0) == options.strain &&
+         j.value("path_steps", -1) == options.path_steps &&
+         j.value("prestress", !options.prestress) == options.prestress;
 }
 
 // Prepares (or recompresses) and measures one specimen; skips whatever is already finished.
@@ -56,9 +57,8 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   for (const auto& m : sp.measurements) {
     if (m == "probe" && !probe_is_current(dir / "probe.json", plan.probe))
       probe_directory(dir, plan.probe);
-    if (m == "linear" && !stiffness_is_current(dir / "stiffness.json", plan.stiffness_strain)) {
-      linear::StiffnessOptions o;
-      o.strain = plan.stiffness_strain;
+    if (m == "linear" && !stiffness_is_current(dir / "stiffness.json", plan.stiffness)) {
+      linear::StiffnessOptions o = plan.stiffness;
       o.skin = sp.input.preparation.skin;
       linear::run_stiffness_command(dir, o);
     }
@@ -112,6 +112,9 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
           row["small_strain"] = r.value("small_strain", true);
           if (r.contains("rate_check"))
             row["rate_change"] = r["rate_check"]["relative_change"];
+        } else if (r.contains("G0_prestress_MPa")) {
+          row["G0_prestress_MPa"] = r["G0_prestress_MPa"];
+          row["nu0_prestress"] = r[r.at("axis").get<std::string>()].at("nu0_prestress");
         }
       } else {
         row["G0_MPa"] = nullptr;
@@ -149,6 +152,8 @@ void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
                                             "orientation_anisotropy",
                                             "G0_MPa",
                                             "nu0",
+                                            "G0_prestress_MPa",
+                                            "nu0_prestress",
                                             "small_strain",
                                             "prepare_wall_time_s",
                                             "measure_wall_time_s",
