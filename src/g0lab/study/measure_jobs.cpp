@@ -43,6 +43,7 @@ ProbeSettings probe_settings(const std::filesystem::path& dir, const ProbeOption
   ProbeSettings p;
   p.axis = o.axis;
   p.strain_rate = o.strain_rate;
+  p.max_holds = o.max_holds;
   p.gamma_levels = o.gamma_levels;
   p.confining_pressure = summary.at("p0_kPa").get<double>() * 1e3;
   p.time_step = summary.at("time_step_s").get<double>();

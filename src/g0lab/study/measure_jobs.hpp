@@ -18,6 +18,9 @@ struct ProbeOptions {
   // Warn when the secant G0 differs from the least-squares one by more than this: a linear
   // response has them equal (dense 4000-clump specimens: 0.4 %, loose: 2.6 %).
   double linearity_tolerance = 0.05;
+  // Creep holds of ProbeSettings::hold_steps allowed before the probe gives up on a creeping
+  // specimen (loose elongated clumps creep longest).
+  int max_holds = 10;
 };
 
 // Microstructure of the specimen as prepared -> DIR/analysis.json.

@@ -96,6 +96,8 @@ StudyPlan read_study(const std::string& path) {
     plan.probe.strain_rate = probe.number("strain_rate_per_s", 5e-4, 1e-9, 1.0, "1/s");
     plan.probe.gamma_levels = probe.numbers("gamma", {1e-6}, 1e-9, 1e-2);
     plan.probe.check_rate = probe.flag("check_rate", false);
+    plan.probe.max_holds =
+        static_cast<int>(probe.integer("max_holds", plan.probe.max_holds, 1, 10000));
     probe.finish();
     io::TableReader stiffness(table_at(root, "stiffness"), "stiffness");
     plan.stiffness.strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
