@@ -131,6 +131,8 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
   EXPECT_EQ(rejected_key("[study]\nmeasurements = [\"dynamic\"]\n[[series]]\nsweep = \"base\"\n"),
             "study.measurements");
   EXPECT_EQ(rejected_key("[probes]\n[[series]]\nsweep = \"base\"\n"), "probes");
+  EXPECT_EQ(rejected_key("[probe]\nmax_holds = 0\n[[series]]\nsweep = \"base\"\n"),
+            "probe.max_holds");
   EXPECT_EQ(rejected_key("[stiffness]\npath_steps = -1\n[[series]]\nsweep = \"base\"\n"),
             "stiffness.path_steps");
   EXPECT_EQ(rejected_key("[stiffness]\nprestress = \"yes\"\n[[series]]\nsweep = \"base\"\n"),
