@@ -53,8 +53,9 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   probe->add_flag("--check-rate", probe_options.check_rate,
                   "repeat at half the rate and compare G0");
-  probe->add_option("--max-holds", probe_options.max_holds,
-                    "creep holds of 10000 steps allowed before giving up (default 10)")
+  probe
+      ->add_option("--max-holds", probe_options.max_holds,
+                   "creep holds of 10000 steps allowed before giving up (default 10)")
       ->check(CLI::PositiveNumber);
 
   std::string analyse_dir;

@@ -1,6 +1,7 @@
 // The dynamic probe on a random sphere packing: quasi-static (two rates agree within 1 %) and
 // between the smooth and rough effective-medium values at its own CN and solid fraction.
 #include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/core/error.hpp"
 #include "g0lab/protocol/generation.hpp"
 #include "g0lab/protocol/preparation.hpp"
 #include "g0lab/protocol/probe.hpp"
@@ -91,6 +92,29 @@ TEST(Probe, FitRecoversSlopesOfASyntheticLinearCurve) {
   EXPECT_NEAR(r.g0, g0, 1e-6 * g0);
   EXPECT_NEAR(r.nu0, nu, 1e-9);
   EXPECT_NEAR(r.g0_secant, g0, 1e-6 * g0);
+}
+
+// The creep guard: a specimen far from equilibrium (freshly generated, servo walls closing in at
+// their full speed) is refused after max_holds holds, with a message that names the way out.
+TEST(Probe, CreepingSpecimenIsRefusedAfterMaxHolds) {
+  Specimen fresh;
+  fresh.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
+  GenerationSettings g;
+  g.particles = 50;
+  generate_specimen(fresh, g);
+  ProbeSettings settings;
+  settings.confining_pressure = 100e3;
+  settings.time_step = preparation_time_step(fresh, PreparationSettings{});
+  settings.hold_steps = 200;
+  settings.max_holds = 2;
+  try {
+    run_probe(fresh, settings, nullptr);
+    FAIL() << "a creeping specimen was probed";
+  } catch (const RunError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("after 3 holds of 200 steps"), std::string::npos) << what;
+    EXPECT_NE(what.find("probe max_holds"), std::string::npos) << what;
+  }
 }
 
 } // namespace
