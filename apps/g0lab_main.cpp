@@ -16,6 +16,10 @@
 
 namespace {
 
+int axis_index(const std::string& name) {
+  return name == "x" ? 0 : (name == "y" ? 1 : 2);
+}
+
 void set_threads(int threads) {
   if (threads > 0)
     g0lab::set_thread_count(threads);
@@ -27,7 +31,8 @@ int main(int argc, char** argv) {
   CLI::App app{"g0lab: small-strain stiffness of granular specimens by DEM"};
   app.require_subcommand(1);
   int threads = 0;
-  app.add_option("--threads", threads, "OpenMP threads (default: all cores)")
+  app.add_option("--threads", threads,
+                 "threads (OpenMP, and OpenBLAS in the linear solve; default: all cores)")
       ->check(CLI::PositiveNumber);
 
   std::string prepare_file, prepare_dir;
@@ -120,7 +125,8 @@ int main(int argc, char** argv) {
                    "time the same settled packing with each of these thread counts (e.g. 1,2)")
       ->delimiter(',');
   for (auto* sub : {prepare, probe, analyse, stiffness, study, bench})
-    sub->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+    sub->add_option("--threads", threads,
+                    "threads (OpenMP, and OpenBLAS in the linear solve; default: all cores)")
         ->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
@@ -139,7 +145,7 @@ int main(int argc, char** argv) {
           summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
           summary["wall_time_s"].get<double>(), prepare_dir);
     } else if (*probe) {
-      probe_options.axis = axis_name == "x" ? 0 : (axis_name == "y" ? 1 : 2);
+      probe_options.axis = axis_index(axis_name);
       const auto j = g0lab::study::probe_directory(probe_dir, probe_options);
       fmt::print(
           "probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, sliding {:.4f}, "
@@ -167,7 +173,7 @@ int main(int argc, char** argv) {
       if (!stiffness_axes.empty()) {
         stiffness_options.axes.clear();
         for (const auto& a : stiffness_axes)
-          stiffness_options.axes.push_back(a == "x" ? 0 : (a == "y" ? 1 : 2));
+          stiffness_options.axes.push_back(axis_index(a));
       }
       g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
     } else if (*study) {

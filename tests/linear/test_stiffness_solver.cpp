@@ -423,9 +423,9 @@ TEST(StiffnessSolver, RejectsBadOptions) {
   };
   StiffnessOptions o;
   o.axes = {2, 2};
-  EXPECT_EQ(key_of(o), "stiffness.axes");
+  EXPECT_EQ(key_of(o), "--axes");
   o.axes = {3};
-  EXPECT_EQ(key_of(o), "stiffness.axes");
+  EXPECT_EQ(key_of(o), "--axes");
   o = {};
   o.strain = 0.0;
   EXPECT_EQ(key_of(o), "stiffness.strain");

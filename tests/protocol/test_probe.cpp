@@ -113,7 +113,7 @@ TEST(Probe, CreepingSpecimenIsRefusedAfterMaxHolds) {
   } catch (const RunError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("after 3 holds of 200 steps"), std::string::npos) << what;
-    EXPECT_NE(what.find("probe max_holds"), std::string::npos) << what;
+    EXPECT_NE(what.find("probe.max_holds, --max-holds"), std::string::npos) << what;
   }
 }
 

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <set>
 
 namespace g0lab::study {
 namespace {
@@ -118,6 +119,41 @@ std::string rejected_key(const std::string& text) {
   return "";
 }
 
+// A study run series by series: each run measures only its series, and the results of the
+// folder accumulate (the second run's results still hold the first run's row).
+TEST(StudyRunner, SeriesRunOneByOneAccumulateInOneFolder) {
+  const fs::path dir = write_study("by_series", R"(
+[study]
+measurements = ["linear"]
+[base.specimen]
+particles = 60
+aspect_ratio = 1.0
+[base.preparation]
+friction = 0.0
+[[series]]
+name = "one"
+sweep = "seed"
+values = [1]
+[[series]]
+name = "two"
+sweep = "seed"
+values = [2]
+)");
+  const fs::path out = dir / "out";
+  const std::string study = (dir / "study.toml").string();
+  ASSERT_EQ(run_study(study, out, {"one"}), 0);
+  EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 1u);
+  ASSERT_EQ(run_study(study, out, {"two"}), 0);
+  const auto rows = io::read_json(out / "results.json")["rows"];
+  ASSERT_EQ(rows.size(), 2u);
+  std::set<std::string> series;
+  for (const auto& row : rows) {
+    series.insert(row["series"].get<std::string>());
+    EXPECT_GT(row["G0_MPa"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(series, (std::set<std::string>{"one", "two"}));
+}
+
 TEST(StudyPlan, MalformedStudiesNameTheKey) {
   EXPECT_EQ(rejected_key("[study]\nname = \"x\"\n"), "series");
   EXPECT_EQ(rejected_key("[[series]]\nsweep = \"pressure\"\nvalues = [1]\n"), "series[0].sweep");
@@ -134,6 +170,8 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
   EXPECT_EQ(rejected_key("[probe]\nmax_holds = 0\n[[series]]\nsweep = \"base\"\n"),
             "probe.max_holds");
   EXPECT_EQ(rejected_key("[stiffness]\npath_steps = -1\n[[series]]\nsweep = \"base\"\n"),
+            "stiffness.path_steps");
+  EXPECT_EQ(rejected_key("[stiffness]\npath_steps = 1\n[[series]]\nsweep = \"base\"\n"),
             "stiffness.path_steps");
   EXPECT_EQ(rejected_key("[stiffness]\nprestress = \"yes\"\n[[series]]\nsweep = \"base\"\n"),
             "stiffness.prestress");

@@ -22,10 +22,25 @@ inline int thread_count() {
 #endif
 }
 
-// Sets the OpenMP threads of the calling thread and, when the BLAS under CHOLMOD and UMFPACK is
-// OpenBLAS, its (process-wide) threads too: idle OpenBLAS threads spin, and beside busy OpenMP
-// threads or other study workers a 300-clump solve took 43 s instead of 11 s.
-void set_thread_count(int threads);
+// OpenMP threads of the calling thread (of the parallel regions it starts).
+inline void set_openmp_thread_count(int threads) {
+#ifdef _OPENMP
+  omp_set_num_threads(threads);
+#else
+  (void)threads;
+#endif
+}
+
+// Threads of the BLAS under CHOLMOD and UMFPACK when it is OpenBLAS (a process-wide setting):
+// idle OpenBLAS threads spin, and beside busy OpenMP threads or other study workers a 300-clump
+// solve took 43 s with them instead of 11 s.
+void set_blas_thread_count(int threads);
+
+// Both, for a process that runs one job (the command line).
+inline void set_thread_count(int threads) {
+  set_openmp_thread_count(threads);
+  set_blas_thread_count(threads);
+}
 
 inline int thread_id() {
 #ifdef _OPENMP

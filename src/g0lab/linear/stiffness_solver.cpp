@@ -46,6 +46,9 @@ constexpr int max_floppy_rounds = 50;
 // Most sliding contacts whose coupling goes through the Woodbury identity (one solve with the
 // Cholesky factor per contact); above it one sparse LU of the whole tangent is cheaper.
 constexpr int max_woodbury = 150;
+// Relative residual of an LU solve above which the tangent counts as singular (a sound solve
+// leaves ~1e-14).
+constexpr double lu_residual_tolerance = 1e-8;
 
 Mat3 cross_matrix(const Vec3& v) {
   Mat3 m;
@@ -563,6 +566,15 @@ private:
   int factorizations_ = 0;
 };
 
+std::string singular_tangent_message(bool prestress, const std::string& detail) {
+  return fmt::format("stiffness: the {} tangent is singular ({}): {}",
+                     prestress ? "prestressed" : "sliding", detail,
+                     prestress ? "the contact forces' geometric stiffness leaves a mechanism "
+                                 "(buckling) or the sliding contacts do"
+                               : "the sliding contacts leave a mechanism that the symmetric part "
+                                 "does not show");
+}
+
 // Inverse of the sliding tangent M - U V^T, where M is the factorised symmetric part and each
 // sliding contact adds the rank-one coupling mu kn (B^T t)(B^T n)^T (normal displacement to shear
 // along t), by the Woodbury identity: exact, with one solve per sliding contact.
@@ -597,8 +609,7 @@ public:
     const Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(m, m) - v_.transpose() * z_;
     capacitance_.compute(capacitance);
     if (capacitance_.rcond() < floppy_tolerance)
-      throw RunError("stiffness: the sliding contacts leave a mechanism that the symmetric part "
-                     "does not show (singular sliding tangent)");
+      throw RunError(singular_tangent_message(false, "the Woodbury capacitance is singular"));
   }
 
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
@@ -661,10 +672,14 @@ public:
       k += assembly_.sym;
       Eigen::UmfPackLU<Sparse> lu(k);
       if (lu.info() != Eigen::Success)
-        throw RunError(fmt::format("stiffness: the {} tangent is singular: the sliding contacts "
-                                   "leave a mechanism that the symmetric part does not show",
-                                   prestress ? "prestressed" : "sliding"));
+        throw RunError(singular_tangent_message(
+            prestress, fmt::format("UMFPACK status {}", lu.umfpackFactorizeReturncode())));
       x = lu.solve(rhs);
+      // UMFPACK flags only exact zero pivots; a near-mechanism shows as a residual.
+      const double residual = (k * x - rhs).norm() / rhs.norm();
+      if (!(residual < lu_residual_tolerance))
+        throw RunError(
+            singular_tangent_message(prestress, fmt::format("LU residual {:.2g}", residual)));
     }
     for (std::size_t i = 0; i < missing.size(); ++i) {
       const int w = missing[i];
@@ -1012,7 +1027,7 @@ void check_options(const Specimen& s, const StiffnessOptions& o) {
   std::sort(axes.begin(), axes.end());
   if (std::adjacent_find(axes.begin(), axes.end()) != axes.end() ||
       std::any_of(axes.begin(), axes.end(), [](int a) { return a < 0 || a > 2; }))
-    throw InputError("stiffness.axes", "must be distinct axes 0 (x), 1 (y) or 2 (z)");
+    throw InputError("--axes", "must be distinct axes x, y, z");
   if (!std::isfinite(o.strain) || o.strain == 0.0 || std::abs(o.strain) > 1e-3)
     throw InputError("stiffness.strain",
                      fmt::format("must be non-zero with magnitude at most 1e-3, got {}", o.strain));
@@ -1087,15 +1102,19 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
       const Moduli mg = moduli(g.answer, axis), mg0 = moduli(g.no_slip, axis);
       j["G0_prestress_MPa"] = mg.g0 / 1e6;
       j["nu0_prestress"] = mg.nu0;
+      j["G0_prestress_tangent_MPa"] = mg.g0 / 1e6;
+      j["nu0_prestress_tangent"] = mg.nu0;
+      j["prestress_change_tangent"] = mg.g0 / m.g0 - 1.0;
       if (j.contains("path_increments")) {
         const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
                                              specimen.material, specimen.rotation_locked, true);
         j["G0_prestress_MPa"] = path.fit.g0 / 1e6;
         j["nu0_prestress"] = path.fit.nu0;
-        j["G0_prestress_tangent_MPa"] = mg.g0 / 1e6;
+        j["path_prestress_converged"] = path.converged;
+        j["path_prestress_max_sliding_contacts"] = path.max_sliding;
       }
+      j["prestress_change"] = j["G0_prestress_MPa"].get<double>() / j["G0_MPa"].get<double>() - 1.0;
       j["G0_prestress_no_slip_MPa"] = mg0.g0 / 1e6;
-      j["prestress_change"] = mg.g0 / m.g0 - 1.0;
       j["sliding_contacts_prestress"] = g.sliding.size();
     }
     report[axis_name(axis)] = j;
@@ -1103,7 +1122,8 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   if (!options.axes.empty()) {
     const nlohmann::json& first = report[axis_name(options.axes.front())];
     report["axis"] = axis_name(options.axes.front());
-    for (const char* key : {"G0_MPa", "nu0", "G0_prestress_MPa", "prestress_change"})
+    for (const char* key :
+         {"G0_MPa", "nu0", "G0_prestress_MPa", "nu0_prestress", "prestress_change"})
       if (first.contains(key))
         report[key] = first[key];
   }
@@ -1130,6 +1150,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
 
   report["strain"] = strain;
   report["path_steps"] = options.path_steps;
+  report["axes"] = options.axes;
   report["path_followed"] = std::any_of(options.axes.begin(), options.axes.end(), [&](int a) {
     return report[axis_name(a)].contains("path_increments");
   });

@@ -15,9 +15,10 @@
 // - contacts at the Coulomb limit slide (kt removed along the slip direction, the shear following
 //   mu dFn) where the solved increment loads them further and stick where it unloads them; the set
 //   is iterated to a fixed point per load case. The sliding coupling (rank one per contact, not
-//   symmetric) is inverted exactly by the Woodbury identity on the Cholesky factor; the optional
-//   geometric (prestress) stiffness by GMRES preconditioned with that inverse. The floppy modes
-//   are those of the symmetric part and stay fixed in the prestressed solve.
+//   symmetric) is inverted exactly by the Woodbury identity on the Cholesky factor up to 150
+//   sliding contacts; above that, and with the optional geometric (prestress) stiffness, the
+//   whole tangent is factorised by sparse LU (UMFPACK). The floppy modes are those of the
+//   symmetric part and stay fixed in the prestressed solve.
 // - the tangent at vanishing strain misses contacts that are near (not at) the limit and reach it
 //   during a finite probe, so a specimen with many of them (loose, prepared with friction) is
 //   stiffer there than in a dynamic probe to gamma = 1e-6. The triaxial probes are therefore also
@@ -52,8 +53,10 @@ struct StiffnessOptions {
 // "normal_stiffness_MPa" d_sigma_i/d_eps_j, column j from uniaxial strain along j with the other
 // four walls fixed (with sliding, and "normal_stiffness_no_slip_MPa"); matrix size, rattlers,
 // floppy modes and solve time. With prestress the geometric stiffness and the change of the wall
-// areas under the constant lateral stress are added ("G0_prestress_MPa", "prestress_change" =
-// G0_prestress / G0 - 1). Clumps stay rotation-free if the specimen has rotation_locked. Throws
+// areas under the constant lateral stress are added: "G0_prestress_MPa" (along the followed path
+// where there is one, "G0_prestress_tangent_MPa" at vanishing strain), "prestress_change" =
+// G0_prestress / G0 - 1 of the reported values ("prestress_change_tangent" of the tangents).
+// Clumps stay rotation-free if the specimen has rotation_locked. Throws
 // InputError for bad options, RunError for a specimen it cannot solve.
 nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
 

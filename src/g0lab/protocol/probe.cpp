@@ -118,10 +118,9 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
     if (result.holds > settings.max_holds)
       throw RunError(fmt::format(
           "probe: the specimen still creeps at {:.3g} 1/s after {} holds of {} steps at p0, more "
-          "than the probe strain rate {:.3g} 1/s / {}; allow more holds (probe max_holds), raise "
-          "the "
-          "probe strain_rate or equilibrate the specimen longer (lower "
-          "preparation.equilibrium_ratio)",
+          "than the probe strain rate {:.3g} 1/s / {}; allow more holds (probe.max_holds, "
+          "--max-holds), raise the rate (probe.strain_rate_per_s, --strain-rate) or equilibrate "
+          "the specimen longer (lower preparation.equilibrium_ratio)",
           result.drift_rate, result.holds, settings.hold_steps, settings.strain_rate,
           settings.creep_margin));
   }

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -42,7 +43,8 @@ bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& 
   const nlohmann::json j = io::read_json(file);
   return j.value("strain", -1.0) == options.strain &&
          j.value("path_steps", -1) == options.path_steps &&
-         j.value("prestress", !options.prestress) == options.prestress;
+         j.value("prestress", !options.prestress) == options.prestress &&
+         j.value("axes", linear::StiffnessOptions{}.axes) == options.axes;
 }
 
 // Prepares (or recompresses) and measures one specimen; skips whatever is already finished.
@@ -114,7 +116,7 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
             row["rate_change"] = r["rate_check"]["relative_change"];
         } else if (r.contains("G0_prestress_MPa")) {
           row["G0_prestress_MPa"] = r["G0_prestress_MPa"];
-          row["nu0_prestress"] = r[r.at("axis").get<std::string>()].at("nu0_prestress");
+          row["nu0_prestress"] = r.at("nu0_prestress");
         }
       } else {
         row["G0_MPa"] = nullptr;
@@ -212,6 +214,7 @@ int run_study(const std::string& study_file, const fs::path& out,
               const std::vector<std::string>& series) {
   const auto start = std::chrono::steady_clock::now();
   StudyPlan plan = read_study(study_file);
+  const StudyPlan full = plan;
   if (!series.empty())
     select_series(plan, series, "--series");
   fs::create_directories(out / "specimens");
@@ -219,10 +222,13 @@ int run_study(const std::string& study_file, const fs::path& out,
   io::ProgressDisplay::silence();
 
   // Several specimens at once, one thread each, beat two threads inside one specimen (the
-  // per-step parallel regions of a few thousand clumps scale below 2x on two cores).
+  // per-step parallel regions of a few thousand clumps scale below 2x on two cores). Counted on
+  // the whole study, so a specimen run with --series has the thread count (and so the bits) of a
+  // full run.
   const int cores = thread_count();
-  const int workers = std::max(1, std::min<int>(cores, static_cast<int>(plan.chains.size())));
+  const int workers = std::max(1, std::min<int>(cores, static_cast<int>(full.chains.size())));
   const int threads_per_worker = std::max(1, cores / workers);
+  set_blas_thread_count(threads_per_worker); // process-wide: once, before the workers start
   std::vector<int> order(plan.chains.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     order[k] = static_cast<int>(k);
@@ -244,7 +250,7 @@ int run_study(const std::string& study_file, const fs::path& out,
              plan.name, total, plan.chains.size(), workers, threads_per_worker, out.string());
   std::fflush(stdout);
   const auto work = [&] {
-    set_thread_count(threads_per_worker);
+    set_openmp_thread_count(threads_per_worker);
     for (int k; (k = next++) < static_cast<int>(order.size());) {
       bool chain_failed = false;
       for (int i : plan.chains[order[k]].specimens) {
@@ -291,7 +297,20 @@ int run_study(const std::string& study_file, const fs::path& out,
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   results["study"]["created"] = stamp;
-  results["rows"] = result_rows(plan, out, errors);
+  // Rows of every specimen of the study prepared in this folder, by any run (so a study run series
+  // by series accumulates), and of those this run was to do (their errors show).
+  std::map<std::string, std::string> error_of;
+  for (std::size_t i = 0; i < plan.specimens.size(); ++i)
+    error_of[plan.specimens[i].id] = errors[i];
+  StudyPlan reported = full;
+  reported.chains.clear();
+  std::erase_if(reported.specimens, [&](const SpecimenPlan& sp) {
+    return !error_of.count(sp.id) && !fs::exists(out / "specimens" / sp.id / "summary.json");
+  });
+  std::vector<std::string> reported_errors;
+  for (const auto& sp : reported.specimens)
+    reported_errors.push_back(error_of.count(sp.id) ? error_of[sp.id] : "");
+  results["rows"] = result_rows(reported, out, reported_errors);
   results["fits"] = study_fits(results["rows"]);
   io::write_json(results, out / "results.json");
   write_results_csv(results["rows"], out / "results.csv");
