@@ -2,6 +2,9 @@
 // hand-placed sphere pairs and sphere-wall contacts.
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/core/parallel.hpp"
+
+#include "../support/specimens.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +12,7 @@ namespace g0lab {
 namespace {
 
 const Material glass{}; // G = 29 GPa, nu = 0.15
+const int thread_count_at_start = thread_count();
 
 TEST(HertzNormal, ForceAndStiffnessFollowTheFormulas) {
   const double e_star = glass.effective_young(), r_star = 0.5e-3;
@@ -124,6 +128,42 @@ TEST(ContactForces, SphereWallContactIsHertzWithTheSphereRadius) {
   EXPECT_NEAR(s.box.lower(2).force, expected.force, 1e-12 * expected.force);
   EXPECT_NEAR(s.box.lower(2).stiffness, expected.stiffness, 1e-12 * expected.stiffness);
   EXPECT_EQ(s.box.upper(2).force, 0.0);
+}
+
+// One thread accumulates straight into the clumps, several through per-thread buffers: both give
+// the same forces and torques (to rounding: the order of the sums differs), gravity included.
+TEST(ContactForces, OneAndTwoThreadsGiveTheSameForces) {
+  Specimen s = test::generated_specimen(300, 1.5, 11);
+  const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
+  for (auto& x : s.clumps.position)
+    x = centre + 0.85 * (x - centre); // pulled together: most subspheres overlap
+  s.update_sphere_positions();
+  s.material.friction = 0.5;
+  s.gravity = Vec3(0.0, 0.0, -9.81);
+  for (std::size_t c = 0; c < s.clumps.size(); ++c)
+    s.clumps.velocity[c] = Vec3(1e-3 * std::sin(c), 1e-3 * std::cos(c), 0.0);
+  std::array<ClumpArrays, 2> result;
+  std::array<ForceStats, 2> stats;
+  for (int threads : {1, 2}) {
+    set_openmp_thread_count(threads);
+    Specimen run = s;
+    NeighborList list(1e-4);
+    list.build(run);
+    ContactForces forces;
+    for (int k = 0; k < 3; ++k) // shear history builds up
+      stats[threads - 1] = forces.compute(run, list, 1e-7);
+    result[threads - 1] = run.clumps;
+  }
+  set_openmp_thread_count(thread_count_at_start);
+  ASSERT_GT(stats[0].contacts, 300);
+  EXPECT_EQ(stats[0].contacts, stats[1].contacts);
+  EXPECT_NEAR(stats[0].contact_force_sum, stats[1].contact_force_sum,
+              1e-12 * stats[0].contact_force_sum);
+  const double scale = stats[0].mean_contact_force();
+  for (std::size_t c = 0; c < s.clumps.size(); ++c) {
+    EXPECT_NEAR((result[0].force[c] - result[1].force[c]).norm(), 0.0, 1e-12 * scale) << c;
+    EXPECT_NEAR((result[0].torque[c] - result[1].torque[c]).norm(), 0.0, 1e-12 * scale * 1e-3) << c;
+  }
 }
 
 } // namespace

@@ -12,8 +12,13 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   const auto& sph = specimen.spheres;
   const int nc = static_cast<int>(clumps.size());
   const int threads = thread_count();
-  thread_force_.resize(static_cast<std::size_t>(threads) * nc);
-  thread_torque_.resize(static_cast<std::size_t>(threads) * nc);
+  // One thread accumulates straight into the clumps (starting from gravity); several go through
+  // per-thread buffers reduced in thread order.
+  const bool direct = threads == 1;
+  if (!direct) {
+    thread_force_.resize(static_cast<std::size_t>(threads) * nc);
+    thread_torque_.resize(static_cast<std::size_t>(threads) * nc);
+  }
   const double e_star = specimen.material.effective_young();
   const double g_star = specimen.material.effective_shear();
   const double mu = specimen.material.friction;
@@ -29,9 +34,16 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
 #pragma omp parallel reduction(+ : contacts, sliding, wall_contacts)
   {
     const int t = thread_id();
-    Vec3* force = thread_force_.data() + static_cast<std::size_t>(t) * nc;
-    Vec3* torque = thread_torque_.data() + static_cast<std::size_t>(t) * nc;
-    std::fill(force, force + nc, Vec3::Zero());
+    Vec3* force =
+        direct ? clumps.force.data() : thread_force_.data() + static_cast<std::size_t>(t) * nc;
+    Vec3* torque =
+        direct ? clumps.torque.data() : thread_torque_.data() + static_cast<std::size_t>(t) * nc;
+    if (direct) {
+      for (int c = 0; c < nc; ++c)
+        force[c] = clumps.mass[c] * specimen.gravity;
+    } else {
+      std::fill(force, force + nc, Vec3::Zero());
+    }
     std::fill(torque, torque + nc, Vec3::Zero());
     double local_force_sum = 0.0;
 
@@ -106,7 +118,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
 
     // Reduce the thread buffers in thread order: same result for the same thread count.
 #pragma omp for schedule(static)
-    for (int c = 0; c < nc; ++c) {
+    for (int c = 0; c < (direct ? 0 : nc); ++c) {
       Vec3 f = clumps.mass[c] * specimen.gravity, m = Vec3::Zero();
       for (int k = 0; k < threads; ++k) {
         f += thread_force_[static_cast<std::size_t>(k) * nc + c];
