@@ -179,8 +179,9 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
             (fs::temp_directory_path() / "g0lab_study_bad" / "study.toml").string());
 }
 
-TEST(StudyPlan, SharedSpecimensArePreparedOnce) {
-  const fs::path dir = write_study("shared", R"(
+// 50-clump specimens: a shape series (AR 1.5 and 2.0) and a deposition series at 0 degrees that
+// shares the AR 1.5 random specimen.
+const std::string shape_and_deposition = R"(
 [base.specimen]
 particles = 50
 [[series]]
@@ -191,8 +192,11 @@ values = [1.5, 2.0]
 name = "deposition"
 sweep = "deposition_angle"
 values = [0]
-densities = ["dense", "loose"]
-)");
+)";
+
+TEST(StudyPlan, SharedSpecimensArePreparedOnce) {
+  const fs::path dir =
+      write_study("shared", shape_and_deposition + "densities = [\"dense\", \"loose\"]\n");
   const StudyPlan plan = read_study((dir / "study.toml").string());
   // shape: AR 1.5 and 2.0 dense random; deposition: 0 deg dense and loose, plus random dense
   // (the AR 1.5 shape specimen again) and random loose.
@@ -208,20 +212,11 @@ TEST(StudyPlan, SelectedSeriesKeepTheirSpecimensAndWholePressureChains) {
 [stiffness]
 path_steps = 10
 prestress = true
-[base.specimen]
-particles = 50
-[[series]]
-name = "shape"
-sweep = "aspect_ratio"
-values = [1.5, 2.0]
+)" + shape_and_deposition + R"(
 [[series]]
 name = "pressure"
 sweep = "p0"
 values = [100, 200, 500]
-[[series]]
-name = "deposition"
-sweep = "deposition_angle"
-values = [0]
 )");
   const StudyPlan full = read_study((dir / "study.toml").string());
   EXPECT_EQ(full.stiffness.path_steps, 10);
