@@ -9,7 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 namespace g0lab {
 namespace {
@@ -86,6 +89,34 @@ TEST(Preparation, SmallFrictionalSpecimenReachesTheCriteria) {
     ASSERT_EQ(s.clumps.position[c], copy.clumps.position[c]);
     ASSERT_EQ(s.clumps.angular_velocity[c], copy.clumps.angular_velocity[c]);
   }
+}
+
+// The same state gives the same file byte for byte, whatever the padding bytes inside its walls
+// hold (they were written uninitialised, so two identical runs wrote different files).
+TEST(Preparation, TheSameStateGivesTheSameSpecimenFile) {
+  std::string bytes[2];
+  for (int k = 0; k < 2; ++k) {
+    Specimen s = generated_specimen(20, 1.5, 4);
+    for (Wall& wall : s.box.walls) {
+      const Wall fields = wall;
+      std::memset(static_cast<void*>(&wall), k == 0 ? 0x00 : 0xAB, sizeof(Wall));
+      wall.axis = fields.axis;
+      wall.side = fields.side;
+      wall.position = fields.position;
+      wall.velocity = fields.velocity;
+      wall.active = fields.active;
+      wall.force = fields.force;
+      wall.stiffness = fields.stiffness;
+      wall.contacts = fields.contacts;
+    }
+    const auto file = std::filesystem::temp_directory_path() / "g0lab_test_padding";
+    io::save_specimen(s, file);
+    std::ifstream in(file, std::ios::binary);
+    bytes[k].assign(std::istreambuf_iterator<char>(in), {});
+    std::filesystem::remove(file);
+  }
+  ASSERT_FALSE(bytes[0].empty());
+  EXPECT_TRUE(bytes[0] == bytes[1]);
 }
 
 TEST(Preparation, SameSeedAndThreadsGiveTheSameRunBitForBit) {

@@ -3,6 +3,8 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/atomic_file.hpp"
 
+#include <array>
+#include <cstddef>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -30,6 +32,24 @@ public:
   void item(const Vec3& v) { pod(std::array<double, 3>{v[0], v[1], v[2]}); }
   void item(const Quat& q) { pod(std::array<double, 4>{q.w(), q.x(), q.y(), q.z()}); }
   template <class T> void item(const T& v) { pod(v); }
+  // A wall byte for byte as the struct (the format reads it whole), its padding zeroed: left
+  // uninitialised, it made two identical runs write different files.
+  void item(const Wall& wall) {
+    static_assert(sizeof(Wall) == 56, "a Wall field was added: write it here too");
+    std::array<char, sizeof(Wall)> bytes{};
+    const auto put = [&](std::size_t offset, const auto& field) {
+      std::memcpy(bytes.data() + offset, &field, sizeof field);
+    };
+    put(offsetof(Wall, axis), wall.axis);
+    put(offsetof(Wall, side), wall.side);
+    put(offsetof(Wall, position), wall.position);
+    put(offsetof(Wall, velocity), wall.velocity);
+    put(offsetof(Wall, active), wall.active);
+    put(offsetof(Wall, force), wall.force);
+    put(offsetof(Wall, stiffness), wall.stiffness);
+    put(offsetof(Wall, contacts), wall.contacts);
+    out.append(bytes.data(), bytes.size());
+  }
   void str(const std::string& s) {
     pod<std::uint64_t>(s.size());
     out += s;
@@ -103,7 +123,7 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   w.vec(c.torque);
   w.vec(c.template_id);
   for (const Wall& wall : s.box.walls)
-    w.pod(wall);
+    w.item(wall);
   w.item(s.gravity);
   w.pod(s.rotation_locked);
   w.pod(s.time);
