@@ -114,18 +114,19 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         local_force_sum += f.norm();
     });
     force_sum[t] = local_force_sum;
+    if (!direct) { // the same branch on every thread
 #pragma omp barrier
-
-    // Reduce the thread buffers in thread order: same result for the same thread count.
+      // Reduce the thread buffers in thread order: same result for the same thread count.
 #pragma omp for schedule(static)
-    for (int c = 0; c < (direct ? 0 : nc); ++c) {
-      Vec3 f = clumps.mass[c] * specimen.gravity, m = Vec3::Zero();
-      for (int k = 0; k < threads; ++k) {
-        f += thread_force_[static_cast<std::size_t>(k) * nc + c];
-        m += thread_torque_[static_cast<std::size_t>(k) * nc + c];
+      for (int c = 0; c < nc; ++c) {
+        Vec3 f = clumps.mass[c] * specimen.gravity, m = Vec3::Zero();
+        for (int k = 0; k < threads; ++k) {
+          f += thread_force_[static_cast<std::size_t>(k) * nc + c];
+          m += thread_torque_[static_cast<std::size_t>(k) * nc + c];
+        }
+        clumps.force[c] = f;
+        clumps.torque[c] = m;
       }
-      clumps.force[c] = f;
-      clumps.torque[c] = m;
     }
   }
   for (int w = 0; w < 6; ++w) {

@@ -95,6 +95,14 @@ shape::ClumpTemplate make_template(const SpecimenInput& s) {
   return shape::protocol_template(s.aspect_ratio, s.equivalent_radius);
 }
 
+std::size_t subspheres_per_clump(const SpecimenInput& s) {
+  if (!s.spheres.empty())
+    return s.spheres.size();
+  if (s.subspheres > 0)
+    return static_cast<std::size_t>(s.subspheres);
+  return shape::protocol_template(s.aspect_ratio, s.equivalent_radius).sphere_radii.size();
+}
+
 nlohmann::json to_json(const PrepareInput& in) {
   const auto& s = in.specimen;
   const auto& m = in.material;

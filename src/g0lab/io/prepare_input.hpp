@@ -28,6 +28,9 @@ struct PrepareInput {
 PrepareInput read_prepare_input(const toml::table& root);
 // The clump template the specimen section asks for.
 shape::ClumpTemplate make_template(const SpecimenInput& specimen);
+// Its number of subspheres, without building it (a user sphere list would run the union
+// integrator).
+std::size_t subspheres_per_clump(const SpecimenInput& specimen);
 // Every resolved setting, in the units of the input keys (written beside the results).
 nlohmann::json to_json(const PrepareInput& input);
 

@@ -1022,7 +1022,9 @@ Moduli moduli(const Increment& inc, int axis) {
   return {0.5 * inc.stress[axis] / gamma, -lateral / (2.0 * inc.strain[axis])};
 }
 
-void check_options(const Specimen& s, const StiffnessOptions& o) {
+} // namespace
+
+void check_stiffness_options(const StiffnessOptions& o) {
   std::vector<int> axes = o.axes;
   std::sort(axes.begin(), axes.end());
   if (std::adjacent_find(axes.begin(), axes.end()) != axes.end() ||
@@ -1036,6 +1038,12 @@ void check_options(const Specimen& s, const StiffnessOptions& o) {
                      fmt::format("must be 0 (tangent only) or 2 to 1000, got {}", o.path_steps));
   if (!std::isfinite(o.skin) || o.skin < 0.0)
     throw InputError("stiffness.skin", fmt::format("must be >= 0 m, got {}", o.skin));
+}
+
+namespace {
+
+void check_options(const Specimen& s, const StiffnessOptions& o) {
+  check_stiffness_options(o);
   if (s.material.wall_friction != 0.0)
     throw RunError(fmt::format("stiffness: the probe's walls are frictionless, but this specimen "
                                "has wall friction {}",
@@ -1086,9 +1094,15 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     // (otherwise the tangent is exact up to the Hertz curvature, ~1e-4).
     const int reaching = contacts_reaching_limit(net, w, x, specimen.material);
     j["contacts_reaching_limit"] = reaching;
-    if (options.path_steps > 0 && reaching > path_threshold * net.pair_contacts) {
-      const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
-                                           specimen.material, specimen.rotation_locked, false);
+    const bool follow = options.path_steps > 0 && reaching > path_threshold * net.pair_contacts;
+    const auto follow_path = [&](bool prestress) {
+      return follow_probe(net, box, axis, strain, options.path_steps, specimen.material,
+                          specimen.rotation_locked, prestress);
+    };
+    double g0 = m.g0; // the reported answer: the path's where it is followed
+    if (follow) {
+      const PathAnswer path = follow_path(false);
+      g0 = path.fit.g0;
       j["G0_MPa"] = path.fit.g0 / 1e6;
       j["nu0"] = path.fit.nu0;
       j["G0_secant_MPa"] = path.fit.g0_secant / 1e6;
@@ -1100,20 +1114,19 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     if (options.prestress) {
       const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);
       const Moduli mg = moduli(g.answer, axis), mg0 = moduli(g.no_slip, axis);
-      j["G0_prestress_MPa"] = mg.g0 / 1e6;
-      j["nu0_prestress"] = mg.nu0;
       j["G0_prestress_tangent_MPa"] = mg.g0 / 1e6;
       j["nu0_prestress_tangent"] = mg.nu0;
       j["prestress_change_tangent"] = mg.g0 / m.g0 - 1.0;
-      if (j.contains("path_increments")) {
-        const PathAnswer path = follow_probe(net, box, axis, strain, options.path_steps,
-                                             specimen.material, specimen.rotation_locked, true);
-        j["G0_prestress_MPa"] = path.fit.g0 / 1e6;
-        j["nu0_prestress"] = path.fit.nu0;
+      Moduli prestressed = mg;
+      if (follow) {
+        const PathAnswer path = follow_path(true);
+        prestressed = {path.fit.g0, path.fit.nu0};
         j["path_prestress_converged"] = path.converged;
         j["path_prestress_max_sliding_contacts"] = path.max_sliding;
       }
-      j["prestress_change"] = j["G0_prestress_MPa"].get<double>() / j["G0_MPa"].get<double>() - 1.0;
+      j["G0_prestress_MPa"] = prestressed.g0 / 1e6;
+      j["nu0_prestress"] = prestressed.nu0;
+      j["prestress_change"] = prestressed.g0 / g0 - 1.0;
       j["G0_prestress_no_slip_MPa"] = mg0.g0 / 1e6;
       j["sliding_contacts_prestress"] = g.sliding.size();
     }

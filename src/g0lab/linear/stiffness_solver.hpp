@@ -46,6 +46,9 @@ struct StiffnessOptions {
   double skin = 1e-4;                // neighbour-list skin used to find the touching contacts, m
 };
 
+// Throws InputError, naming the key ("stiffness.path_steps", ...), for options the solve rejects.
+void check_stiffness_options(const StiffnessOptions& options);
+
 // The stiffness report (all moduli in MPa): top level "G0_MPa", "nu0" of the first probe axis;
 // per axis ("x", "y", "z") G0 and nu0 of the followed probe (least squares, and "_secant"), of
 // the tangent at vanishing strain ("_tangent", sliding set iterated) and with no slip, the

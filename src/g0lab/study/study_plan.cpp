@@ -103,9 +103,8 @@ StudyPlan read_study(const std::string& path) {
     plan.stiffness.strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
     plan.stiffness.path_steps =
         static_cast<int>(stiffness.integer("path_steps", plan.stiffness.path_steps, 0, 1000));
-    if (plan.stiffness.path_steps == 1)
-      throw InputError("stiffness.path_steps", "must be 0 (the tangent only) or 2 to 1000, got 1");
     plan.stiffness.prestress = stiffness.flag("prestress", false);
+    linear::check_stiffness_options(plan.stiffness); // e.g. path_steps = 1
     stiffness.finish();
   }
   const toml::table* base_node = table_at(root, "base");

@@ -67,11 +67,11 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   }
 }
 
+// `errors`: by specimen id, for the specimens this run was to do.
 nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
-                           const std::vector<std::string>& errors) {
+                           const std::map<std::string, std::string>& errors) {
   nlohmann::json rows = nlohmann::json::array();
-  for (std::size_t k = 0; k < plan.specimens.size(); ++k) {
-    const SpecimenPlan& sp = plan.specimens[k];
+  for (const SpecimenPlan& sp : plan.specimens) {
     const fs::path dir = root / "specimens" / sp.id;
     const auto& g = sp.input.specimen.generation;
     nlohmann::json common = {
@@ -84,8 +84,8 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
         {"p0_kPa", sp.input.preparation.confining_pressure / 1e3},
         {"particles", g.particles},
         {"seed", g.seed}};
-    if (!errors[k].empty())
-      common["error"] = errors[k];
+    if (const auto e = errors.find(sp.id); e != errors.end() && !e->second.empty())
+      common["error"] = e->second;
     if (fs::exists(dir / "summary.json")) {
       const auto summary = io::read_json(dir / "summary.json");
       for (const char* key :
@@ -237,8 +237,8 @@ int run_study(const std::string& study_file, const fs::path& out,
   for (std::size_t c = 0; c < cost.size(); ++c)
     for (int i : plan.chains[c].specimens) {
       const auto& specimen = plan.specimens[i].input.specimen;
-      cost[c] += static_cast<double>(specimen.generation.particles) *
-                 io::make_template(specimen).sphere_radii.size();
+      cost[c] +=
+          static_cast<double>(specimen.generation.particles) * io::subspheres_per_clump(specimen);
     }
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cost[a] > cost[b]; });
   std::vector<std::string> errors(plan.specimens.size());
@@ -307,10 +307,7 @@ int run_study(const std::string& study_file, const fs::path& out,
   std::erase_if(reported.specimens, [&](const SpecimenPlan& sp) {
     return !error_of.count(sp.id) && !fs::exists(out / "specimens" / sp.id / "summary.json");
   });
-  std::vector<std::string> reported_errors;
-  for (const auto& sp : reported.specimens)
-    reported_errors.push_back(error_of.count(sp.id) ? error_of[sp.id] : "");
-  results["rows"] = result_rows(reported, out, reported_errors);
+  results["rows"] = result_rows(reported, out, error_of);
   results["fits"] = study_fits(results["rows"]);
   io::write_json(results, out / "results.json");
   write_results_csv(results["rows"], out / "results.csv");
