@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
   prepare->add_option("SPECIMEN", prepare_file, "specimen TOML file")
       ->required()
       ->check(CLI::ExistingFile);
-  prepare->add_option("-o,--output", prepare_dir, "result folder")->required();
+  prepare->add_option("-o,--output", prepare_dir, "result folder (rerun to resume)")->required();
+  double checkpoint_interval = g0lab::study::default_checkpoint_interval_s;
 
   std::string probe_dir, axis_name = "z";
   g0lab::study::ProbeOptions probe_options;
@@ -124,6 +125,11 @@ int main(int argc, char** argv) {
       ->add_option("--timed-threads", bench_threads,
                    "time the same settled packing with each of these thread counts (e.g. 1,2)")
       ->delimiter(',');
+  for (auto* sub : {prepare, study})
+    sub->add_option("--checkpoint-interval", checkpoint_interval,
+                    "seconds between checkpoints of a preparation; a killed run resumes from "
+                    "the last one (default 300)")
+        ->check(CLI::NonNegativeNumber);
   for (auto* sub : {prepare, probe, analyse, stiffness, study, bench})
     sub->add_option("--threads", threads,
                     "threads (OpenMP, and OpenBLAS in the linear solve; default: all cores)")
@@ -136,7 +142,8 @@ int main(int argc, char** argv) {
       const toml::table root = g0lab::io::parse_toml_file(prepare_file);
       g0lab::io::check_sections(root, {"specimen", "material", "preparation"}, prepare_file);
       const auto input = g0lab::io::read_prepare_input(root);
-      const auto summary = g0lab::study::prepare_to_directory(input, prepare_dir, "prepare");
+      const auto summary = g0lab::study::prepare_to_directory(input, prepare_dir, "prepare", {},
+                                                              checkpoint_interval);
       fmt::print(
           "prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, CN-sphere {:.3f}, "
           "{} steps in {:.1f} s -> {}\n",
@@ -177,7 +184,9 @@ int main(int argc, char** argv) {
       }
       g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
     } else if (*study) {
-      return g0lab::study::run_study(study_file, study_dir, study_series) == 0 ? 0 : 3;
+      return g0lab::study::run_study(study_file, study_dir, study_series, checkpoint_interval) == 0
+                 ? 0
+                 : 3;
     } else if (*report) {
       g0lab::study::build_report(report_dir);
     } else if (*bench) {

@@ -119,6 +119,56 @@ TEST(Preparation, TheSameStateGivesTheSameSpecimenFile) {
   EXPECT_TRUE(bytes[0] == bytes[1]);
 }
 
+std::string specimen_bytes(const Specimen& s) {
+  const auto file = std::filesystem::temp_directory_path() / "g0lab_test_bytes";
+  io::save_specimen(s, file);
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes(std::istreambuf_iterator<char>(in), {});
+  std::filesystem::remove(file);
+  return bytes;
+}
+
+// A preparation interrupted in its second stage and resumed from the checkpoint (through the
+// specimen file) ends with the same specimen file, byte for byte, as one never interrupted.
+TEST(Preparation, ResumedFromACheckpointEndsBitForBit) {
+  PreparationSettings p;
+  p.friction = 0.3;
+  p.confining_pressure = 200e3;
+  p.rest_steps = 2000;
+  Specimen whole = generated_specimen(120, 1.5, 8);
+  const PreparationResult uninterrupted = prepare_specimen(whole, p, nullptr);
+
+  struct Interrupted {};
+  Specimen s = generated_specimen(120, 1.5, 8);
+  std::string saved_state;
+  PreparationProgress saved;
+  PreparationCheckpoints checkpoints;
+  checkpoints.interval_s = 0.0; // before every rebuild
+  checkpoints.save = [&](const Specimen& state, const PreparationProgress& progress) {
+    if (progress.finished.size() == 1 && progress.steps > 1000) {
+      saved_state = specimen_bytes(state);
+      saved = progress;
+      throw Interrupted{};
+    }
+  };
+  EXPECT_THROW(prepare_specimen(s, p, nullptr, checkpoints), Interrupted);
+  ASSERT_EQ(saved.finished.size(), 1u);
+  EXPECT_EQ(saved.finished[0].name, "compress-locked");
+
+  const auto file = std::filesystem::temp_directory_path() / "g0lab_test_checkpoint";
+  std::ofstream(file, std::ios::binary) << saved_state;
+  Specimen resumed = io::load_specimen(file);
+  std::filesystem::remove(file);
+  const PreparationResult result = prepare_specimen(resumed, p, nullptr, {}, saved);
+  EXPECT_EQ(result.steps, uninterrupted.steps);
+  ASSERT_EQ(result.stages.size(), uninterrupted.stages.size());
+  for (std::size_t k = 0; k < result.stages.size(); ++k) {
+    EXPECT_EQ(result.stages[k].name, uninterrupted.stages[k].name);
+    EXPECT_EQ(result.stages[k].steps, uninterrupted.stages[k].steps);
+  }
+  EXPECT_TRUE(specimen_bytes(resumed) == specimen_bytes(whole));
+}
+
 TEST(Preparation, SameSeedAndThreadsGiveTheSameRunBitForBit) {
   std::vector<Vec3> final_positions[2];
   for (auto& out : final_positions) {

@@ -35,15 +35,36 @@ struct PreparationResult {
   double wall_time = 0.0;
 };
 
+// Where a preparation stands, for resuming it: the stages finished, and the steps made and the
+// wall time spent in the one in hand.
+struct PreparationProgress {
+  std::vector<StageResult> finished;
+  std::int64_t steps = 0;
+  double wall_time = 0.0;
+};
+
+// Every interval_s of wall time a preparation stores its contact history in the specimen and
+// hands the specimen and its progress to `save` (exactly when: see StageCheckpoint). Resumed
+// from a save, with the same thread count, it ends bit for bit where it would have ended.
+struct PreparationCheckpoints {
+  double interval_s = 300.0;
+  std::function<void(const Specimen&, const PreparationProgress&)> save; // empty: never
+};
+
 double preparation_time_step(const Specimen& specimen, const PreparationSettings& settings);
 
 // Compresses a freshly generated specimen to p0 and re-equilibrates at the probe friction.
+// `resume`: the progress saved with the specimen passed in.
 PreparationResult prepare_specimen(Specimen& specimen, const PreparationSettings& settings,
-                                   const RowSink& sink);
+                                   const RowSink& sink,
+                                   const PreparationCheckpoints& checkpoints = {},
+                                   const PreparationProgress& resume = {});
 
 // Continues the compression of a prepared specimen (probe friction, rotation free) from its
 // present pressure to settings.confining_pressure (the pressure series of a study).
 PreparationResult recompress_specimen(Specimen& specimen, const PreparationSettings& settings,
-                                      const RowSink& sink);
+                                      const RowSink& sink,
+                                      const PreparationCheckpoints& checkpoints = {},
+                                      const PreparationProgress& resume = {});
 
 } // namespace g0lab

@@ -38,18 +38,29 @@ HistoryRow history_row(const Simulation& sim, const std::string& stage, double r
 
 StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
                                const EquilibriumCriteria& criteria, const StageLimits& limits,
-                               const RowSink& sink, std::int64_t min_steps) {
+                               const RowSink& sink, std::int64_t min_steps,
+                               const StageCheckpoint& checkpoint) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
+  const auto wall_time = [&] {
+    return checkpoint.wall_time + std::chrono::duration<double>(clock::now() - start).count();
+  };
   auto last_log = start;
-  std::int64_t last_log_step = 0;
+  std::int64_t last_log_step = checkpoint.steps_done;
+  bool save_due = false;
   StageResult result{name};
-  for (std::int64_t k = 1;; ++k) {
+  for (std::int64_t k = checkpoint.steps_done + 1;; ++k) {
+    if (save_due && sim.neighbors().needs_rebuild(sim.specimen())) {
+      checkpoint.save(k - 1, wall_time());
+      save_due = false;
+    }
     const bool check = k % limits.check_interval == 0;
     const bool log = k % limits.log_interval == 0;
     sim.step(check || log);
     if (!check && !log)
       continue;
+    if (check && checkpoint.due && !save_due)
+      save_due = checkpoint.due();
     const double ratio = sim.unbalanced_ratio();
     const bool done = check && k >= min_steps && criteria_met(sim, criteria, ratio);
     if (log || done) {
@@ -65,7 +76,7 @@ StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
     if (done) {
       result.steps = k;
       result.unbalanced_ratio = ratio;
-      result.wall_time = std::chrono::duration<double>(clock::now() - start).count();
+      result.wall_time = wall_time();
       return result;
     }
     if (k >= limits.max_steps)

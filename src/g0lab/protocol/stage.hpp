@@ -44,12 +44,25 @@ struct StageLimits {
   int log_interval = 2000; // steps between history rows
 };
 
+// Resuming and checkpointing a stage. A stage resumed after `steps_done` steps keeps its check
+// and log cadence and adds `wall_time` to its own. When `due` says so, `save` is called with the
+// steps done and the wall time so far, just before a step that rebuilds the neighbour list: a
+// Simulation built from the saved state starts with a build from the same positions and history,
+// so a run resumed from the save goes on bit for bit.
+struct StageCheckpoint {
+  std::int64_t steps_done = 0;
+  double wall_time = 0.0;
+  std::function<bool()> due;
+  std::function<void(std::int64_t steps_done, double wall_time)> save;
+};
+
 bool criteria_met(const Simulation& sim, const EquilibriumCriteria& criteria, double ratio);
 HistoryRow history_row(const Simulation& sim, const std::string& stage, double ratio);
 
 // Steps until the criteria hold, and at least min_steps; throws RunError after limits.max_steps.
 StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
                                const EquilibriumCriteria& criteria, const StageLimits& limits,
-                               const RowSink& sink, std::int64_t min_steps = 0);
+                               const RowSink& sink, std::int64_t min_steps = 0,
+                               const StageCheckpoint& checkpoint = {});
 
 } // namespace g0lab

@@ -6,6 +6,9 @@
 #include "g0lab/io/specimen_file.hpp"
 
 #include <chrono>
+#include <optional>
+
+#include <fmt/format.h>
 
 namespace g0lab::study {
 
@@ -27,47 +30,173 @@ nlohmann::json specimen_summary(const Specimen& specimen, const io::PrepareInput
   return j;
 }
 
-nlohmann::json prepare_to_directory(const io::PrepareInput& input, const std::filesystem::path& dir,
-                                    const std::string& label,
-                                    const std::filesystem::path& continue_from) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json to_json(const HistoryRow& r) {
+  return {{"stage", r.stage},
+          {"step", r.step},
+          {"time", r.time},
+          {"wall_stress", r.wall_stress},
+          {"void_ratio", r.void_ratio},
+          {"unbalanced_ratio", r.unbalanced_ratio},
+          {"cn_sphere", r.cn_sphere},
+          {"steps_per_second", r.steps_per_second}};
+}
+
+HistoryRow history_row_from(const nlohmann::json& j) {
+  HistoryRow r;
+  r.stage = j.at("stage").get<std::string>();
+  r.step = j.at("step").get<std::int64_t>();
+  r.time = j.at("time").get<double>();
+  r.wall_stress = j.at("wall_stress").get<std::array<double, 3>>();
+  r.void_ratio = j.at("void_ratio").get<double>();
+  r.unbalanced_ratio = j.at("unbalanced_ratio").get<double>();
+  r.cn_sphere = j.at("cn_sphere").get<double>();
+  r.steps_per_second = j.at("steps_per_second").get<double>();
+  return r;
+}
+
+nlohmann::json to_json(const StageResult& st) {
+  return {{"name", st.name},
+          {"steps", st.steps},
+          {"wall_time_s", st.wall_time},
+          {"unbalanced_ratio", st.unbalanced_ratio}};
+}
+
+StageResult stage_result_from(const nlohmann::json& j) {
+  return {j.at("name").get<std::string>(), j.at("steps").get<std::int64_t>(),
+          j.at("wall_time_s").get<double>(), j.at("unbalanced_ratio").get<double>()};
+}
+
+// A preparation in progress, saved in DIR/checkpoint: the specimen in a state file named by its
+// step, and progress.json, which names that file. progress.json is written last and atomically,
+// so a kill at any moment leaves the previous checkpoint or the new one, never half of one.
+struct Checkpoint {
+  Specimen specimen;
+  PreparationProgress progress;
   std::vector<HistoryRow> rows;
+  double elapsed_s = 0.0; // wall time of the preparation before the save, generation included
+  int resumes = 0;
+};
+
+fs::path checkpoint_folder(const fs::path& dir) {
+  return dir / "checkpoint";
+}
+
+// The checkpoint belongs to the same input and starting specimen, or it is not used.
+nlohmann::json checkpoint_key(const io::PrepareInput& input, const fs::path& continue_from) {
+  return {{"input", io::to_json(input)}, {"continued_from", continue_from.filename().string()}};
+}
+
+void save_checkpoint(const fs::path& dir, const nlohmann::json& key, const Checkpoint& c) {
+  const fs::path folder = checkpoint_folder(dir);
+  fs::create_directories(folder);
+  const std::string state = fmt::format("state-{}", c.specimen.step);
+  io::save_specimen(c.specimen, folder / state);
+  nlohmann::json j = key;
+  j["state"] = state;
+  j["finished_stages"] = nlohmann::json::array();
+  for (const auto& st : c.progress.finished)
+    j["finished_stages"].push_back(to_json(st));
+  j["stage_steps"] = c.progress.steps;
+  j["stage_wall_time_s"] = c.progress.wall_time;
+  j["elapsed_s"] = c.elapsed_s;
+  j["resumes"] = c.resumes;
+  j["history"] = nlohmann::json::array();
+  for (const auto& r : c.rows)
+    j["history"].push_back(to_json(r));
+  io::write_json(j, folder / "progress.json");
+  for (const auto& entry : fs::directory_iterator(folder))
+    if (entry.path().filename().string().starts_with("state-") && entry.path().filename() != state)
+      fs::remove(entry.path());
+}
+
+std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::json& key) {
+  const fs::path file = checkpoint_folder(dir) / "progress.json";
+  if (!fs::exists(file))
+    return std::nullopt;
+  const nlohmann::json j = io::read_json(file);
+  if (j.value("input", nlohmann::json{}) != key["input"] ||
+      j.value("continued_from", std::string{}) != key["continued_from"])
+    return std::nullopt;
+  Checkpoint c;
+  c.specimen = io::load_specimen(checkpoint_folder(dir) / j.at("state").get<std::string>());
+  for (const auto& st : j.at("finished_stages"))
+    c.progress.finished.push_back(stage_result_from(st));
+  c.progress.steps = j.at("stage_steps");
+  c.progress.wall_time = j.at("stage_wall_time_s");
+  c.elapsed_s = j.at("elapsed_s");
+  c.resumes = j.at("resumes").get<int>() + 1;
+  for (const auto& r : j.at("history"))
+    c.rows.push_back(history_row_from(r));
+  return c;
+}
+
+} // namespace
+
+nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::path& dir,
+                                    const std::string& label, const fs::path& continue_from,
+                                    double checkpoint_interval_s) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const nlohmann::json key = checkpoint_key(input, continue_from);
+  Checkpoint c;
+  bool resumed = false;
+  if (auto saved = load_checkpoint(dir, key)) {
+    c = std::move(*saved);
+    resumed = true;
+  }
+  const double elapsed_before = c.elapsed_s;
   const io::ProgressDisplay progress(label);
   const auto sink = [&](const HistoryRow& row) {
-    rows.push_back(row);
+    c.rows.push_back(row);
     progress(row);
   };
-  Specimen s;
-  PreparationResult result;
-  if (continue_from.empty()) {
-    s.material = input.material;
-    s.templates.push_back(io::make_template(input.specimen));
-    generate_specimen(s, input.specimen.generation);
-    result = prepare_specimen(s, input.preparation, sink);
-  } else {
-    s = io::load_specimen(continue_from / "specimen");
-    result = recompress_specimen(s, input.preparation, sink);
+  Specimen& s = c.specimen;
+  PreparationCheckpoints checkpoints;
+  checkpoints.interval_s = checkpoint_interval_s;
+  // The specimen saved is c.specimen, the one being prepared.
+  checkpoints.save = [&](const Specimen&, const PreparationProgress& p) {
+    c.progress = p;
+    c.elapsed_s = elapsed_before + elapsed();
+    save_checkpoint(dir, key, c);
+  };
+  if (!resumed) {
+    if (continue_from.empty()) {
+      s.material = input.material;
+      s.templates.push_back(io::make_template(input.specimen));
+      generate_specimen(s, input.specimen.generation);
+    } else {
+      s = io::load_specimen(continue_from / "specimen");
+    }
   }
+  const PreparationProgress resume = c.progress;
+  const PreparationResult result =
+      continue_from.empty() ? prepare_specimen(s, input.preparation, sink, checkpoints, resume)
+                            : recompress_specimen(s, input.preparation, sink, checkpoints, resume);
   progress.done();
   nlohmann::json summary = specimen_summary(s, input);
   summary["steps"] = result.steps;
   summary["time_step_s"] = result.time_step;
-  summary["wall_time_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary["wall_time_s"] = elapsed_before + elapsed();
   summary["unbalanced_ratio"] = result.stages.back().unbalanced_ratio;
   if (!continue_from.empty())
     summary["continued_from"] = continue_from.filename().string();
+  if (resumed)
+    summary["resumed_from_checkpoint"] = c.resumes;
   for (const auto& st : result.stages)
-    summary["stages"].push_back({{"name", st.name},
-                                 {"steps", st.steps},
-                                 {"wall_time_s", st.wall_time},
-                                 {"unbalanced_ratio", st.unbalanced_ratio}});
+    summary["stages"].push_back(to_json(st));
   // The specimen file last: its presence marks the folder as finished.
   io::write_json(io::to_json(input), dir / "input.json");
-  io::write_history_csv(rows, dir / "history.csv");
+  io::write_history_csv(c.rows, dir / "history.csv");
   io::write_vtu(s, dir / "specimen.vtu");
   io::write_json(summary, dir / "summary.json");
   io::save_specimen(s, dir / "specimen");
+  fs::remove_all(checkpoint_folder(dir));
   return summary;
 }
 

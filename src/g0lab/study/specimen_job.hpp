@@ -10,11 +10,18 @@
 
 namespace g0lab::study {
 
+// Seconds of wall time between checkpoints of a preparation: a kill loses at most this much.
+inline constexpr double default_checkpoint_interval_s = 300.0;
+
 // With `continue_from` (a finished specimen folder) the specimen there is recompressed to the
-// input's confining pressure instead of generating a new one.
+// input's confining pressure instead of generating a new one. The preparation saves a
+// checkpoint in DIR/checkpoint every checkpoint_interval_s of wall time; a killed run called
+// again with the same input and starting folder resumes from it (bit for bit with the same
+// thread count) and loses at most that interval. The checkpoint is deleted once DIR is finished.
 nlohmann::json prepare_to_directory(const io::PrepareInput& input, const std::filesystem::path& dir,
                                     const std::string& label,
-                                    const std::filesystem::path& continue_from = {});
+                                    const std::filesystem::path& continue_from = {},
+                                    double checkpoint_interval_s = default_checkpoint_interval_s);
 
 // Summary of a prepared specimen: state measures plus identification and timing.
 nlohmann::json specimen_summary(const Specimen& specimen, const io::PrepareInput& input);

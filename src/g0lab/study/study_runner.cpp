@@ -48,11 +48,12 @@ bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& 
 }
 
 // Prepares (or recompresses) and measures one specimen; skips whatever is already finished.
-void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path& root) {
+void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path& root,
+                  double checkpoint_interval_s) {
   const fs::path dir = root / "specimens" / sp.id;
   if (!fs::exists(dir / "specimen")) {
     const fs::path from = sp.continues.empty() ? fs::path{} : root / "specimens" / sp.continues;
-    prepare_to_directory(sp.input, dir, sp.id, from);
+    prepare_to_directory(sp.input, dir, sp.id, from, checkpoint_interval_s);
   }
   if (!fs::exists(dir / "analysis.json"))
     analyse_directory(dir);
@@ -211,7 +212,7 @@ void build_report(const fs::path& out) {
 }
 
 int run_study(const std::string& study_file, const fs::path& out,
-              const std::vector<std::string>& series) {
+              const std::vector<std::string>& series, double checkpoint_interval_s) {
   const auto start = std::chrono::steady_clock::now();
   StudyPlan plan = read_study(study_file);
   const StudyPlan full = plan;
@@ -260,7 +261,7 @@ int run_study(const std::string& study_file, const fs::path& out,
           error = "not run: an earlier specimen of its pressure chain failed";
         } else {
           try {
-            run_specimen(plan, plan.specimens[i], out);
+            run_specimen(plan, plan.specimens[i], out, checkpoint_interval_s);
           } catch (const std::exception& e) {
             error = e.what();
             chain_failed = true;

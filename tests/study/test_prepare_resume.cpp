@@ -1,0 +1,72 @@
+// `g0lab prepare` killed with kill -9 in the middle of its compression and run again resumes
+// from its checkpoint and ends with the specimen file of a run never interrupted, byte for byte.
+#include "g0lab/io/results.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+namespace g0lab {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string file_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// history.csv without its last column (steps/s, a timing).
+std::vector<std::string> history_states(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);)
+    rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+TEST(PrepareCommand, KilledAndRunAgainResumesFromItsCheckpointBitForBit) {
+  const fs::path dir = fs::temp_directory_path() / "g0lab_prepare_resume";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "specimen.toml") << R"(
+[specimen]
+particles = 120
+aspect_ratio = 1.5
+seed = 8
+[preparation]
+friction = 0.3
+confining_pressure_kPa = 200
+rest_steps = 2000
+)";
+  const std::string prepare = std::string(G0LAB_BINARY) + " --threads 1 prepare " +
+                              (dir / "specimen.toml").string() + " --checkpoint-interval 0 -o ";
+  ASSERT_EQ(std::system((prepare + (dir / "whole").string() + " >/dev/null").c_str()), 0);
+
+  // Killed once the first stage is finished and saved, in the middle of the second.
+  const fs::path cut = dir / "cut";
+  const std::string progress = (cut / "checkpoint" / "progress.json").string();
+  const std::string kill = "(" + prepare + cut.string() +
+                           " >/dev/null 2>&1 & pid=$!; while ! grep -qs compress-locked " +
+                           progress + "; do sleep 0.01; done; kill -9 $pid; wait $pid)";
+  std::system(kill.c_str());
+  ASSERT_TRUE(fs::exists(progress));
+  ASSERT_FALSE(fs::exists(cut / "specimen")) << "the run finished before it was killed";
+  ASSERT_EQ(std::system((prepare + cut.string() + " >/dev/null").c_str()), 0);
+
+  EXPECT_FALSE(fs::exists(cut / "checkpoint")) << "a finished folder keeps no checkpoint";
+  EXPECT_TRUE(file_bytes(cut / "specimen") == file_bytes(dir / "whole" / "specimen"));
+  const auto whole = io::read_json(dir / "whole" / "summary.json");
+  const auto resumed = io::read_json(cut / "summary.json");
+  EXPECT_EQ(resumed["steps"], whole["steps"]);
+  EXPECT_EQ(resumed["resumed_from_checkpoint"], 1);
+  EXPECT_FALSE(whole.contains("resumed_from_checkpoint"));
+  EXPECT_EQ(history_states(cut / "history.csv"), history_states(dir / "whole" / "history.csv"));
+  fs::remove_all(dir);
+}
+
+} // namespace
+} // namespace g0lab
