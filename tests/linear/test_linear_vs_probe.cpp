@@ -26,18 +26,19 @@ Comparison probe_both_ways(double preparation_friction, int seed) {
   prep.confining_pressure = 500e3;
   const double dt = prepare_specimen(s, prep, nullptr).time_step;
 
-  linear::StiffnessOptions options;
-  options.axes = {2};
-  options.skin = prep.skin;
-  Comparison c{linear::stiffness_report(s, options), {}};
-
   ProbeSettings settings;
   settings.confining_pressure = prep.confining_pressure;
   settings.time_step = dt;
   settings.skin = prep.skin;
   settings.servo = prep.servo;
-  Specimen probed = s;
-  c.dynamic = run_probe(probed, settings, nullptr).levels.back();
+  Specimen held; // as the study does: the linear solve measures the state the probe starts from
+  Comparison c;
+  c.dynamic =
+      run_probe(s, settings, nullptr, [&](const Specimen& state) { held = state; }).levels.back();
+  linear::StiffnessOptions options;
+  options.axes = {2};
+  options.skin = prep.skin;
+  c.linear = linear::stiffness_report(held, options);
   return c;
 }
 

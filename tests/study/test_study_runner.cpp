@@ -76,6 +76,9 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
                   std::abs(m["G0_secant_MPa"].get<double>() / m["G0_MPa"].get<double>() - 1),
                   1e-12);
       EXPECT_TRUE(m["small_strain"].get<bool>());
+    } else { // the linear solve measured the state the probe started from
+      EXPECT_EQ(m["state"], "probe_start");
+      EXPECT_TRUE(fs::exists(sdir / "probe_start"));
     }
   }
   // The power law G0 = A p0^n through two points is exact.

@@ -1183,9 +1183,15 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   return report;
 }
 
+std::string stiffness_state(const std::filesystem::path& dir) {
+  return std::filesystem::exists(dir / "probe_start") ? "probe_start" : "specimen";
+}
+
 void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOptions& options) {
-  const Specimen specimen = io::load_specimen(dir / "specimen");
-  const nlohmann::json report = stiffness_report(specimen, options);
+  const std::string state = stiffness_state(dir);
+  const Specimen specimen = io::load_specimen(dir / state);
+  nlohmann::json report = stiffness_report(specimen, options);
+  report["state"] = state;
   io::write_json(report, dir / "stiffness.json");
   std::string moduli;
   for (int axis : options.axes) {
@@ -1194,8 +1200,8 @@ void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOpti
                           j["G0_MPa"].get<double>(), j["nu0"].get<double>(),
                           j["sliding_contacts"].get<int>());
   }
-  fmt::print("stiffness: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n", moduli,
-             report["dofs"].get<int>(), report["rattlers_removed"].get<int>(),
+  fmt::print("stiffness of {}: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n", state,
+             moduli, report["dofs"].get<int>(), report["rattlers_removed"].get<int>(),
              report["floppy_modes"].get<int>(), report["solve_time_s"].get<double>(),
              (dir / "stiffness.json").string());
 }

@@ -63,7 +63,13 @@ void check_stiffness_options(const StiffnessOptions& options);
 // InputError for bad options, RunError for a specimen it cannot solve.
 nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
 
-// `g0lab stiffness DIR`: loads DIR/specimen, writes DIR/stiffness.json and prints one line.
+// The state file in DIR that a linear solve measures: probe_start (written by the dynamic probe
+// once its creep holds have passed) where it exists, so that both measure the same state, else
+// the prepared specimen.
+std::string stiffness_state(const std::filesystem::path& dir);
+
+// `g0lab stiffness DIR`: loads that state, writes DIR/stiffness.json (with "state") and prints
+// one line.
 void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOptions& options);
 
 // No-slip tangent of every touching contact (rattlers kept, no constraints) on the unscaled DOFs

@@ -95,7 +95,8 @@ LevelResult fit_probe(const std::vector<ProbePoint>& curve, int axis, double gam
   return r;
 }
 
-ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const RowSink& sink) {
+ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const RowSink& sink,
+                      const std::function<void(const Specimen&)>& on_held) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   ProbeResult result;
@@ -123,6 +124,10 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
           "the specimen longer (lower preparation.equilibrium_ratio)",
           result.drift_rate, result.holds, settings.hold_steps, settings.strain_rate,
           settings.creep_margin));
+  }
+  if (on_held) {
+    sim.store_history();
+    on_held(specimen);
   }
 
   // The probe: axial walls at a constant speed each, lateral walls servo-controlled at p0.

@@ -53,8 +53,11 @@ struct ProbeResult {
 };
 
 // Runs the hold and the probe on `specimen` (changed in place). Throws RunError when the drift
-// never falls below strain_rate / creep_margin.
-ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const RowSink& sink);
+// never falls below strain_rate / creep_margin. `on_held` gets the specimen (contact history
+// stored) once the creep guard has passed: the state the probe starts from, which a linear
+// solve must use to measure what the probe measures (the holds let a creeping specimen change).
+ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const RowSink& sink,
+                      const std::function<void(const Specimen&)>& on_held = {});
 
 // Least-squares G0 and nu0 over the probe points with gamma <= gamma_max, and the secant values
 // at the last such point.

@@ -92,7 +92,10 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   Specimen s = io::load_specimen(dir / "specimen");
   nlohmann::json j;
   j["microstructure"] = microstructure(s, settings.skin);
-  const ProbeResult r = run_probe(s, settings, sink);
+  // The held state is the same for every axis and rate: the linear solve starts from it.
+  const ProbeResult r = run_probe(s, settings, sink, [&](const Specimen& held) {
+    io::save_specimen(held, dir / "probe_start");
+  });
   progress.done();
   const LevelResult& last = r.levels.back();
   j["axis"] = axis_name(o.axis);

@@ -37,11 +37,13 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
 }
 
 // A stiffness.json of another strain or path (or of a version without the followed path) reruns.
+// One of another state (the probe has since written probe_start) reruns too.
 bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& options) {
   if (!fs::exists(file))
     return false;
   const nlohmann::json j = io::read_json(file);
-  return j.value("strain", -1.0) == options.strain &&
+  return j.value("state", std::string("specimen")) == linear::stiffness_state(file.parent_path()) &&
+         j.value("strain", -1.0) == options.strain &&
          j.value("path_steps", -1) == options.path_steps &&
          j.value("prestress", !options.prestress) == options.prestress &&
          j.value("axes", linear::StiffnessOptions{}.axes) == options.axes;
@@ -57,14 +59,19 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   }
   if (!fs::exists(dir / "analysis.json"))
     analyse_directory(dir);
-  for (const auto& m : sp.measurements) {
-    if (m == "probe" && !probe_is_current(dir / "probe.json", plan.probe))
-      probe_directory(dir, plan.probe);
-    if (m == "linear" && !stiffness_is_current(dir / "stiffness.json", plan.stiffness)) {
-      linear::StiffnessOptions o = plan.stiffness;
-      o.skin = sp.input.preparation.skin;
-      linear::run_stiffness_command(dir, o);
-    }
+  // The probe first: the linear solve measures the state it starts from (see stiffness_state),
+  // so a new probe run means a new linear solve.
+  const auto wants = [&](const char* m) {
+    return std::find(sp.measurements.begin(), sp.measurements.end(), m) != sp.measurements.end();
+  };
+  const bool probed = wants("probe") && !probe_is_current(dir / "probe.json", plan.probe);
+  if (probed)
+    probe_directory(dir, plan.probe);
+  if (wants("linear") &&
+      (probed || !stiffness_is_current(dir / "stiffness.json", plan.stiffness))) {
+    linear::StiffnessOptions o = plan.stiffness;
+    o.skin = sp.input.preparation.skin;
+    linear::run_stiffness_command(dir, o);
   }
 }
 
@@ -113,11 +120,15 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
           row["sliding_fraction"] = r.at("sliding_fraction");
           row["G0_secant_MPa"] = r.at("G0_secant_MPa");
           row["small_strain"] = r.value("small_strain", true);
+          row["drift_holds"] = r.value("drift_holds", 1);
           if (r.contains("rate_check"))
             row["rate_change"] = r["rate_check"]["relative_change"];
-        } else if (r.contains("G0_prestress_MPa")) {
-          row["G0_prestress_MPa"] = r["G0_prestress_MPa"];
-          row["nu0_prestress"] = r.at("nu0_prestress");
+        } else {
+          row["state"] = r.value("state", std::string("specimen"));
+          if (r.contains("G0_prestress_MPa")) {
+            row["G0_prestress_MPa"] = r["G0_prestress_MPa"];
+            row["nu0_prestress"] = r.at("nu0_prestress");
+          }
         }
       } else {
         row["G0_MPa"] = nullptr;
