@@ -79,7 +79,8 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingDirectory);
   stiffness->add_flag("--prestress", stiffness_options.prestress,
-                      "include the geometric stiffness of the contact forces");
+                      "add the geometric stiffness of the contact forces to the tangents (the "
+                      "followed path always has it) and report how much it changes G0");
   stiffness->add_option("--strain", stiffness_options.strain,
                         "axial strain of the solve (default 1e-6)");
   stiffness->add_option("--path-steps", stiffness_options.path_steps,
@@ -151,6 +152,8 @@ int main(int argc, char** argv) {
           summary["p_mean_kPa"].get<double>(), summary["cn_particle"].get<double>(),
           summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
           summary["wall_time_s"].get<double>(), prepare_dir);
+      if (summary.contains("resumed_from_checkpoint"))
+        fmt::print("(resumed from its checkpoint; the wall time includes the runs before)\n");
     } else if (*probe) {
       probe_options.axis = axis_index(axis_name);
       const auto j = g0lab::study::probe_directory(probe_dir, probe_options);

@@ -1,5 +1,6 @@
 // `g0lab prepare` killed with kill -9 in the middle of its compression and run again resumes
-// from its checkpoint and ends with the specimen file of a run never interrupted, byte for byte.
+// from its checkpoint and ends with the specimen file of a run never interrupted, byte for byte;
+// an unreadable checkpoint is passed over.
 #include "g0lab/io/results.hpp"
 
 #include <gtest/gtest.h>
@@ -65,6 +66,17 @@ rest_steps = 2000
   EXPECT_EQ(resumed["resumed_from_checkpoint"], 1);
   EXPECT_FALSE(whole.contains("resumed_from_checkpoint"));
   EXPECT_EQ(history_states(cut / "history.csv"), history_states(dir / "whole" / "history.csv"));
+
+  // A checkpoint of this input whose state file is gone is ignored: the run starts again.
+  const fs::path broken = dir / "broken";
+  fs::create_directories(broken / "checkpoint");
+  nlohmann::json progress_json = {{"input", io::read_json(dir / "whole" / "input.json")},
+                                  {"continued_from", ""},
+                                  {"state", "state-123"}};
+  std::ofstream(broken / "checkpoint" / "progress.json") << progress_json.dump();
+  ASSERT_EQ(std::system((prepare + broken.string() + " >/dev/null 2>&1").c_str()), 0);
+  EXPECT_TRUE(file_bytes(broken / "specimen") == file_bytes(dir / "whole" / "specimen"));
+  EXPECT_FALSE(io::read_json(broken / "summary.json").contains("resumed_from_checkpoint"));
   fs::remove_all(dir);
 }
 

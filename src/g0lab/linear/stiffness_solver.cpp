@@ -1099,10 +1099,15 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
       return follow_probe(net, box, axis, strain, options.path_steps, specimen.material,
                           specimen.rotation_locked, prestress);
     };
-    double g0 = m.g0; // the reported answer: the path's where it is followed
+    // The path carries the geometric stiffness of the contact forces, as the dynamic probe does:
+    // without it the path of the loose specimens came out 1.6-4 % stiffer than the probe of the
+    // same state, with it within 0.7 % (docs/modelling.md). On the tangent it changes dense
+    // specimens by < 0.1 % and would cost an LU instead of a Cholesky factorisation, so there it
+    // is added only with --prestress.
+    Moduli path_moduli = m;
     if (follow) {
-      const PathAnswer path = follow_path(false);
-      g0 = path.fit.g0;
+      const PathAnswer path = follow_path(true);
+      path_moduli = {path.fit.g0, path.fit.nu0};
       j["G0_MPa"] = path.fit.g0 / 1e6;
       j["nu0"] = path.fit.nu0;
       j["G0_secant_MPa"] = path.fit.g0_secant / 1e6;
@@ -1117,16 +1122,19 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
       j["G0_prestress_tangent_MPa"] = mg.g0 / 1e6;
       j["nu0_prestress_tangent"] = mg.nu0;
       j["prestress_change_tangent"] = mg.g0 / m.g0 - 1.0;
-      Moduli prestressed = mg;
+      // With and without the geometric stiffness: the path (the plain one followed only for
+      // this comparison) where there is one, else the tangent.
+      Moduli prestressed = mg, plain = m;
       if (follow) {
-        const PathAnswer path = follow_path(true);
-        prestressed = {path.fit.g0, path.fit.nu0};
-        j["path_prestress_converged"] = path.converged;
-        j["path_prestress_max_sliding_contacts"] = path.max_sliding;
+        const PathAnswer without = follow_path(false);
+        prestressed = path_moduli;
+        plain = {without.fit.g0, without.fit.nu0};
+        j["G0_path_no_prestress_MPa"] = plain.g0 / 1e6;
+        j["nu0_path_no_prestress"] = plain.nu0;
       }
       j["G0_prestress_MPa"] = prestressed.g0 / 1e6;
       j["nu0_prestress"] = prestressed.nu0;
-      j["prestress_change"] = prestressed.g0 / g0 - 1.0;
+      j["prestress_change"] = prestressed.g0 / plain.g0 - 1.0;
       j["G0_prestress_no_slip_MPa"] = mg0.g0 / 1e6;
       j["sliding_contacts_prestress"] = g.sliding.size();
     }
@@ -1168,6 +1176,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     return report[axis_name(a)].contains("path_increments");
   });
   report["prestress"] = options.prestress;
+  report["path_prestress"] = true; // files without it followed the path without (before session 4)
   report["rotation_locked"] = specimen.rotation_locked;
   report["contacts"] = net.pair_contacts;
   report["wall_contacts"] = net.contacts.size() - net.pair_contacts;

@@ -55,10 +55,13 @@ void check_stiffness_options(const StiffnessOptions& options);
 // sliding set and its iteration count, the largest sliding set along the path;
 // "normal_stiffness_MPa" d_sigma_i/d_eps_j, column j from uniaxial strain along j with the other
 // four walls fixed (with sliding, and "normal_stiffness_no_slip_MPa"); matrix size, rattlers,
-// floppy modes and solve time. With prestress the geometric stiffness and the change of the wall
-// areas under the constant lateral stress are added: "G0_prestress_MPa" (along the followed path
-// where there is one, "G0_prestress_tangent_MPa" at vanishing strain), "prestress_change" =
-// G0_prestress / G0 - 1 of the reported values ("prestress_change_tangent" of the tangents).
+// floppy modes and solve time. The followed path always includes the geometric stiffness of the
+// contact forces and the change of the wall areas under the constant lateral stress (as the
+// dynamic probe does). With prestress they are added to the tangents too, and reported:
+// "G0_prestress_MPa" (the path where there is one, else "G0_prestress_tangent_MPa"),
+// "prestress_change" = G0_prestress / G0_plain - 1 where G0_plain is the path followed without
+// them ("G0_path_no_prestress_MPa") or the plain tangent ("prestress_change_tangent" of the
+// tangents).
 // Clumps stay rotation-free if the specimen has rotation_locked. Throws
 // InputError for bad options, RunError for a specimen it cannot solve.
 nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options);

@@ -6,6 +6,7 @@
 #include "g0lab/io/specimen_file.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <optional>
 
 #include <fmt/format.h>
@@ -113,7 +114,9 @@ void save_checkpoint(const fs::path& dir, const nlohmann::json& key, const Check
       fs::remove(entry.path());
 }
 
-std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::json& key) {
+// A checkpoint that cannot be read (a file removed by hand, another version's) is reported and
+// the preparation starts again: it costs time, never a wrong answer.
+std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::json& key) try {
   const fs::path file = checkpoint_folder(dir) / "progress.json";
   if (!fs::exists(file))
     return std::nullopt;
@@ -132,6 +135,11 @@ std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::j
   for (const auto& r : j.at("history"))
     c.rows.push_back(history_row_from(r));
   return c;
+} catch (const std::exception& e) {
+  std::fprintf(stderr,
+               "g0lab: warning: ignoring the checkpoint in %s (%s); preparing from the start\n",
+               checkpoint_folder(dir).string().c_str(), e.what());
+  return std::nullopt;
 }
 
 } // namespace

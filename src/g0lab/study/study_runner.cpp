@@ -43,6 +43,7 @@ bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& 
     return false;
   const nlohmann::json j = io::read_json(file);
   return j.value("state", std::string("specimen")) == linear::stiffness_state(file.parent_path()) &&
+         j.value("path_prestress", false) &&
          j.value("strain", -1.0) == options.strain &&
          j.value("path_steps", -1) == options.path_steps &&
          j.value("prestress", !options.prestress) == options.prestress &&
