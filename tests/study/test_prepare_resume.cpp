@@ -51,10 +51,12 @@ rest_steps = 2000
   const fs::path cut = dir / "cut";
   const std::string progress = (cut / "checkpoint" / "progress.json").string();
   const std::string kill = "(" + prepare + cut.string() +
-                           " >/dev/null 2>&1 & pid=$!; while ! grep -qs compress-locked " +
+                           " >/dev/null 2>&1 & pid=$!; while ! grep -qs '\"name\": "
+                           "\"compress-locked\"' " +
                            progress + "; do sleep 0.01; done; kill -9 $pid; wait $pid)";
   std::system(kill.c_str());
   ASSERT_TRUE(fs::exists(progress));
+  ASSERT_EQ(io::read_json(progress)["finished_stages"].size(), 1u) << "killed in the second stage";
   ASSERT_FALSE(fs::exists(cut / "specimen")) << "the run finished before it was killed";
   ASSERT_EQ(std::system((prepare + cut.string() + " >/dev/null").c_str()), 0);
 
@@ -74,7 +76,12 @@ rest_steps = 2000
                                   {"continued_from", ""},
                                   {"state", "state-123"}};
   std::ofstream(broken / "checkpoint" / "progress.json") << progress_json.dump();
-  ASSERT_EQ(std::system((prepare + broken.string() + " >/dev/null 2>&1").c_str()), 0);
+  ASSERT_EQ(
+      std::system((prepare + broken.string() + " >/dev/null 2>" + (dir / "err").string()).c_str()),
+      0);
+  std::ifstream err(dir / "err");
+  EXPECT_NE(std::string(std::istreambuf_iterator<char>(err), {}).find("ignoring the checkpoint"),
+            std::string::npos);
   EXPECT_TRUE(file_bytes(broken / "specimen") == file_bytes(dir / "whole" / "specimen"));
   EXPECT_FALSE(io::read_json(broken / "summary.json").contains("resumed_from_checkpoint"));
   fs::remove_all(dir);

@@ -21,8 +21,8 @@ struct PreparationSettings {
   double skin = 0.1e-3;           // m, neighbour-list skin
   // The last stage holds the specimen at p0 for at least this many steps (criteria still apply):
   // the equilibrium check stops while contacts are still sliding at the Coulomb limit, and a rest
-  // lets the servo settle them below it, as the probe's creep hold would. The stored specimen is
-  // then the state that both the dynamic probe and the linear solve start from.
+  // lets the servo settle them below it, as the probe's creep hold would. The probe's holds
+  // start from the stored specimen (and the linear solve from the state they end in).
   std::int64_t rest_steps = 10000;
   ServoSettings servo;
   StageLimits limits;

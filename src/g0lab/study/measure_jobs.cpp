@@ -92,7 +92,8 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   Specimen s = io::load_specimen(dir / "specimen");
   nlohmann::json j;
   j["microstructure"] = microstructure(s, settings.skin);
-  // The held state is the same for every axis and rate: the linear solve starts from it.
+  // The held state (the same for every axis; the rate sets the creep limit) is what the linear
+  // solve measures.
   const ProbeResult r = run_probe(s, settings, sink, [&](const Specimen& held) {
     io::save_specimen(held, dir / "probe_start");
   });

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include <fmt/format.h>
@@ -46,16 +47,22 @@ nlohmann::json to_json(const HistoryRow& r) {
           {"steps_per_second", r.steps_per_second}};
 }
 
+// JSON has no infinity (the unbalanced ratio before the first contact): it is written as null.
+double number_or_infinity(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::infinity() : j.get<double>();
+}
+
 HistoryRow history_row_from(const nlohmann::json& j) {
   HistoryRow r;
   r.stage = j.at("stage").get<std::string>();
   r.step = j.at("step").get<std::int64_t>();
   r.time = j.at("time").get<double>();
-  r.wall_stress = j.at("wall_stress").get<std::array<double, 3>>();
-  r.void_ratio = j.at("void_ratio").get<double>();
-  r.unbalanced_ratio = j.at("unbalanced_ratio").get<double>();
-  r.cn_sphere = j.at("cn_sphere").get<double>();
-  r.steps_per_second = j.at("steps_per_second").get<double>();
+  for (int a = 0; a < 3; ++a)
+    r.wall_stress[a] = number_or_infinity(j.at("wall_stress").at(a));
+  r.void_ratio = number_or_infinity(j.at("void_ratio"));
+  r.unbalanced_ratio = number_or_infinity(j.at("unbalanced_ratio"));
+  r.cn_sphere = number_or_infinity(j.at("cn_sphere"));
+  r.steps_per_second = number_or_infinity(j.at("steps_per_second"));
   return r;
 }
 
@@ -159,6 +166,7 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::pat
     resumed = true;
   }
   const double elapsed_before = c.elapsed_s;
+  fs::remove(dir / "probe_start"); // the held state of whatever specimen was here before
   const io::ProgressDisplay progress(label);
   const auto sink = [&](const HistoryRow& row) {
     c.rows.push_back(row);

@@ -25,8 +25,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A probe.json without the held state beside it (before session 4) reruns, so that the linear
+// solve can measure that state.
 bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
-  if (!fs::exists(file))
+  if (!fs::exists(file) || !fs::exists(file.parent_path() / "probe_start"))
     return false;
   const auto j = io::read_json(file);
   std::vector<double> levels;
@@ -43,8 +45,7 @@ bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& 
     return false;
   const nlohmann::json j = io::read_json(file);
   return j.value("state", std::string("specimen")) == linear::stiffness_state(file.parent_path()) &&
-         j.value("path_prestress", false) &&
-         j.value("strain", -1.0) == options.strain &&
+         j.value("path_prestress", false) && j.value("strain", -1.0) == options.strain &&
          j.value("path_steps", -1) == options.path_steps &&
          j.value("prestress", !options.prestress) == options.prestress &&
          j.value("axes", linear::StiffnessOptions{}.axes) == options.axes;
@@ -58,18 +59,20 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
     const fs::path from = sp.continues.empty() ? fs::path{} : root / "specimens" / sp.continues;
     prepare_to_directory(sp.input, dir, sp.id, from, checkpoint_interval_s);
   }
+  fs::remove_all(dir / "checkpoint"); // left by a kill between the specimen file and its removal
   if (!fs::exists(dir / "analysis.json"))
     analyse_directory(dir);
-  // The probe first: the linear solve measures the state it starts from (see stiffness_state),
-  // so a new probe run means a new linear solve.
+  // The probe first: the linear solve measures the state it starts from (see stiffness_state).
   const auto wants = [&](const char* m) {
     return std::find(sp.measurements.begin(), sp.measurements.end(), m) != sp.measurements.end();
   };
-  const bool probed = wants("probe") && !probe_is_current(dir / "probe.json", plan.probe);
-  if (probed)
+  // A new probe means a new held state: its stiffness.json goes first, so that a kill between
+  // the two cannot leave a solve of the old state looking current.
+  if (wants("probe") && !probe_is_current(dir / "probe.json", plan.probe)) {
+    fs::remove(dir / "stiffness.json");
     probe_directory(dir, plan.probe);
-  if (wants("linear") &&
-      (probed || !stiffness_is_current(dir / "stiffness.json", plan.stiffness))) {
+  }
+  if (wants("linear") && !stiffness_is_current(dir / "stiffness.json", plan.stiffness)) {
     linear::StiffnessOptions o = plan.stiffness;
     o.skin = sp.input.preparation.skin;
     linear::run_stiffness_command(dir, o);
