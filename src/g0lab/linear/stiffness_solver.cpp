@@ -6,6 +6,7 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/specimen_file.hpp"
+#include "g0lab/linear/gmres.hpp"
 #include "g0lab/neighbor/neighbor_list.hpp"
 #include "g0lab/protocol/probe.hpp"
 
@@ -638,10 +639,25 @@ struct Response {
 
 constexpr std::array<int, 6> all_walls{0, 1, 2, 3, 4, 5};
 
+// Iterative solves of the non-symmetric tangents: the Cholesky factor of a symmetric part is the
+// preconditioner. With the current slip set's own factor GMRES needs a few iterations per sliding
+// contact cluster; a factor from an earlier increment of the path still serves, more slowly.
+constexpr GmresOptions gmres_options{1e-7, 50, 150};
+// A solve that needed more block iterations than this refreshes the factor for the next one.
+constexpr int refresh_iterations = 40;
+
 class Solver {
 public:
   Solver(const Network& net, const Material& material, bool rotation_locked)
       : net_(net), mu_(material.friction), rotation_locked_(rotation_locked) {}
+
+  // The network's contacts moved on (an increment of the path): the responses are stale; the
+  // factor stays, as the preconditioner of the next solves.
+  void network_advanced() {
+    cache_.clear();
+    assembled_ = false;
+    factor_current_ = false;
+  }
 
   // The tangent of slip set `sliding`, with at least the columns of `walls` computed.
   template <class Walls>
@@ -653,37 +669,20 @@ public:
         missing.push_back(w);
     if (missing.empty())
       return r;
-    prepare(sliding);
+    const bool woodbury = !prestress && sliding.size() <= static_cast<std::size_t>(max_woodbury);
+    if (!factored_ || (woodbury && !factor_of(sliding)))
+      factorize(sliding);
+    assemble(sliding);
+    const Eigen::MatrixXd x =
+        woodbury ? WoodburyInverse(factor_, net_, sliding, fixed_, mu_).solve(loads(missing))
+                 : solve_nonsymmetric(sliding, prestress, missing);
     r.floppy = floppy_;
     if (r.particles.size() == 0)
       r.particles.setZero(net_.dofs(), 6);
-    Eigen::MatrixXd rhs(net_.dofs(), missing.size());
-    for (std::size_t i = 0; i < missing.size(); ++i)
-      rhs.col(i) = -assembly_.coupling.col(missing[i]);
-    Eigen::MatrixXd x(net_.dofs(), missing.size());
-    if (!prestress && sliding.size() <= static_cast<std::size_t>(max_woodbury)) {
-      x = WoodburyInverse(factor_, net_, sliding, fixed_, mu_).solve(rhs);
-    } else {
-      // The whole non-symmetric tangent (sliding coupling, geometric stiffness) by sparse LU.
-      Sparse k = assemble_nonsymmetric(net_, flags(sliding), prestress, mu_);
-      for (int d = 0; d < net_.dofs(); ++d)
-        if (fixed_[d])
-          constrain(k, d, 0.0);
-      k += assembly_.sym;
-      Eigen::UmfPackLU<Sparse> lu(k);
-      if (lu.info() != Eigen::Success)
-        throw RunError(singular_tangent_message(
-            prestress, fmt::format("UMFPACK status {}", lu.umfpackFactorizeReturncode())));
-      x = lu.solve(rhs);
-      // UMFPACK flags only exact zero pivots; a near-mechanism shows as a residual.
-      const double residual = (k * x - rhs).norm() / rhs.norm();
-      if (!(residual < lu_residual_tolerance))
-        throw RunError(
-            singular_tangent_message(prestress, fmt::format("LU residual {:.2g}", residual)));
-    }
     for (std::size_t i = 0; i < missing.size(); ++i) {
       const int w = missing[i];
       r.particles.col(w) = x.col(i);
+      guess_.col(w) = x.col(i);
       r.walls.col(w) = assembly_.walls.col(w) + assembly_.coupling.transpose() * x.col(i);
       r.computed[w] = true;
     }
@@ -692,6 +691,8 @@ public:
 
   int factorizations() const { return factor_.factorizations(); }
   double factor_nonzeros() const { return factor_.nonzeros(); }
+  int gmres_iterations() const { return gmres_iterations_; }
+  int lu_factorizations() const { return lu_factorizations_; }
 
 private:
   std::vector<char> flags(const std::vector<int>& sliding) const {
@@ -701,19 +702,100 @@ private:
     return f;
   }
 
-  // Assembles, constrains and factorises the symmetric part of slip set `sliding`.
-  void prepare(const std::vector<int>& sliding) {
-    if (prepared_ && sliding == prepared_slip_)
+  bool factor_of(const std::vector<int>& sliding) const {
+    return factor_current_ && factored_slip_ == sliding;
+  }
+
+  // Particle loads of unit displacements of `walls`, one column each.
+  Eigen::MatrixXd loads(const std::vector<int>& walls) const {
+    Eigen::MatrixXd rhs(net_.dofs(), walls.size());
+    for (std::size_t i = 0; i < walls.size(); ++i)
+      rhs.col(i) = -assembly_.coupling.col(walls[i]);
+    return rhs;
+  }
+
+  // The whole tangent of `sliding` (sliding coupling, geometric stiffness), non-symmetric: GMRES
+  // preconditioned by the Cholesky factor in hand, which is refreshed for this slip set if that
+  // does not converge; sparse LU if even the fresh one does not (a near-mechanism of the tangent).
+  Eigen::MatrixXd solve_nonsymmetric(const std::vector<int>& sliding, bool prestress,
+                                     const std::vector<int>& walls) {
+    if (stale_ && !factor_of(sliding))
+      factorize(sliding);
+    Eigen::MatrixXd x(net_.dofs(), walls.size());
+    for (std::size_t i = 0; i < walls.size(); ++i)
+      x.col(i) = guess_.col(walls[i]);
+    for (;;) {
+      const Sparse k = tangent(sliding, prestress);
+      const Eigen::MatrixXd rhs = loads(walls);
+      const GmresResult g =
+          gmres([&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd { return k * z; },
+                [&](const Eigen::MatrixXd& z) { return factor_.solve(z); }, rhs, x, gmres_options);
+      gmres_iterations_ += g.iterations;
+      if (g.converged) {
+        stale_ = g.iterations > refresh_iterations;
+        return x;
+      }
+      if (factor_of(sliding))
+        return solve_lu(k, rhs, prestress);
+      factorize(sliding);
+    }
+  }
+
+  Sparse tangent(const std::vector<int>& sliding, bool prestress) const {
+    Sparse k = assemble_nonsymmetric(net_, flags(sliding), prestress, mu_);
+    for (int d = 0; d < net_.dofs(); ++d)
+      if (fixed_[d])
+        constrain(k, d, 0.0);
+    return k + assembly_.sym;
+  }
+
+  Eigen::MatrixXd solve_lu(const Sparse& k, const Eigen::MatrixXd& rhs, bool prestress) {
+    Eigen::UmfPackLU<Sparse> lu(k);
+    ++lu_factorizations_;
+    if (lu.info() != Eigen::Success)
+      throw RunError(singular_tangent_message(
+          prestress, fmt::format("UMFPACK status {}", lu.umfpackFactorizeReturncode())));
+    Eigen::MatrixXd x = lu.solve(rhs);
+    // UMFPACK flags only exact zero pivots; a near-mechanism shows as a residual.
+    const double residual = (k * x - rhs).norm() / rhs.norm();
+    if (!(residual < lu_residual_tolerance))
+      throw RunError(
+          singular_tangent_message(prestress, fmt::format("LU residual {:.2g}", residual)));
+    return x;
+  }
+
+  // The symmetric part of slip set `sliding` with the fixed DOFs constrained.
+  void assemble(const std::vector<int>& sliding) {
+    if (assembled_ && sliding == assembled_slip_)
       return;
     assembly_ = assemble_symmetric(net_, flags(sliding), mu_);
+    diagonal_ = assembly_.sym.diagonal().mean();
+    for (int d = 0; d < net_.dofs(); ++d)
+      if (fixed_[d])
+        fix_in_assembly(d);
+    assembled_ = true;
+    assembled_slip_ = sliding;
+  }
+
+  void fix_in_assembly(int d) {
+    constrain(assembly_.sym, d, diagonal_);
+    assembly_.coupling.row(d).setZero();
+  }
+
+  // Assembles and factorises the symmetric part of slip set `sliding`, finding its floppy modes
+  // afresh.
+  void factorize(const std::vector<int>& sliding) {
     const int n = net_.dofs();
-    const double diagonal = assembly_.sym.diagonal().mean();
     fixed_.assign(n, 0);
+    if (guess_.size() == 0)
+      guess_.setZero(n, 6);
     floppy_ = 0;
+    assembled_ = false;
+    assemble(sliding);
     const auto fix = [&](int d) {
       fixed_[d] = 1;
-      constrain(assembly_.sym, d, diagonal);
-      assembly_.coupling.row(d).setZero();
+      fix_in_assembly(d);
+      guess_.row(d).setZero();
     };
     // Rotation-locked clumps keep their orientation, as the time stepper does.
     const int free_per_clump = rotation_locked_ ? 3 : 6;
@@ -740,19 +822,27 @@ private:
         ++floppy_;
       }
     }
-    prepared_ = true;
-    prepared_slip_ = sliding;
+    factored_ = factor_current_ = true;
+    stale_ = false;
+    factored_slip_ = sliding;
   }
 
   const Network& net_;
   double mu_;
   bool rotation_locked_;
   CholeskyFactor factor_;
+  bool factored_ = false;       // factor_ holds a factorisation
+  bool factor_current_ = false; // ... of the network's present state
+  bool stale_ = false;          // the last solve on it was slow: refactorise before the next
+  std::vector<int> factored_slip_;
   Assembly assembly_;
+  double diagonal_ = 0.0; // of the fixed DOFs in assembly_.sym
+  bool assembled_ = false;
+  std::vector<int> assembled_slip_;
   std::vector<char> fixed_;
   int floppy_ = 0;
-  bool prepared_ = false;
-  std::vector<int> prepared_slip_;
+  Eigen::MatrixXd guess_; // the last solution per wall column, where GMRES starts
+  int gmres_iterations_ = 0, lu_factorizations_ = 0;
   std::map<std::pair<std::vector<int>, bool>, Response> cache_;
 };
 
@@ -974,6 +1064,7 @@ struct PathAnswer {
   std::size_t max_sliding = 0; // largest sliding set of an increment
   int increments = 0;
   bool converged = true;
+  int factorizations = 0, gmres_iterations = 0, lu_factorizations = 0; // its cost
 };
 
 // The triaxial probe followed in `steps` equal increments to `strain`: each is solved on the
@@ -988,8 +1079,9 @@ PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, doubl
   for (int a = 0; a < 3; ++a)
     curve[0].stress[a] = b.stress[a];
   std::vector<int> sliding;
+  // One solver for the whole path: its last factor preconditions the next increment's solves.
+  Solver solver(net, material, rotation_locked);
   for (int s = 1; s <= steps; ++s) {
-    Solver solver(net, material, rotation_locked);
     Vec6 w;
     Eigen::VectorXd x;
     const LoadAnswer p = iterate_slip(solver, net, b, {axis, true}, strain / steps, prestress,
@@ -1005,9 +1097,13 @@ PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, doubl
     point.gamma = point.strain[axis] - 0.5 * (point.strain[lat[0]] + point.strain[lat[1]]);
     curve.push_back(point);
     advance_contacts(net, w, x, material);
+    solver.network_advanced();
     sliding = loaded_further(net, x, material.friction); // the next increment starts from it
     ++out.increments;
   }
+  out.factorizations = solver.factorizations();
+  out.gmres_iterations = solver.gmres_iterations();
+  out.lu_factorizations = solver.lu_factorizations();
   out.fit = fit_probe(curve, axis, std::abs(curve.back().gamma));
   return out;
 }
@@ -1115,6 +1211,9 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
       j["path_increments"] = path.increments;
       j["path_max_sliding_contacts"] = path.max_sliding;
       j["path_converged"] = path.converged;
+      j["path_factorizations"] = path.factorizations;
+      j["path_gmres_iterations"] = path.gmres_iterations;
+      j["path_lu_factorizations"] = path.lu_factorizations;
     }
     if (options.prestress) {
       const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);

@@ -17,14 +17,18 @@
 //   is iterated to a fixed point per load case. The sliding coupling (rank one per contact, not
 //   symmetric) is inverted exactly by the Woodbury identity on the Cholesky factor up to 150
 //   sliding contacts; above that, and with the optional geometric (prestress) stiffness, the
-//   whole tangent is factorised by sparse LU (UMFPACK). The floppy modes are those of the
-//   symmetric part and stay fixed in the prestressed solve.
+//   whole tangent is solved by GMRES preconditioned with that Cholesky factor (linear/gmres.hpp,
+//   relative true residual 1e-7), and by sparse LU (UMFPACK) only if GMRES fails even on a fresh
+//   factor. The floppy modes are those of the symmetric part and stay fixed in the prestressed
+//   solve.
 // - the tangent at vanishing strain misses contacts that are near (not at) the limit and reach it
 //   during a finite probe, so a specimen with many of them (loose, prepared with friction) is
 //   stiffer there than in a dynamic probe to gamma = 1e-6. The triaxial probes are therefore also
 //   followed in path_steps strain increments, each solved on the tangent of the contact state the
 //   last one left (overlaps and shears advanced by the Hertz-Mindlin laws of the time stepper),
-//   and the curve is fitted like the dynamic probe's (least squares, secant alongside). Only when
+//   and the curve is fitted like the dynamic probe's (least squares, secant alongside). One
+//   solver serves the whole path: the factor of an earlier increment preconditions the next
+//   ones until GMRES needs more than 40 iterations on it. Only when
 //   the tangent's own answer carries more than 1 in 1000 contacts to the limit
 //   ("contacts_reaching_limit"): otherwise the tangent is the answer.
 #pragma once
