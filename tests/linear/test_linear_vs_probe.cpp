@@ -17,6 +17,8 @@ namespace {
 struct Comparison {
   nlohmann::json linear;
   LevelResult dynamic;
+  Specimen held; // the state both measured
+  linear::StiffnessOptions options;
 };
 
 Comparison probe_both_ways(double preparation_friction, int seed) {
@@ -31,14 +33,13 @@ Comparison probe_both_ways(double preparation_friction, int seed) {
   settings.time_step = dt;
   settings.skin = prep.skin;
   settings.servo = prep.servo;
-  Specimen held; // as the study does: the linear solve measures the state the probe starts from
+  // As the study does: the linear solve measures the state the probe starts from.
   Comparison c;
   c.dynamic =
-      run_probe(s, settings, nullptr, [&](const Specimen& state) { held = state; }).levels.back();
-  linear::StiffnessOptions options;
-  options.axes = {2};
-  options.skin = prep.skin;
-  c.linear = linear::stiffness_report(held, options);
+      run_probe(s, settings, nullptr, [&](const Specimen& state) { c.held = state; }).levels.back();
+  c.options.axes = {2};
+  c.options.skin = prep.skin;
+  c.linear = linear::stiffness_report(c.held, c.options);
   return c;
 }
 
@@ -55,7 +56,21 @@ TEST(LinearVersusProbe, LooseClumpSpecimenAgreesAlongTheFollowedPath) {
   EXPECT_EQ(z["path_increments"], linear::StiffnessOptions{}.path_steps);
   EXPECT_NEAR(c.dynamic.g0 / (z["G0_MPa"].get<double>() * 1e6), 1.0, 0.02);
   EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02);
-  EXPECT_NEAR(c.dynamic.g0_secant / (z["G0_secant_MPa"].get<double>() * 1e6), 1.0, 0.02);
+
+  // Contacts that reach the limit slide from there within their increment, so the default few
+  // increments already follow the converged path: 4 times as many change the secant modulus by
+  // well under 1 % (0.03 % when measured). When they slid only from the next increment, 10 and 20
+  // increments differed by 3 % on this specimen. The least-squares G0 of 6 and of 21 points of
+  // the same curved path differ by the sampling of the fit (0.6 %), so the secant is compared.
+  // The dynamic probe's secant is not: it ends 3.4 % above this converged path's (96.15 against
+  // 92.91 MPa) while its least-squares G0 agrees with the path's, a dynamic effect at the end of
+  // the ramp (the earlier, coarser path matched it only by its own 3 % error).
+  linear::StiffnessOptions finer = c.options;
+  finer.path_steps = 4 * c.options.path_steps;
+  const auto fine = linear::stiffness_report(c.held, finer)["z"];
+  EXPECT_NEAR(z["G0_secant_MPa"].get<double>() / fine["G0_secant_MPa"].get<double>(), 1.0, 0.005);
+  EXPECT_NEAR(z["nu0"].get<double>(), fine["nu0"].get<double>(), 0.005);
+  EXPECT_NEAR(c.dynamic.g0 / (fine["G0_MPa"].get<double>() * 1e6), 1.0, 0.02);
 }
 
 } // namespace

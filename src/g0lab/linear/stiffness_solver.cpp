@@ -4,6 +4,7 @@
 #include "g0lab/contact/contact_geometry.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
 #include "g0lab/core/error.hpp"
+#include "g0lab/core/parallel.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/specimen_file.hpp"
 #include "g0lab/linear/gmres.hpp"
@@ -15,8 +16,11 @@
 #include <cholmod.h>
 #include <chrono>
 #include <cmath>
+#include <deque>
+#include <exception>
 #include <fmt/format.h>
 #include <map>
+#include <tuple>
 
 namespace g0lab::linear {
 
@@ -130,21 +134,21 @@ Mat36 point_map(const Vec3& arm, double length) {
 
 // The contact law's 3x3 tangent on the relative contact displacement d (force on body 1 is
 // -K d), split into a symmetric PSD part (factorised) and the sliding coupling: at the limit the
-// shear follows mu dFn along its direction t, and only the stiffness across t stays.
-void contact_law(const Contact& c, bool sliding, double mu, Mat3& sym, Mat3& nonsym) {
+// shear follows mu dFn along the slip direction t, and only the stiffness across t stays. A
+// contact that slides for the fraction `slide` of a load step has the average of the sticking and
+// the sliding law over the step.
+void contact_law(const Contact& c, double slide, const Vec3& t, double mu, Mat3& sym,
+                 Mat3& nonsym) {
   const Mat3 nn = c.normal * c.normal.transpose();
   sym = c.kn * nn;
   nonsym.setZero();
   if (c.kt == 0.0)
     return;
-  if (!sliding) {
-    sym += c.kt * (Mat3::Identity() - nn);
+  sym += c.kt * (Mat3::Identity() - nn);
+  if (slide == 0.0)
     return;
-  }
-  const Vec3 t = c.shear.normalized();
-  const Vec3 across = c.normal.cross(t);
-  sym += c.kt * across * across.transpose();
-  nonsym = -mu * c.kn * t * c.normal.transpose();
+  sym -= slide * c.kt * t * t.transpose();
+  nonsym = -slide * mu * c.kn * t * c.normal.transpose();
 }
 
 // Geometric stiffness of a pair contact on the unscaled (u1, theta1, u2, theta2): the force
@@ -181,10 +185,10 @@ struct WallBlocks {
 };
 
 // lengths l1, l2 scale the rotations (theta' = l theta) so that all entries are in N/m.
-PairBlocks pair_blocks(const Contact& c, double l1, double l2, bool sliding, bool prestress,
-                       double mu) {
+PairBlocks pair_blocks(const Contact& c, double l1, double l2, double slide, const Vec3& t,
+                       bool prestress, double mu) {
   Mat3 ks, kn;
-  contact_law(c, sliding, mu, ks, kn);
+  contact_law(c, slide, t, mu, ks, kn);
   Mat3x12 b;
   b << point_map(c.arm1, l1), -point_map(c.arm2, l2);
   PairBlocks out{b.transpose() * ks * b, b.transpose() * kn * b};
@@ -207,6 +211,39 @@ WallBlocks wall_blocks(const Contact& c, double l1, bool prestress) {
         cross_matrix(c.fn * c.normal) * cross_matrix(c.centre1) / (l1 * l1);
   return out;
 }
+
+// The contacts that slide in a load step: for each, the fraction of the step it slides for (1 for
+// a contact at the limit that the step loads further, less for one that reaches the limit within
+// the step) and the slip direction (unit, in the tangent plane).
+struct SlipSet {
+  std::vector<int> contacts; // ascending
+  std::vector<double> fraction;
+  std::vector<Vec3> direction;
+
+  std::size_t size() const { return contacts.size(); }
+  void add(int k, double f, const Vec3& t) {
+    contacts.push_back(k);
+    fraction.push_back(f);
+    direction.push_back(t);
+  }
+  bool operator==(const SlipSet& o) const {
+    return contacts == o.contacts && fraction == o.fraction && direction == o.direction;
+  }
+};
+
+// Per network contact: the fraction of the step it slides for, and its slip direction.
+struct SlipWeights {
+  std::vector<double> fraction;
+  std::vector<Vec3> direction;
+
+  SlipWeights(std::size_t contacts, const SlipSet& set)
+      : fraction(contacts, 0.0), direction(contacts, Vec3::Zero()) {
+    for (std::size_t i = 0; i < set.size(); ++i) {
+      fraction[set.contacts[i]] = set.fraction[i];
+      direction[set.contacts[i]] = set.direction[i];
+    }
+  }
+};
 
 // The load-bearing network: the contacts among the clumps left after removing rattlers, their
 // DOF numbering and the block sparsity pattern of the particle matrix (both triangles stored).
@@ -369,7 +406,7 @@ struct Assembly {
   Mat6 walls = Mat6::Zero();
 };
 
-Assembly assemble_symmetric(const Network& net, const std::vector<char>& sliding, double mu) {
+Assembly assemble_symmetric(const Network& net, const SlipWeights& slip, double mu) {
   Assembly a{net.pattern, Eigen::MatrixXd::Zero(net.dofs(), 6)};
   for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
     const Contact& c = net.contacts[k];
@@ -382,13 +419,17 @@ Assembly assemble_symmetric(const Network& net, const std::vector<char>& sliding
       continue;
     }
     const int q = net.kept[c.clump2];
-    scatter(net, k, pair_blocks(c, net.length[p], net.length[q], sliding[k], false, mu).sym, a.sym);
+    scatter(
+        net, k,
+        pair_blocks(c, net.length[p], net.length[q], slip.fraction[k], slip.direction[k], false, mu)
+            .sym,
+        a.sym);
   }
   return a;
 }
 
 // The rest of the tangent: the sliding coupling and, with prestress, the geometric stiffness.
-Sparse assemble_nonsymmetric(const Network& net, const std::vector<char>& sliding, bool prestress,
+Sparse assemble_nonsymmetric(const Network& net, const SlipWeights& slip, bool prestress,
                              double mu) {
   Sparse m = net.pattern;
   for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
@@ -399,10 +440,13 @@ Sparse assemble_nonsymmetric(const Network& net, const std::vector<char>& slidin
         scatter(net, k, wall_blocks(c, net.length[p], true).nonsym, m);
       continue;
     }
-    if (!sliding[k] && !prestress)
+    if (slip.fraction[k] == 0.0 && !prestress)
       continue;
     const int q = net.kept[c.clump2];
-    scatter(net, k, pair_blocks(c, net.length[p], net.length[q], sliding[k], prestress, mu).nonsym,
+    scatter(net, k,
+            pair_blocks(c, net.length[p], net.length[q], slip.fraction[k], slip.direction[k],
+                        prestress, mu)
+                .nonsym,
             m);
   }
   return m;
@@ -577,11 +621,12 @@ std::string singular_tangent_message(bool prestress, const std::string& detail) 
 }
 
 // Inverse of the sliding tangent M - U V^T, where M is the factorised symmetric part and each
-// sliding contact adds the rank-one coupling mu kn (B^T t)(B^T n)^T (normal displacement to shear
-// along t), by the Woodbury identity: exact, with one solve per sliding contact.
+// sliding contact adds the rank-one coupling f mu kn (B^T t)(B^T n)^T (normal displacement to shear
+// along t, f its sliding fraction), by the Woodbury identity: exact, with one solve per sliding
+// contact.
 class WoodburyInverse {
 public:
-  WoodburyInverse(const CholeskyFactor& factor, const Network& net, const std::vector<int>& sliding,
+  WoodburyInverse(const CholeskyFactor& factor, const Network& net, const SlipSet& sliding,
                   const std::vector<char>& fixed, double mu)
       : factor_(&factor) {
     const int m = static_cast<int>(sliding.size());
@@ -590,17 +635,17 @@ public:
     Eigen::MatrixXd u = Eigen::MatrixXd::Zero(net.dofs(), m);
     std::vector<Eigen::Triplet<double>> entries;
     for (int j = 0; j < m; ++j) {
-      const Contact& c = net.contacts[sliding[j]];
+      const Contact& c = net.contacts[sliding.contacts[j]];
       const int p = net.kept[c.clump1], q = net.kept[c.clump2];
       Mat3x12 b;
       b << point_map(c.arm1, net.length[p]), -point_map(c.arm2, net.length[q]);
-      const Eigen::Matrix<double, 12, 1> bt = b.transpose() * c.shear.normalized();
+      const Eigen::Matrix<double, 12, 1> bt = b.transpose() * sliding.direction[j];
       const Eigen::Matrix<double, 12, 1> bn = b.transpose() * c.normal;
       for (int i = 0; i < 12; ++i) {
         const int d = (i < 6 ? 6 * p : 6 * q - 6) + i;
         if (fixed[d])
           continue;
-        u(d, j) = mu * c.kn * bt[i];
+        u(d, j) = sliding.fraction[j] * mu * c.kn * bt[i];
         entries.emplace_back(d, j, bn[i]);
       }
     }
@@ -661,8 +706,8 @@ public:
 
   // The tangent of slip set `sliding`, with at least the columns of `walls` computed.
   template <class Walls>
-  const Response& response(const std::vector<int>& sliding, bool prestress, const Walls& walls) {
-    Response& r = cache_[std::make_pair(sliding, prestress)];
+  const Response& response(const SlipSet& sliding, bool prestress, const Walls& walls) {
+    Response& r = cached(sliding, prestress);
     std::vector<int> missing;
     for (int w : walls)
       if (!r.computed[w])
@@ -695,14 +740,18 @@ public:
   int lu_factorizations() const { return lu_factorizations_; }
 
 private:
-  std::vector<char> flags(const std::vector<int>& sliding) const {
-    std::vector<char> f(net_.contacts.size(), 0);
-    for (int k : sliding)
-      f[k] = 1;
-    return f;
+  SlipWeights weights(const SlipSet& sliding) const {
+    return SlipWeights(net_.contacts.size(), sliding);
   }
 
-  bool factor_of(const std::vector<int>& sliding) const {
+  Response& cached(const SlipSet& sliding, bool prestress) {
+    for (auto& [set, pre, response] : cache_)
+      if (pre == prestress && set == sliding)
+        return response;
+    return std::get<2>(cache_.emplace_back(sliding, prestress, Response{}));
+  }
+
+  bool factor_of(const SlipSet& sliding) const {
     return factor_current_ && factored_slip_ == sliding;
   }
 
@@ -717,7 +766,7 @@ private:
   // The whole tangent of `sliding` (sliding coupling, geometric stiffness), non-symmetric: GMRES
   // preconditioned by the Cholesky factor in hand, which is refreshed for this slip set if that
   // does not converge; sparse LU if even the fresh one does not (a near-mechanism of the tangent).
-  Eigen::MatrixXd solve_nonsymmetric(const std::vector<int>& sliding, bool prestress,
+  Eigen::MatrixXd solve_nonsymmetric(const SlipSet& sliding, bool prestress,
                                      const std::vector<int>& walls) {
     if (stale_ && !factor_of(sliding))
       factorize(sliding);
@@ -741,8 +790,8 @@ private:
     }
   }
 
-  Sparse tangent(const std::vector<int>& sliding, bool prestress) const {
-    Sparse k = assemble_nonsymmetric(net_, flags(sliding), prestress, mu_);
+  Sparse tangent(const SlipSet& sliding, bool prestress) const {
+    Sparse k = assemble_nonsymmetric(net_, weights(sliding), prestress, mu_);
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
         constrain(k, d, 0.0);
@@ -765,10 +814,10 @@ private:
   }
 
   // The symmetric part of slip set `sliding` with the fixed DOFs constrained.
-  void assemble(const std::vector<int>& sliding) {
+  void assemble(const SlipSet& sliding) {
     if (assembled_ && sliding == assembled_slip_)
       return;
-    assembly_ = assemble_symmetric(net_, flags(sliding), mu_);
+    assembly_ = assemble_symmetric(net_, weights(sliding), mu_);
     diagonal_ = assembly_.sym.diagonal().mean();
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
@@ -784,7 +833,7 @@ private:
 
   // Assembles and factorises the symmetric part of slip set `sliding`, finding its floppy modes
   // afresh.
-  void factorize(const std::vector<int>& sliding) {
+  void factorize(const SlipSet& sliding) {
     const int n = net_.dofs();
     fixed_.assign(n, 0);
     if (guess_.size() == 0)
@@ -834,16 +883,16 @@ private:
   bool factored_ = false;       // factor_ holds a factorisation
   bool factor_current_ = false; // ... of the network's present state
   bool stale_ = false;          // the last solve on it was slow: refactorise before the next
-  std::vector<int> factored_slip_;
+  SlipSet factored_slip_;
   Assembly assembly_;
   double diagonal_ = 0.0; // of the fixed DOFs in assembly_.sym
   bool assembled_ = false;
-  std::vector<int> assembled_slip_;
+  SlipSet assembled_slip_;
   std::vector<char> fixed_;
   int floppy_ = 0;
   Eigen::MatrixXd guess_; // the last solution per wall column, where GMRES starts
   int gmres_iterations_ = 0, lu_factorizations_ = 0;
-  std::map<std::pair<std::vector<int>, bool>, Response> cache_;
+  std::deque<std::tuple<SlipSet, bool, Response>> cache_; // stable references
 };
 
 // The box as the walls measure it.
@@ -935,8 +984,6 @@ Increment increments(const Mat6& s, const Vec6& w, bool prestress, const Boundar
   return inc;
 }
 
-// Contacts at the limit that the increment x loads further: the elastic trial shear along the
-// slip direction grows faster than mu dFn. Neutral loading (within rounding) sticks.
 // Relative displacement d of a contact's point (body 1 minus body 2, or minus the wall) for the
 // scaled particle displacements x and the wall displacements w; the contact law acts on it.
 Vec3 contact_displacement(const Network& net, const Contact& c, const Eigen::VectorXd& x,
@@ -949,34 +996,108 @@ Vec3 contact_displacement(const Network& net, const Contact& c, const Eigen::Vec
   return d - point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
 }
 
-std::vector<int> loaded_further(const Network& net, const Eigen::VectorXd& x, double mu) {
-  std::vector<int> out;
-  for (int k : net.at_limit) {
+// The load parameter in (0, 1) at which a contact's elastic trial shear a - l b reaches the
+// Coulomb cap c + l e, given that it is below it at 0 and above it at 1 (one crossing).
+double limit_crossing(const Vec3& a, const Vec3& b, double c, double e) {
+  double below = 0.0, above = 1.0;
+  for (int i = 0; i < 60; ++i) { // bisection to rounding: robust where the quadratic degenerates
+    const double l = 0.5 * (below + above);
+    ((a - l * b).norm() > c + l * e ? above : below) = l;
+  }
+  return 0.5 * (below + above);
+}
+
+// The slip set that the step x implies. A contact at the limit slides for the whole step where x
+// loads it further: the elastic trial shear along the slip direction grows faster than mu dFn
+// (neutral loading, within rounding, sticks). With `within_step` (the finite increments of the
+// followed path) a contact below the limit that the step's elastic trial carries past it slides
+// for the part of the step after it reaches the limit, along its shear there: the step's tangent
+// is then the average of the two laws over the step, as the return mapping of advance_contact
+// has it, instead of sticking for the whole step and sliding only from the next one.
+SlipSet slip_set(const Network& net, const Eigen::VectorXd& x, double mu, bool within_step) {
+  SlipSet out;
+  for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
     const Contact& c = net.contacts[k];
+    if (c.wall >= 0 || c.kt == 0.0 || (!c.at_limit && !within_step))
+      continue;
     const Vec3 d = contact_displacement(net, c, x, Vec6::Zero()); // pair contacts only
-    const double shear_rate = -c.kt * c.shear.normalized().dot(d);
-    const double cap_rate = mu * c.kn * c.normal.dot(d);
-    if (shear_rate - cap_rate > limit_tolerance * (std::abs(shear_rate) + std::abs(cap_rate)))
-      out.push_back(k);
+    const double normal_motion = c.normal.dot(d);
+    if (c.at_limit) {
+      const Vec3 t = c.shear.normalized();
+      const double shear_rate = -c.kt * t.dot(d);
+      const double cap_rate = mu * c.kn * normal_motion;
+      if (shear_rate - cap_rate > limit_tolerance * (std::abs(shear_rate) + std::abs(cap_rate)))
+        out.add(k, 1.0, t);
+      continue;
+    }
+    const Vec3 trial = c.kt * (d - normal_motion * c.normal);
+    const double cap = mu * c.fn, cap_rate = mu * c.kn * normal_motion;
+    if (cap + cap_rate <= 0.0 || (c.shear - trial).norm() <= cap + cap_rate)
+      continue; // sticks through the step (or opens, which advance_contact handles)
+    const double reached = limit_crossing(c.shear, trial, cap, cap_rate);
+    out.add(k, 1.0 - reached, (c.shear - reached * trial).normalized());
   }
   return out;
 }
 
+// Two slip sets that slide the same contacts by the same fractions, within this, give the same
+// tangent to well below the accuracy of the path (a fraction of 1e-4 of one contact's kt).
+constexpr double slip_tolerance = 1e-4;
+
+// The largest difference in sliding fraction between two slip sets (a contact absent from one
+// slides for none of the step there), and between the slip directions of the contacts that both
+// slide for more than the tolerance.
+double slip_difference(const SlipSet& a, const SlipSet& b) {
+  double most = 0.0;
+  std::size_t i = 0, j = 0;
+  while (i < a.size() || j < b.size()) {
+    if (j == b.size() || (i < a.size() && a.contacts[i] < b.contacts[j])) {
+      most = std::max(most, a.fraction[i++]);
+    } else if (i == a.size() || b.contacts[j] < a.contacts[i]) {
+      most = std::max(most, b.fraction[j++]);
+    } else {
+      most = std::max(most, std::abs(a.fraction[i] - b.fraction[j]));
+      if (std::min(a.fraction[i], b.fraction[j]) > slip_tolerance)
+        most = std::max(most, (a.direction[i] - b.direction[j]).norm());
+      ++i, ++j;
+    }
+  }
+  return most;
+}
+
+bool same_slip(const SlipSet& a, const SlipSet& b) {
+  return slip_difference(a, b) <= slip_tolerance;
+}
+
+// The sliding fractions of a path increment converge only linearly (each iteration moves the
+// crossing points of the contacts that reach the limit), and contacts loaded neutrally at the
+// limit can alternate between two sets that differ by one contact. The increment counts as
+// converged when its stress and strain increments change by less than this, relative to the
+// largest of each, from one iteration to the next: ~1e-5 of G0, far below the path's
+// discretisation error.
+constexpr double answer_tolerance = 1e-4;
+
+double answer_change(const Increment& a, const Increment& b) {
+  return std::max((a.stress - b.stress).cwiseAbs().maxCoeff() / b.stress.cwiseAbs().maxCoeff(),
+                  (a.strain - b.strain).cwiseAbs().maxCoeff() / b.strain.cwiseAbs().maxCoeff());
+}
+
 struct LoadAnswer {
   Increment no_slip, answer;
-  std::vector<int> sliding;
+  SlipSet sliding;
   int iterations = 0;
   bool converged = true;
   int floppy = 0;
 };
 
-// Iterates the sliding set of one load case from `start` until it reproduces itself (no_slip is
+// Iterates the slip set of one load case from `start` until it reproduces itself (no_slip is
 // left empty). `walls` and `particles` receive the displacements of the final set.
 LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
-                        double strain, bool prestress, std::vector<int> start, double mu,
+                        double strain, bool prestress, SlipSet start, double mu, bool within_step,
                         Vec6* walls = nullptr, Eigen::VectorXd* particles = nullptr) {
   LoadAnswer p;
-  std::vector<std::vector<int>> seen;
+  Increment previous;
+  std::vector<SlipSet> seen;
   p.sliding = std::move(start);
   for (;; ++p.iterations) {
     const Response& r = solver.response(p.sliding, prestress, load.moving());
@@ -984,16 +1105,19 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
     p.answer = increments(r.walls, w, prestress, b);
     p.floppy = r.floppy;
     Eigen::VectorXd x = r.particles * w;
-    std::vector<int> next = loaded_further(net, x, mu);
+    SlipSet next = slip_set(net, x, mu, within_step);
     if (walls)
       *walls = w;
     if (particles)
       *particles = std::move(x);
-    if (next == p.sliding)
+    if (same_slip(next, p.sliding) ||
+        (within_step && p.iterations > 0 && answer_change(previous, p.answer) <= answer_tolerance))
       return p;
+    previous = p.answer;
     seen.push_back(p.sliding);
     if (p.iterations == max_slip_iterations ||
-        std::find(seen.begin(), seen.end(), next) != seen.end()) {
+        std::find_if(seen.begin(), seen.end(),
+                     [&](const SlipSet& s) { return same_slip(s, next); }) != seen.end()) {
       p.converged = false;
       return p;
     }
@@ -1001,15 +1125,15 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
   }
 }
 
-// The no-slip answer, then the sliding set iterated from `start` (displacements as iterate_slip).
+// The no-slip answer, then the slip set iterated from `start` (displacements as iterate_slip).
 LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
-                      double strain, bool prestress, std::vector<int> start, double mu,
+                      double strain, bool prestress, SlipSet start, double mu,
                       Vec6* walls = nullptr, Eigen::VectorXd* particles = nullptr) {
-  const Response& plain = solver.response({}, prestress, all_walls);
+  const Response& plain = solver.response(SlipSet{}, prestress, all_walls);
   const Increment no_slip = increments(
       plain.walls, wall_displacements(plain.walls, load, strain, prestress, b), prestress, b);
-  LoadAnswer p =
-      iterate_slip(solver, net, b, load, strain, prestress, std::move(start), mu, walls, particles);
+  LoadAnswer p = iterate_slip(solver, net, b, load, strain, prestress, std::move(start), mu, false,
+                              walls, particles);
   p.no_slip = no_slip;
   return p;
 }
@@ -1078,14 +1202,14 @@ PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, doubl
   std::vector<ProbePoint> curve(1);
   for (int a = 0; a < 3; ++a)
     curve[0].stress[a] = b.stress[a];
-  std::vector<int> sliding;
+  SlipSet sliding;
   // One solver for the whole path: its last factor preconditions the next increment's solves.
   Solver solver(net, material, rotation_locked);
   for (int s = 1; s <= steps; ++s) {
     Vec6 w;
     Eigen::VectorXd x;
     const LoadAnswer p = iterate_slip(solver, net, b, {axis, true}, strain / steps, prestress,
-                                      sliding, material.friction, &w, &x);
+                                      sliding, material.friction, true, &w, &x);
     out.converged = out.converged && p.converged;
     out.max_sliding = std::max(out.max_sliding, p.sliding.size());
     ProbePoint point = curve.back();
@@ -1098,7 +1222,7 @@ PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, doubl
     curve.push_back(point);
     advance_contacts(net, w, x, material);
     solver.network_advanced();
-    sliding = loaded_further(net, x, material.friction); // the next increment starts from it
+    sliding = slip_set(net, x, material.friction, true); // the next increment starts from it
     ++out.increments;
   }
   out.factorizations = solver.factorizations();
@@ -1165,17 +1289,26 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   const double strain = options.strain;
   // The no-slip tangents are shared by every load case: all their columns first, while their
   // factor is the current one.
-  solver.response({}, false, all_walls);
+  solver.response(SlipSet{}, false, all_walls);
   if (options.prestress)
-    solver.response({}, true, all_walls);
+    solver.response(SlipSet{}, true, all_walls);
 
   nlohmann::json report;
+  // The tangents share the solver; the followed paths (jobs) are independent and run after.
+  struct PathJob {
+    int axis;
+    bool prestress;
+    PathAnswer answer;
+  };
+  std::vector<PathJob> jobs;
+  std::map<int, Moduli> tangent, prestress_tangent;
   for (int axis : options.axes) {
     const LoadCase load{axis, true};
     Vec6 w;
     Eigen::VectorXd x;
     const LoadAnswer p = solve_load(solver, net, box, load, strain, false, {}, mu, &w, &x);
     const Moduli m = moduli(p.answer, axis), m0 = moduli(p.no_slip, axis);
+    tangent[axis] = m;
     nlohmann::json j = {{"G0_MPa", m.g0 / 1e6},
                         {"nu0", m.nu0},
                         {"G0_tangent_MPa", m.g0 / 1e6},
@@ -1190,55 +1323,88 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     // (otherwise the tangent is exact up to the Hertz curvature, ~1e-4).
     const int reaching = contacts_reaching_limit(net, w, x, specimen.material);
     j["contacts_reaching_limit"] = reaching;
-    const bool follow = options.path_steps > 0 && reaching > path_threshold * net.pair_contacts;
-    const auto follow_path = [&](bool prestress) {
-      return follow_probe(net, box, axis, strain, options.path_steps, specimen.material,
-                          specimen.rotation_locked, prestress);
-    };
     // The path carries the geometric stiffness of the contact forces, as the dynamic probe does:
     // without it the path of the loose specimens came out 1.6-4 % stiffer than the probe of the
     // same state, with it within 0.7 % (docs/modelling.md). On the tangent it changes dense
-    // specimens by < 0.1 % and would cost an LU instead of a Cholesky factorisation, so there it
-    // is added only with --prestress.
-    Moduli path_moduli = m;
-    if (follow) {
-      const PathAnswer path = follow_path(true);
-      path_moduli = {path.fit.g0, path.fit.nu0};
-      j["G0_MPa"] = path.fit.g0 / 1e6;
-      j["nu0"] = path.fit.nu0;
-      j["G0_secant_MPa"] = path.fit.g0_secant / 1e6;
-      j["nu0_secant"] = path.fit.nu0_secant;
-      j["path_increments"] = path.increments;
-      j["path_max_sliding_contacts"] = path.max_sliding;
-      j["path_converged"] = path.converged;
-      j["path_factorizations"] = path.factorizations;
-      j["path_gmres_iterations"] = path.gmres_iterations;
-      j["path_lu_factorizations"] = path.lu_factorizations;
+    // specimens by < 0.1 % and costs GMRES iterations on top of the Cholesky factor, so there it
+    // is added only with --prestress (which also follows the plain path, for the comparison).
+    if (options.path_steps > 0 && reaching > path_threshold * net.pair_contacts) {
+      jobs.push_back({axis, true, {}});
+      if (options.prestress)
+        jobs.push_back({axis, false, {}});
     }
     if (options.prestress) {
       const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);
       const Moduli mg = moduli(g.answer, axis), mg0 = moduli(g.no_slip, axis);
+      prestress_tangent[axis] = mg;
       j["G0_prestress_tangent_MPa"] = mg.g0 / 1e6;
       j["nu0_prestress_tangent"] = mg.nu0;
       j["prestress_change_tangent"] = mg.g0 / m.g0 - 1.0;
-      // With and without the geometric stiffness: the path (the plain one followed only for
-      // this comparison) where there is one, else the tangent.
-      Moduli prestressed = mg, plain = m;
-      if (follow) {
-        const PathAnswer without = follow_path(false);
-        prestressed = path_moduli;
-        plain = {without.fit.g0, without.fit.nu0};
-        j["G0_path_no_prestress_MPa"] = plain.g0 / 1e6;
-        j["nu0_path_no_prestress"] = plain.nu0;
-      }
-      j["G0_prestress_MPa"] = prestressed.g0 / 1e6;
-      j["nu0_prestress"] = prestressed.nu0;
-      j["prestress_change"] = prestressed.g0 / plain.g0 - 1.0;
       j["G0_prestress_no_slip_MPa"] = mg0.g0 / 1e6;
       j["sliding_contacts_prestress"] = g.sliding.size();
     }
     report[axis_name(axis)] = j;
   }
+
+  // One path per thread, each with a one-thread BLAS: the factorisations of one path keep two
+  // OpenBLAS threads busy only part of the time (the loose AR 2.5 solve spent a third of its CPU
+  // time in the kernel with them), and the paths have nothing to share.
+  const int threads = thread_count();
+  const bool parallel_paths = threads > 1 && jobs.size() > 1;
+  if (parallel_paths)
+    set_blas_thread_count(1);
+  std::vector<std::exception_ptr> failed(jobs.size());
+#pragma omp parallel for schedule(dynamic, 1) if (parallel_paths)
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    try {
+      jobs[i].answer = follow_probe(net, box, jobs[i].axis, strain, options.path_steps,
+                                    specimen.material, specimen.rotation_locked, jobs[i].prestress);
+    } catch (...) {
+      failed[i] = std::current_exception();
+    }
+  }
+  if (parallel_paths)
+    set_blas_thread_count(threads);
+  for (const std::exception_ptr& e : failed)
+    if (e)
+      std::rethrow_exception(e);
+
+  for (const PathJob& job : jobs) {
+    nlohmann::json& j = report[axis_name(job.axis)];
+    const PathAnswer& path = job.answer;
+    const Moduli moduli{path.fit.g0, path.fit.nu0};
+    if (!job.prestress) {
+      // With and without the geometric stiffness, on the path.
+      j["G0_path_no_prestress_MPa"] = moduli.g0 / 1e6;
+      j["nu0_path_no_prestress"] = moduli.nu0;
+      continue;
+    }
+    j["G0_MPa"] = moduli.g0 / 1e6;
+    j["nu0"] = moduli.nu0;
+    j["G0_secant_MPa"] = path.fit.g0_secant / 1e6;
+    j["nu0_secant"] = path.fit.nu0_secant;
+    j["path_increments"] = path.increments;
+    j["path_max_sliding_contacts"] = path.max_sliding;
+    j["path_converged"] = path.converged;
+    j["path_factorizations"] = path.factorizations;
+    j["path_gmres_iterations"] = path.gmres_iterations;
+    j["path_lu_factorizations"] = path.lu_factorizations;
+  }
+  if (options.prestress)
+    for (int axis : options.axes) {
+      // With and without the geometric stiffness: the paths where followed, else the tangents.
+      nlohmann::json& j = report[axis_name(axis)];
+      if (j.contains("path_increments")) {
+        j["G0_prestress_MPa"] = j["G0_MPa"];
+        j["nu0_prestress"] = j["nu0"];
+        j["prestress_change"] =
+            j["G0_MPa"].get<double>() / j["G0_path_no_prestress_MPa"].get<double>() - 1.0;
+      } else {
+        j["G0_prestress_MPa"] = prestress_tangent[axis].g0 / 1e6;
+        j["nu0_prestress"] = prestress_tangent[axis].nu0;
+        j["prestress_change"] = prestress_tangent[axis].g0 / tangent[axis].g0 - 1.0;
+      }
+    }
   if (!options.axes.empty()) {
     const nlohmann::json& first = report[axis_name(options.axes.front())];
     report["axis"] = axis_name(options.axes.front());
@@ -1276,12 +1442,13 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   });
   report["prestress"] = options.prestress;
   report["path_prestress"] = true; // files without it followed the path without (before session 4)
+  report["path_slip_within_step"] = true; // without: contacts slid from the next increment only
   report["rotation_locked"] = specimen.rotation_locked;
   report["contacts"] = net.pair_contacts;
   report["wall_contacts"] = net.contacts.size() - net.pair_contacts;
   report["contacts_at_limit"] = net.at_limit.size();
   report["rattlers_removed"] = net.rattlers;
-  report["floppy_modes"] = solver.response({}, false, all_walls).floppy;
+  report["floppy_modes"] = solver.response(SlipSet{}, false, all_walls).floppy;
   report["dofs"] = net.dofs() + 6;
   report["nonzeros"] = net.pattern.nonZeros();
   report["factor_nonzeros"] = solver.factor_nonzeros();
@@ -1328,7 +1495,7 @@ Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double ski
       k = b.sym + b.nonsym;
       dof.push_back(walls + c.wall);
     } else {
-      const PairBlocks b = pair_blocks(c, 1.0, 1.0, false, prestress, mu);
+      const PairBlocks b = pair_blocks(c, 1.0, 1.0, 0.0, Vec3::Zero(), prestress, mu);
       k = b.sym + b.nonsym;
       for (int i = 0; i < 6; ++i)
         dof.push_back(6 * c.clump2 + i);

@@ -46,7 +46,7 @@ struct StiffnessOptions {
   bool prestress = false;            // also solve with the geometric stiffness of the forces
   std::vector<int> axes = {2, 0, 1}; // triaxial probe axes; the first one is the top-level answer
   double strain = 1e-6;              // prescribed axial strain, compression positive
-  int path_steps = 20;               // increments of the followed probe; 0: the tangent only
+  int path_steps = 5;                // increments of the followed probe; 0: the tangent only
   double skin = 1e-4;                // neighbour-list skin used to find the touching contacts, m
 };
 

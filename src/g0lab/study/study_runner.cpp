@@ -38,14 +38,16 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
          levels.size() == o.gamma_levels.size();
 }
 
-// A stiffness.json of another strain or path (or of a version without the followed path) reruns.
+// A stiffness.json of another strain or path (or of a version whose path lacked the geometric
+// stiffness or the sliding within an increment) reruns.
 // One of another state (the probe has since written probe_start) reruns too.
 bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& options) {
   if (!fs::exists(file))
     return false;
   const nlohmann::json j = io::read_json(file);
   return j.value("state", std::string("specimen")) == linear::stiffness_state(file.parent_path()) &&
-         j.value("path_prestress", false) && j.value("strain", -1.0) == options.strain &&
+         j.value("path_prestress", false) && j.value("path_slip_within_step", false) &&
+         j.value("strain", -1.0) == options.strain &&
          j.value("path_steps", -1) == options.path_steps &&
          j.value("prestress", !options.prestress) == options.prestress &&
          j.value("axes", linear::StiffnessOptions{}.axes) == options.axes;
