@@ -89,5 +89,18 @@ TEST(Gmres, ReportsAnUnconvergedSolveWithItsTrueResidual) {
   EXPECT_GT(r.max_residual, 1e-12);
 }
 
+TEST(Gmres, ASingularMatrixIsNotReportedConverged) {
+  // A zero column: the Krylov space breaks down at once and the least-squares step divides by
+  // zero. The NaN that leaves must not pass the residual test.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(10, 10);
+  a(0, 0) = 0.0;
+  const Eigen::MatrixXd b = Eigen::VectorXd::Unit(10, 0);
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(10, 1);
+  const GmresResult r = gmres([&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd { return a * z; },
+                              [](const Eigen::MatrixXd& z) { return z; }, b, x, {1e-10, 5, 20});
+  EXPECT_FALSE(r.converged);
+  EXPECT_FALSE(r.max_residual <= 1e-10);
+}
+
 } // namespace
 } // namespace g0lab::linear

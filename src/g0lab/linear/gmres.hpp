@@ -60,8 +60,9 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
       if (scale[j] == 0.0)
         continue;
       const double r = residual.col(j).norm() / scale[j];
-      out.max_residual = std::max(out.max_residual, r);
-      if (r > options.tolerance)
+      if (std::isnan(r) || r > out.max_residual)
+        out.max_residual = r; // a NaN (a singular A) stays
+      if (!(r <= options.tolerance))
         open.push_back(j);
     }
     if (open.empty()) {
