@@ -687,7 +687,7 @@ constexpr std::array<int, 6> all_walls{0, 1, 2, 3, 4, 5};
 // Iterative solves of the non-symmetric tangents: the Cholesky factor of a symmetric part is the
 // preconditioner. With the current slip set's own factor GMRES needs a few iterations per sliding
 // contact cluster; a factor from an earlier increment of the path still serves, more slowly.
-constexpr GmresOptions gmres_options{1e-7, 50, 150};
+constexpr GmresOptions gmres_options{1e-6, 50, 150};
 // A solve that needed more block iterations than this refreshes the factor for the next one.
 constexpr int refresh_iterations = 40;
 

@@ -18,7 +18,7 @@
 //   symmetric) is inverted exactly by the Woodbury identity on the Cholesky factor up to 150
 //   sliding contacts; above that, and with the optional geometric (prestress) stiffness, the
 //   whole tangent is solved by GMRES preconditioned with that Cholesky factor (linear/gmres.hpp,
-//   relative true residual 1e-7), and by sparse LU (UMFPACK) only if GMRES fails even on a fresh
+//   relative true residual 1e-6), and by sparse LU (UMFPACK) only if GMRES fails even on a fresh
 //   factor. The floppy modes are those of the symmetric part and stay fixed in the prestressed
 //   solve.
 // - the tangent at vanishing strain misses contacts that are near (not at) the limit and reach it
