@@ -70,6 +70,13 @@ nlohmann::json to_json(const Mat3& m) {
   return {{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}, {m(2, 0), m(2, 1), m(2, 2)}};
 }
 
+nlohmann::json to_json(const LevelResult& fit) {
+  return {{"G0_MPa", fit.g0 / 1e6},
+          {"nu0", fit.nu0},
+          {"G0_secant_MPa", fit.g0_secant / 1e6},
+          {"nu0_secant", fit.nu0_secant}};
+}
+
 nlohmann::json to_json(const StateMeasures& m) {
   const auto cn = [](const CoordinationNumber& c) {
     return nlohmann::json{{"raw", c.raw},

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/protocol/probe.hpp"
 #include "g0lab/protocol/stage.hpp"
 
 #include <filesystem>
@@ -15,6 +16,8 @@ void write_history_csv(const std::vector<HistoryRow>& rows, const std::filesyste
 void write_vtu(const Specimen& specimen, const std::filesystem::path& path);
 nlohmann::json to_json(const StateMeasures& m);
 nlohmann::json to_json(const Mat3& m);
+// G0_MPa, nu0, G0_secant_MPa, nu0_secant of a fitted probe curve (dynamic or followed path).
+nlohmann::json to_json(const LevelResult& fit);
 void write_json(const nlohmann::json& j, const std::filesystem::path& path);
 nlohmann::json read_json(const std::filesystem::path& path);
 

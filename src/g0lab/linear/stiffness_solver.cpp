@@ -1073,8 +1073,8 @@ bool same_slip(const SlipSet& a, const SlipSet& b) {
 // crossing points of the contacts that reach the limit), and contacts loaded neutrally at the
 // limit can alternate between two sets that differ by one contact. The increment counts as
 // converged when its stress and strain increments change by less than this, relative to the
-// largest of each, from one iteration to the next: ~1e-5 of G0, far below the path's
-// discretisation error.
+// largest of each, from one iteration to the next. On the loose 4000-clump AR 2.5 specimen 1e-5
+// instead moved G0 by 6e-5 at 1.4 times the cost, far below the path's discretisation error.
 constexpr double answer_tolerance = 1e-4;
 
 double answer_change(const Increment& a, const Increment& b) {
@@ -1372,17 +1372,13 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   for (const PathJob& job : jobs) {
     nlohmann::json& j = report[axis_name(job.axis)];
     const PathAnswer& path = job.answer;
-    const Moduli moduli{path.fit.g0, path.fit.nu0};
     if (!job.prestress) {
       // With and without the geometric stiffness, on the path.
-      j["G0_path_no_prestress_MPa"] = moduli.g0 / 1e6;
-      j["nu0_path_no_prestress"] = moduli.nu0;
+      j["G0_path_no_prestress_MPa"] = path.fit.g0 / 1e6;
+      j["nu0_path_no_prestress"] = path.fit.nu0;
       continue;
     }
-    j["G0_MPa"] = moduli.g0 / 1e6;
-    j["nu0"] = moduli.nu0;
-    j["G0_secant_MPa"] = path.fit.g0_secant / 1e6;
-    j["nu0_secant"] = path.fit.nu0_secant;
+    j.update(io::to_json(path.fit));
     j["path_increments"] = path.increments;
     j["path_max_sliding_contacts"] = path.max_sliding;
     j["path_converged"] = path.converged;

@@ -100,10 +100,7 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   progress.done();
   const LevelResult& last = r.levels.back();
   j["axis"] = axis_name(o.axis);
-  j["G0_MPa"] = last.g0 / 1e6;
-  j["nu0"] = last.nu0;
-  j["G0_secant_MPa"] = last.g0_secant / 1e6;
-  j["nu0_secant"] = last.nu0_secant;
+  j.update(io::to_json(last));
   j["gamma_final"] = r.curve.back().gamma - r.curve.front().gamma;
   j["strain_rate"] = settings.strain_rate;
   j["sliding_fraction"] = r.max_sliding_fraction;
@@ -130,12 +127,11 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
                  "%.0f %%) with %.0f %% of the contacts sliding: this is not a small-strain "
                  "response; check the specimen's stability or probe to a smaller --gamma\n",
                  100 * deviation, 100 * o.linearity_tolerance, 100 * r.max_sliding_fraction);
-  for (const auto& l : r.levels)
-    j["levels"].push_back({{"gamma", l.gamma},
-                           {"G0_MPa", l.g0 / 1e6},
-                           {"nu0", l.nu0},
-                           {"G0_secant_MPa", l.g0_secant / 1e6},
-                           {"nu0_secant", l.nu0_secant}});
+  for (const auto& l : r.levels) {
+    nlohmann::json level = io::to_json(l);
+    level["gamma"] = l.gamma;
+    j["levels"].push_back(level);
+  }
   if (o.check_rate) {
     ProbeSettings half = settings;
     half.strain_rate *= 0.5;
