@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <numeric>
 #include <random>
 #include <set>
 
@@ -53,6 +55,37 @@ TEST(NeighborList, MatchesBruteForceAndNeverPairsSpheresOfOneClump) {
   const auto expected = brute_force(s, skin);
   EXPECT_GT(brute_force(s, 0.0).size(), 100u); // the case has real contacts
   EXPECT_EQ(listed(list), expected);
+}
+
+// The pair loop's split among threads: contiguous, covering every row once, and equal in work
+// (untouched entry 1, touching entry 8) to within the largest row, which cannot be split.
+TEST(NeighborList, SplitsTheRowsIntoEqualWorkForEachThread) {
+  const Specimen s = random_clumps();
+  NeighborList list(0.1e-3);
+  list.build(s);
+  const auto& sp = s.spheres;
+  const int rows = static_cast<int>(list.row_start.size()) - 1;
+  std::vector<long> work(rows, 0);
+  for (int i = 0; i < rows; ++i)
+    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
+      const int j = list.partner[e];
+      const double touch = sp.radius[i] + sp.radius[j];
+      work[i] += (sp.position[i] - sp.position[j]).squaredNorm() < touch * touch ? 8 : 1;
+    }
+  const long total = std::accumulate(work.begin(), work.end(), 0L);
+  const long largest = *std::max_element(work.begin(), work.end());
+  for (int threads : {1, 2, 3, 5}) {
+    int next = 0;
+    for (int t = 0; t < threads; ++t) {
+      const auto [first, last] = list.thread_rows(t, threads);
+      EXPECT_EQ(first, next) << threads << " threads, thread " << t;
+      EXPECT_LE(first, last);
+      next = last;
+      const long mine = std::accumulate(work.begin() + first, work.begin() + last, 0L);
+      EXPECT_NEAR(mine, total / threads, largest) << threads << " threads, thread " << t;
+    }
+    EXPECT_EQ(next, rows) << threads << " threads";
+  }
 }
 
 TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {

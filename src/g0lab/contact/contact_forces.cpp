@@ -12,13 +12,10 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   const auto& sph = specimen.spheres;
   const int nc = static_cast<int>(clumps.size());
   const int threads = thread_count();
-  // One thread accumulates straight into the clumps (starting from gravity); several go through
-  // per-thread buffers reduced in thread order.
-  const bool direct = threads == 1;
-  if (!direct) {
-    thread_force_.resize(static_cast<std::size_t>(threads) * nc);
-    thread_torque_.resize(static_cast<std::size_t>(threads) * nc);
-  }
+  // Thread 0 accumulates straight into the clumps (starting from gravity); the others go through
+  // per-thread buffers, added in thread order after the loops.
+  thread_force_.resize(static_cast<std::size_t>(threads - 1) * nc);
+  thread_torque_.resize(static_cast<std::size_t>(threads - 1) * nc);
   const double e_star = specimen.material.effective_young();
   const double g_star = specimen.material.effective_shear();
   const double mu = specimen.material.friction;
@@ -34,11 +31,10 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
 #pragma omp parallel reduction(+ : contacts, sliding, wall_contacts)
   {
     const int t = thread_id();
-    Vec3* force =
-        direct ? clumps.force.data() : thread_force_.data() + static_cast<std::size_t>(t) * nc;
-    Vec3* torque =
-        direct ? clumps.torque.data() : thread_torque_.data() + static_cast<std::size_t>(t) * nc;
-    if (direct) {
+    const std::size_t buffer = static_cast<std::size_t>(t - 1) * nc;
+    Vec3* force = t == 0 ? clumps.force.data() : thread_force_.data() + buffer;
+    Vec3* torque = t == 0 ? clumps.torque.data() : thread_torque_.data() + buffer;
+    if (t == 0) {
       for (int c = 0; c < nc; ++c)
         force[c] = clumps.mass[c] * specimen.gravity;
     } else {
@@ -114,19 +110,15 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         local_force_sum += f.norm();
     });
     force_sum[t] = local_force_sum;
-    if (!direct) { // the same branch on every thread
+    if (threads > 1) { // the same branch on every thread
 #pragma omp barrier
-      // Reduce the thread buffers in thread order: same result for the same thread count.
+      // Add the buffers in thread order: the same result for the same thread count.
 #pragma omp for schedule(static)
-      for (int c = 0; c < nc; ++c) {
-        Vec3 f = clumps.mass[c] * specimen.gravity, m = Vec3::Zero();
-        for (int k = 0; k < threads; ++k) {
-          f += thread_force_[static_cast<std::size_t>(k) * nc + c];
-          m += thread_torque_[static_cast<std::size_t>(k) * nc + c];
+      for (int c = 0; c < nc; ++c)
+        for (int k = 0; k < threads - 1; ++k) {
+          clumps.force[c] += thread_force_[static_cast<std::size_t>(k) * nc + c];
+          clumps.torque[c] += thread_torque_[static_cast<std::size_t>(k) * nc + c];
         }
-        clumps.force[c] = f;
-        clumps.torque[c] = m;
-      }
     }
   }
   for (int w = 0; w < 6; ++w) {

@@ -42,6 +42,15 @@ inline void set_thread_count(int threads) {
   set_blas_thread_count(threads);
 }
 
+// Threads of the enclosing parallel region (1 outside one).
+inline int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+
 inline int thread_id() {
 #ifdef _OPENMP
   return omp_get_thread_num();

@@ -51,6 +51,10 @@ struct CellGrid {
   int index(const std::array<int, 3>& c) const { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; }
 };
 
+// Work of a touching entry in units of an untouched one (a distance test): measured on the
+// settled pour-spheres packing, a touching pair cost ~38 ns more than the ~5 ns of a test.
+constexpr int touching_cost = 8;
+
 // Position of j in the sorted range [first, last) of `keys`, or -1.
 int find_sorted(const std::vector<int>& keys, int first, int last, int j) {
   const auto begin = keys.begin() + first, end = keys.begin() + last;
@@ -59,6 +63,20 @@ int find_sorted(const std::vector<int>& keys, int first, int last, int j) {
 }
 
 } // namespace
+
+std::pair<int, int> NeighborList::thread_rows(int thread, int threads) const {
+  const int rows = static_cast<int>(row_start.size()) - 1;
+  if (threads == 1)
+    return {0, rows};
+  const auto first_row = [&](int t) {
+    if (cost_prefix_.size() != row_start.size()) // not built yet: equal rows
+      return static_cast<int>(static_cast<std::int64_t>(rows) * t / threads);
+    const std::int64_t target = cost_prefix_.back() * t / threads;
+    return static_cast<int>(std::lower_bound(cost_prefix_.begin(), cost_prefix_.end(), target) -
+                            cost_prefix_.begin());
+  };
+  return {first_row(thread), thread + 1 == threads ? rows : first_row(thread + 1)};
+}
 
 bool NeighborList::needs_rebuild(const Specimen& specimen) const {
   if (force_rebuild_ || position_at_build_.size() != specimen.spheres.size())
@@ -87,7 +105,7 @@ void NeighborList::build(const Specimen& specimen) {
   // Pass 1: each thread collects the partners of a contiguous block of subspheres.
   const int threads = thread_count();
   std::vector<std::vector<int>> local_partner(threads);
-  std::vector<int> count(n, 0);
+  std::vector<int> count(n, 0), cost(n, 0);
 #pragma omp parallel
   {
     auto& mine = local_partner[thread_id()];
@@ -108,9 +126,12 @@ void NeighborList::build(const Specimen& specimen) {
               const int j = grid.members[m];
               if (j <= i || sph.clump[j] == sph.clump[i])
                 continue; // no intra-clump contacts
-              const double cut = sph.radius[i] + sph.radius[j] + skin_;
-              if ((sph.position[j] - pi_).squaredNorm() < cut * cut)
+              const double contact = sph.radius[i] + sph.radius[j], cut = contact + skin_;
+              const double d2 = (sph.position[j] - pi_).squaredNorm();
+              if (d2 < cut * cut) {
                 mine.push_back(j);
+                cost[i] += d2 < contact * contact ? touching_cost : 1;
+              }
             }
           }
       std::sort(mine.begin() + row_begin, mine.end());
@@ -118,8 +139,11 @@ void NeighborList::build(const Specimen& specimen) {
     }
   }
   std::vector<int> new_start(n + 1, 0);
-  for (int i = 0; i < n; ++i)
+  cost_prefix_.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) {
     new_start[i + 1] = new_start[i] + count[i];
+    cost_prefix_[i + 1] = cost_prefix_[i] + cost[i];
+  }
   std::vector<int> new_partner;
   new_partner.reserve(new_start[n]);
   for (const auto& block : local_partner)

@@ -1,17 +1,17 @@
 // The pair loops, written once and kept apart from the physics: a visitor gets the indices of
-// each listed entry and does the work. The orphaned `omp for` splits the rows among the
-// threads of an enclosing parallel region (or runs serially outside one).
+// each listed entry and does the work. Inside a parallel region each thread takes its share
+// (outside one, the caller does all of it).
 #pragma once
 
+#include "g0lab/core/parallel.hpp"
 #include "g0lab/neighbor/neighbor_list.hpp"
 
 namespace g0lab {
 
 // visit(i, j, entry) for every listed subsphere pair, i < j.
 template <class Visitor> void for_each_pair(const NeighborList& list, Visitor&& visit) {
-  const int rows = static_cast<int>(list.row_start.size()) - 1;
-#pragma omp for schedule(static) nowait
-  for (int i = 0; i < rows; ++i)
+  const auto [first, last] = list.thread_rows(thread_id(), team_size());
+  for (int i = first; i < last; ++i)
     for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e)
       visit(i, list.partner[e], e);
 }
