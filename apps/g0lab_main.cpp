@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   stiffness->add_option("--strain", stiffness_options.strain,
                         "axial strain of the solve (default 1e-6)");
   stiffness->add_option("--path-steps", stiffness_options.path_steps,
-                        "increments in which the triaxial probe is followed (default 20; 0: the "
+                        "increments in which the triaxial probe is followed (default 5; 0: the "
                         "tangent at vanishing strain only)");
   std::vector<std::string> stiffness_axes;
   stiffness

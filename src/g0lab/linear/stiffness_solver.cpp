@@ -506,6 +506,9 @@ public:
   ~CholeskyFactor() {
     if (factor_)
       cholmod_free_factor(&factor_, &common_);
+    for (cholmod_dense** d : {&x_, &y_, &e_})
+      if (*d)
+        cholmod_free_dense(d, &common_);
     cholmod_finish(&common_);
   }
   CholeskyFactor(const CholeskyFactor&) = delete;
@@ -535,21 +538,19 @@ public:
   }
 
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
-    Eigen::MatrixXd rhs = b;
+    // All columns at once (the supernodal solve reads the factor once for them; column by column
+    // took 1.6x as long), into workspace kept across solves: allocating the result afresh per
+    // GMRES iteration cost a page fault per page.
     cholmod_dense d{};
-    d.nrow = d.d = rhs.rows();
-    d.ncol = rhs.cols();
-    d.nzmax = rhs.size();
-    d.x = rhs.data();
+    d.nrow = d.d = b.rows();
+    d.ncol = b.cols();
+    d.nzmax = b.size();
+    d.x = const_cast<double*>(b.data()); // read only
     d.xtype = CHOLMOD_REAL;
     d.dtype = CHOLMOD_DOUBLE;
-    cholmod_dense* out = cholmod_solve(CHOLMOD_A, factor_, &d, &common_);
-    if (!out)
+    if (!cholmod_solve2(CHOLMOD_A, factor_, &d, nullptr, &x_, nullptr, &y_, &e_, &common_))
       throw RunError("stiffness: CHOLMOD solve failed");
-    Eigen::MatrixXd result =
-        Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(out->x), rhs.rows(), rhs.cols());
-    cholmod_free_dense(&out, &common_);
-    return result;
+    return Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x_->x), b.rows(), b.cols());
   }
 
   double nonzeros() const { return common_.lnz; }
@@ -608,6 +609,7 @@ private:
 
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
+  mutable cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr; // cholmod_solve2 workspace
   int factorizations_ = 0;
 };
 
