@@ -48,9 +48,6 @@ constexpr int max_slip_iterations = 30;
 // dense 4000-clump AR 1.5 specimen 2 of 22,000 contacts reached it and the path moved G0 by 0.04 %.
 constexpr double path_threshold = 1e-3;
 constexpr int max_floppy_rounds = 50;
-// Most sliding contacts whose coupling goes through the Woodbury identity (one solve with the
-// Cholesky factor per contact); above it one sparse LU of the whole tangent is cheaper.
-constexpr int max_woodbury = 150;
 // Relative residual of an LU solve above which the tangent counts as singular (a sound solve
 // leaves ~1e-14).
 constexpr double lu_residual_tolerance = 1e-8;
@@ -622,58 +619,6 @@ std::string singular_tangent_message(bool prestress, const std::string& detail) 
                                  "does not show");
 }
 
-// Inverse of the sliding tangent M - U V^T, where M is the factorised symmetric part and each
-// sliding contact adds the rank-one coupling f mu kn (B^T t)(B^T n)^T (normal displacement to shear
-// along t, f its sliding fraction), by the Woodbury identity: exact, with one solve per sliding
-// contact.
-class WoodburyInverse {
-public:
-  WoodburyInverse(const CholeskyFactor& factor, const Network& net, const SlipSet& sliding,
-                  const std::vector<char>& fixed, double mu)
-      : factor_(&factor) {
-    const int m = static_cast<int>(sliding.size());
-    if (m == 0)
-      return;
-    Eigen::MatrixXd u = Eigen::MatrixXd::Zero(net.dofs(), m);
-    std::vector<Eigen::Triplet<double>> entries;
-    for (int j = 0; j < m; ++j) {
-      const Contact& c = net.contacts[sliding.contacts[j]];
-      const int p = net.kept[c.clump1], q = net.kept[c.clump2];
-      Mat3x12 b;
-      b << point_map(c.arm1, net.length[p]), -point_map(c.arm2, net.length[q]);
-      const Eigen::Matrix<double, 12, 1> bt = b.transpose() * sliding.direction[j];
-      const Eigen::Matrix<double, 12, 1> bn = b.transpose() * c.normal;
-      for (int i = 0; i < 12; ++i) {
-        const int d = (i < 6 ? 6 * p : 6 * q - 6) + i;
-        if (fixed[d])
-          continue;
-        u(d, j) = sliding.fraction[j] * mu * c.kn * bt[i];
-        entries.emplace_back(d, j, bn[i]);
-      }
-    }
-    v_.resize(net.dofs(), m);
-    v_.setFromTriplets(entries.begin(), entries.end());
-    z_ = factor.solve(u);
-    const Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(m, m) - v_.transpose() * z_;
-    capacitance_.compute(capacitance);
-    if (capacitance_.rcond() < floppy_tolerance)
-      throw RunError(singular_tangent_message(false, "the Woodbury capacitance is singular"));
-  }
-
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
-    Eigen::MatrixXd y = factor_->solve(b);
-    if (z_.cols() > 0)
-      y += z_ * capacitance_.solve(Eigen::MatrixXd(v_.transpose() * y));
-    return y;
-  }
-
-private:
-  const CholeskyFactor* factor_;
-  Sparse v_;                                         // B^T n per sliding contact
-  Eigen::MatrixXd z_;                                // M^-1 U
-  Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_; // I - V^T M^-1 U
-};
-
 // Response of one tangent to unit wall displacements, column by column as load cases need them:
 // wall stiffness S (generalised wall forces per wall displacement, particles in equilibrium) and
 // the particle DOFs per wall displacement.
@@ -716,13 +661,12 @@ public:
         missing.push_back(w);
     if (missing.empty())
       return r;
-    const bool woodbury = !prestress && sliding.size() <= static_cast<std::size_t>(max_woodbury);
-    if (!factored_ || (woodbury && !factor_of(sliding)))
+    if (!factored_)
       factorize(sliding);
     assemble(sliding);
-    const Eigen::MatrixXd x =
-        woodbury ? WoodburyInverse(factor_, net_, sliding, fixed_, mu_).solve(loads(missing))
-                 : solve_nonsymmetric(sliding, prestress, missing);
+    const Eigen::MatrixXd x = sliding.size() == 0 && !prestress && factor_of(sliding)
+                                  ? factor_.solve(loads(missing))
+                                  : solve_nonsymmetric(sliding, prestress, missing);
     r.floppy = floppy_;
     if (r.particles.size() == 0)
       r.particles.setZero(net_.dofs(), 6);

@@ -14,12 +14,10 @@
 //   the PSD stiffness, so fixing them changes no wall force or strain.
 // - contacts at the Coulomb limit slide (kt removed along the slip direction, the shear following
 //   mu dFn) where the solved increment loads them further and stick where it unloads them; the set
-//   is iterated to a fixed point per load case. The sliding coupling (rank one per contact, not
-//   symmetric) is inverted exactly by the Woodbury identity on the Cholesky factor up to 150
-//   sliding contacts; above that, and with the optional geometric (prestress) stiffness, the
-//   whole tangent is solved by GMRES preconditioned with that Cholesky factor (linear/gmres.hpp,
-//   relative true residual 1e-6), and by sparse LU (UMFPACK) only if GMRES fails even on a fresh
-//   factor. The floppy modes are those of the symmetric part and stay fixed in the prestressed
+//   is iterated to a fixed point per load case. A tangent with sliding contacts (their coupling
+//   is not symmetric) or with the optional geometric (prestress) stiffness is solved by GMRES
+//   preconditioned with the Cholesky factor in hand (linear/gmres.hpp, relative true residual
+//   1e-6), and by sparse LU (UMFPACK) only if GMRES fails even on a fresh factor. The floppy modes are those of the symmetric part and stay fixed in the prestressed
 //   solve.
 // - the tangent at vanishing strain misses contacts that are near (not at) the limit and reach it
 //   during a finite probe, so a specimen with many of them (loose, prepared with friction) is
