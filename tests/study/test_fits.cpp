@@ -190,6 +190,27 @@ TEST(StudyFits, RecoversTheLawsOfSyntheticRows) {
   EXPECT_EQ(nu_norm["equation"].get<std::string>().rfind("nu0 = ", 0), 0);
 }
 
+// A specimen that several series share (the base specimen of the shape, density and deposition
+// sweeps) has a row in each, but is one point of the fits across the study.
+TEST(StudyFits, CountsASpecimenSharedBySeriesOnce) {
+  json rows = synthetic_rows();
+  for (const std::string series : {"density", "deposition"}) {
+    json shared = rows[2]; // the dense 200 kPa specimen of the p0 sweep
+    shared["sweep"] = series;
+    rows.push_back(shared);
+  }
+  json off_law = synthetic_row("aspect_ratio", "medium", 500, 300);
+  off_law["G0_MPa"] = 400.0; // off the CN law: it would move the slope if counted twice
+  rows.push_back(off_law);
+  const json once = study_fits(rows);
+  rows.push_back(off_law);
+  const json twice = study_fits(rows);
+  EXPECT_EQ(once["G0norm_vs_cn_particle"]["points"], 12);
+  EXPECT_EQ(once["G0norm_vs_cn_particle"], twice["G0norm_vs_cn_particle"]);
+  EXPECT_EQ(once["nu0_vs_G0norm"], twice["nu0_vs_G0norm"]);
+  EXPECT_EQ(once["G0_vs_p0"]["dense"]["points"], 4);
+}
+
 TEST(StudyFits, FitsEachMeasurementSeparately) {
   json rows = synthetic_rows();
   for (double p : {100.0, 200.0, 500.0, 1000.0})
@@ -217,9 +238,10 @@ TEST(StudyFits, ReportsFitsThatCannotBeMade) {
        {"G0norm_vs_cn_particle", "G0norm_vs_cn_sphere", "nu0_vs_cn_particle", "nu0_vs_G0norm"})
     EXPECT_TRUE(fits[name].contains("error")) << name << ": " << fits[name];
 
-  // Two rows at one pressure: every quantity is available but no x varies.
-  const json same =
+  // Two specimens at one pressure: every quantity is available but no x varies.
+  json same =
       json::array({synthetic_row("p0", "dense", 500, 200), synthetic_row("p0", "dense", 500, 200)});
+  same[1]["specimen"] = "p0-dense-500-seed-2";
   const json fits_same = study_fits(same);
   EXPECT_NE(fits_same["G0_vs_p0"]["dense"]["error"].get<std::string>().find("x values are equal"),
             std::string::npos);

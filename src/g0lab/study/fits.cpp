@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -199,10 +200,25 @@ json g0_vs_p0(const std::vector<const json*>& rows) {
   return result;
 }
 
-json fits_of(const std::vector<const json*>& rows) {
+// One row per specimen (the first): series that share a specimen (the base specimen of the
+// shape, density and deposition sweeps) list it once each, and counting it once per series
+// would weight it in the fits across the study.
+std::vector<const json*> one_per_specimen(const std::vector<const json*>& rows) {
+  std::vector<const json*> unique;
+  std::set<std::string> seen;
+  for (const json* row : rows) {
+    const std::string specimen = text(*row, "specimen", "");
+    if (specimen.empty() || seen.insert(specimen).second)
+      unique.push_back(row);
+  }
+  return unique;
+}
+
+json fits_of(const std::vector<const json*>& all_rows) {
   const std::string norm_units = "G0/p0^(1/3) in MPa/kPa^(1/3)";
   json fits;
-  fits["G0_vs_p0"] = g0_vs_p0(rows);
+  fits["G0_vs_p0"] = g0_vs_p0(all_rows); // the p0 sweep's own rows
+  const std::vector<const json*> rows = one_per_specimen(all_rows);
   fits["G0norm_vs_cn_particle"] =
       linear_json(collect(rows, cn_particle, g0_norm, false), "G0norm_vs_cn_particle",
                   "G0/p0^(1/3)", "CN_particle", norm_units);
