@@ -31,13 +31,14 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
 #pragma omp parallel reduction(+ : contacts, sliding, wall_contacts)
   {
     const int t = thread_id();
-    const std::size_t buffer = static_cast<std::size_t>(t - 1) * nc;
-    Vec3* force = t == 0 ? clumps.force.data() : thread_force_.data() + buffer;
-    Vec3* torque = t == 0 ? clumps.torque.data() : thread_torque_.data() + buffer;
+    Vec3 *force = clumps.force.data(), *torque = clumps.torque.data();
     if (t == 0) {
       for (int c = 0; c < nc; ++c)
         force[c] = clumps.mass[c] * specimen.gravity;
     } else {
+      const std::size_t buffer = static_cast<std::size_t>(t - 1) * nc;
+      force = thread_force_.data() + buffer;
+      torque = thread_torque_.data() + buffer;
       std::fill(force, force + nc, Vec3::Zero());
     }
     std::fill(torque, torque + nc, Vec3::Zero());

@@ -17,8 +17,8 @@
 //   is iterated to a fixed point per load case. A tangent with sliding contacts (their coupling
 //   is not symmetric) or with the optional geometric (prestress) stiffness is solved by GMRES
 //   preconditioned with the Cholesky factor in hand (linear/gmres.hpp, relative true residual
-//   1e-6), and by sparse LU (UMFPACK) only if GMRES fails even on a fresh factor. The floppy modes are those of the symmetric part and stay fixed in the prestressed
-//   solve.
+//   1e-6), and by sparse LU (UMFPACK) only if GMRES fails even on a fresh factor. The floppy
+//   modes are those of the symmetric part and stay fixed in the prestressed solve.
 // - the tangent at vanishing strain misses contacts that are near (not at) the limit and reach it
 //   during a finite probe, so a specimen with many of them (loose, prepared with friction) is
 //   stiffer there than in a dynamic probe to gamma = 1e-6. The triaxial probes are therefore also
