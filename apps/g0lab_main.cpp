@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fmt/format.h>
+#include <malloc.h>
 #include <nlohmann/json.hpp>
 
 namespace {
@@ -28,6 +29,11 @@ void set_threads(int threads) {
 } // namespace
 
 int main(int argc, char** argv) {
+  // The linear solve's GMRES takes and frees blocks of a few MB per iteration; above glibc's
+  // default mmap threshold each one came fresh from the kernel, a page fault per page (2.7 s of
+  // system time on one loose AR 2.5 path). Served from the heap and kept there, they are reused.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"g0lab: small-strain stiffness of granular specimens by DEM"};
   app.require_subcommand(1);
   int threads = 0;

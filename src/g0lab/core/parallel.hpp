@@ -51,6 +51,27 @@ inline int team_size() {
 #endif
 }
 
+// While alive, parallel regions that the calling thread starts run on that thread alone (the
+// setting belongs to the calling thread's data environment, so other threads are untouched).
+class SerialOpenMP {
+public:
+#ifdef _OPENMP
+  SerialOpenMP() : levels_(omp_get_max_active_levels()) {
+    omp_set_max_active_levels(0);
+  }
+  ~SerialOpenMP() {
+    omp_set_max_active_levels(levels_);
+  }
+#endif
+  SerialOpenMP(const SerialOpenMP&) = delete;
+  SerialOpenMP& operator=(const SerialOpenMP&) = delete;
+
+private:
+#ifdef _OPENMP
+  int levels_;
+#endif
+};
+
 inline int thread_id() {
 #ifdef _OPENMP
   return omp_get_thread_num();

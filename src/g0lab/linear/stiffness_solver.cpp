@@ -20,6 +20,7 @@
 #include <exception>
 #include <fmt/format.h>
 #include <map>
+#include <optional>
 #include <tuple>
 
 namespace g0lab::linear {
@@ -560,8 +561,14 @@ private:
     cholmod_sparse a = view(m);
     if (!factor_)
       factor_ = cholmod_analyze(&a, &common_);
-    if (factor_)
+    if (factor_) {
+      // CHOLMOD's own OpenMP loops ask for 4 threads (CHOLMOD_OMP_NUM_THREADS, fixed when Debian
+      // built it) on any machine, and inside a serial region each of them starts its threads
+      // afresh: 35,000 thread starts and 5.8 s of system time on one loose AR 2.5 path. The BLAS
+      // calls carry its parallel work, so its loops run serial.
+      const SerialOpenMP serial;
       cholmod_factorize(&a, factor_, &common_);
+    }
     if (!factor_ || common_.status < CHOLMOD_OK || !factor_->is_super)
       throw RunError(
           fmt::format("stiffness: CHOLMOD factorisation failed (status {})", common_.status));
@@ -619,23 +626,132 @@ std::string singular_tangent_message(bool prestress, const std::string& detail) 
                                  "does not show");
 }
 
-// Response of one tangent to unit wall displacements, column by column as load cases need them:
-// wall stiffness S (generalised wall forces per wall displacement, particles in equilibrium) and
-// the particle DOFs per wall displacement.
+// The box as the walls measure it.
+struct Boundary {
+  std::array<double, 3> length{}, area{}, stress{};
+  std::array<double, 6> inward{};
+};
+
+Boundary boundary(const Specimen& s, const Network& net) {
+  Boundary b;
+  for (int a = 0; a < 3; ++a) {
+    b.length[a] = s.box.length(a);
+    b.area[a] = s.box.area(a);
+    b.stress[a] = 0.5 * (net.wall_force[2 * a] + net.wall_force[2 * a + 1]) / b.area[a];
+  }
+  for (int w = 0; w < 6; ++w)
+    b.inward[w] = s.box.walls[w].inward_sign();
+  return b;
+}
+
+// Triaxial: the axial walls move in by strain * L / 2 each, each lateral pair keeps its stress
+// (lower wall fixed: the assembly may translate freely between two force-controlled walls).
+// Uniaxial: the axial walls move, the other four stay.
+struct LoadCase {
+  int axis;
+  bool triaxial;
+  auto operator<=>(const LoadCase&) const = default;
+};
+
+Vec6 strain_row(int axis, const Boundary& b) {
+  Vec6 r = Vec6::Zero();
+  r[2 * axis] = 1.0 / b.length[axis];
+  r[2 * axis + 1] = -1.0 / b.length[axis];
+  return r;
+}
+
+// The walls' conditions in a load case: the displacements of the walls that are moved or held,
+// and for each free wall (the upper lateral walls of the triaxial probe) its constant-stress
+// condition inward F + prestress_row . w = 0 on its generalised force F and the wall
+// displacements w (the compressive force increment is the stress times the area increment, which
+// counts only with prestress).
+struct WallConditions {
+  Vec6 prescribed = Vec6::Zero(); // zero on the free walls
+  std::vector<int> free;
+  std::vector<Vec6> prestress_row; // per free wall
+};
+
+// `wall_stiffness`: a diagonal entry that is not positive marks a wall without load-bearing
+// contacts, which cannot be held at constant stress.
+WallConditions wall_conditions(const Mat6& wall_stiffness, const LoadCase& load, double strain,
+                               bool prestress, const Boundary& b) {
+  WallConditions c;
+  const double h = 0.5 * strain * b.length[load.axis];
+  for (int w = 0; w < 6; ++w) {
+    const int axis = w / 2;
+    const bool lower = w % 2 == 0;
+    if (axis == load.axis)
+      c.prescribed[w] = lower ? h : -h;
+    if (axis == load.axis || !load.triaxial || lower)
+      continue;
+    if (wall_stiffness(w, w) <= 0.0)
+      throw RunError(fmt::format("stiffness: the {} wall touches no load-bearing clump, so the "
+                                 "constant-stress boundary of the {} probe is undetermined",
+                                 wall_name(w), axis_name(load.axis)));
+    Vec6 row = Vec6::Zero();
+    if (prestress)
+      for (int a = 0; a < 3; ++a)
+        if (a != axis)
+          row += b.stress[axis] * b.area[axis] * strain_row(a, b);
+    c.free.push_back(w);
+    c.prestress_row.push_back(row);
+  }
+  return c;
+}
+
+// The wall displacements of a load case on the condensed wall stiffness s (generalised wall
+// forces s w with the particles in equilibrium).
+Vec6 wall_displacements(const Mat6& s, const WallConditions& c, const Boundary& b) {
+  Mat6 a = Mat6::Identity();
+  Vec6 rhs = c.prescribed;
+  for (std::size_t i = 0; i < c.free.size(); ++i) {
+    const int w = c.free[i];
+    a.row(w) = b.inward[w] * s.row(w) + c.prestress_row[i].transpose();
+  }
+  return a.fullPivLu().solve(rhs);
+}
+
+struct Increment {
+  Vec3 strain, stress; // compression positive
+};
+
+// The increments of the box's strain and stress for the wall displacements w and the generalised
+// wall forces f.
+Increment increments(const Vec6& w, const Vec6& f, bool prestress, const Boundary& b) {
+  Increment inc;
+  for (int a = 0; a < 3; ++a) {
+    inc.strain[a] = strain_row(a, b).dot(w);
+    inc.stress[a] =
+        0.5 * (b.inward[2 * a] * f[2 * a] + b.inward[2 * a + 1] * f[2 * a + 1]) / b.area[a];
+  }
+  // d(F / A) = dF / A - sigma dA / A with dA / A = -(the two other strains).
+  if (prestress)
+    for (int a = 0; a < 3; ++a)
+      inc.stress[a] += b.stress[a] * (inc.strain.sum() - inc.strain[a]);
+  return inc;
+}
+
+// The no-slip tangent's response to unit wall displacements: condensed wall stiffness S
+// (generalised wall forces per wall displacement, particles in equilibrium) and the particle DOFs
+// per wall displacement.
 struct Response {
   Mat6 walls = Mat6::Zero();
   Eigen::MatrixXd particles; // dofs x 6, scaled DOFs
-  std::array<bool, 6> computed{};
   int floppy = 0;
 };
 
-constexpr std::array<int, 6> all_walls{0, 1, 2, 3, 4, 5};
+// One load case solved on one tangent.
+struct CaseSolution {
+  Vec6 walls = Vec6::Zero(), forces = Vec6::Zero(); // wall displacements, generalised forces
+  Eigen::VectorXd particles;                        // scaled DOFs
+  int floppy = 0;
+};
 
 // Iterative solves of the non-symmetric tangents: the Cholesky factor of a symmetric part is the
 // preconditioner. With the current slip set's own factor GMRES needs a few iterations per sliding
 // contact cluster; a factor from an earlier increment of the path still serves, more slowly.
 constexpr GmresOptions gmres_options{1e-6, 50, 150};
-// A solve that needed more block iterations than this refreshes the factor for the next one.
+// A solve that needed more iterations than this refreshes the factor for the next one.
 constexpr int refresh_iterations = 40;
 
 class Solver {
@@ -643,41 +759,97 @@ public:
   Solver(const Network& net, const Material& material, bool rotation_locked)
       : net_(net), mu_(material.friction), rotation_locked_(rotation_locked) {}
 
-  // The network's contacts moved on (an increment of the path): the responses are stale; the
-  // factor stays, as the preconditioner of the next solves.
+  // The network's contacts moved on (an increment of the path): the no-slip response is stale;
+  // the factor stays, as the preconditioner of the next solves, and so do the last solutions, as
+  // the start of the next ones.
   void network_advanced() {
-    cache_.clear();
+    no_slip_.reset();
     assembled_ = false;
     factor_current_ = false;
   }
 
-  // The tangent of slip set `sliding`, with at least the columns of `walls` computed.
-  template <class Walls>
-  const Response& response(const SlipSet& sliding, bool prestress, const Walls& walls) {
-    Response& r = cached(sliding, prestress);
-    std::vector<int> missing;
-    for (int w : walls)
-      if (!r.computed[w])
-        missing.push_back(w);
-    if (missing.empty())
-      return r;
+  // The no-slip tangent's response to every wall, by direct solves on its own factor.
+  const Response& no_slip() {
+    if (no_slip_)
+      return *no_slip_;
+    if (!factor_of(SlipSet{}))
+      factorize(SlipSet{});
+    assemble(SlipSet{});
+    Response r;
+    r.particles = factor_.solve(-assembly_.coupling);
+    r.walls = assembly_.walls + assembly_.coupling.transpose() * r.particles;
+    r.floppy = floppy_;
+    return *(no_slip_ = std::move(r));
+  }
+
+  // Load case `load` on the tangent of slip set `sliding` (with the geometric stiffness if
+  // `prestress`). The no-slip tangent comes from no_slip(); every other one is solved in a single
+  // column: the particle DOFs bordered by the free walls' displacements and their constant-stress
+  // conditions, so that each GMRES iteration is one single-column Cholesky solve (7.9 ms on the
+  // loose 4000-clump AR 2.5 specimen, where the four wall columns of a triaxial probe took
+  // 17.4 ms).
+  CaseSolution solve_case(const SlipSet& sliding, bool prestress, const LoadCase& load,
+                          double strain, const Boundary& b) {
     if (!factored_)
       factorize(sliding);
-    assemble(sliding);
-    const Eigen::MatrixXd x = sliding.size() == 0 && !prestress && factor_of(sliding)
-                                  ? factor_.solve(loads(missing))
-                                  : solve_nonsymmetric(sliding, prestress, missing);
-    r.floppy = floppy_;
-    if (r.particles.size() == 0)
-      r.particles.setZero(net_.dofs(), 6);
-    for (std::size_t i = 0; i < missing.size(); ++i) {
-      const int w = missing[i];
-      r.particles.col(w) = x.col(i);
-      guess_.col(w) = x.col(i);
-      r.walls.col(w) = assembly_.walls.col(w) + assembly_.coupling.transpose() * x.col(i);
-      r.computed[w] = true;
+    if (sliding.size() == 0 && !prestress) {
+      const Response& r = no_slip();
+      CaseSolution out;
+      out.walls =
+          wall_displacements(r.walls, wall_conditions(r.walls, load, strain, prestress, b), b);
+      out.forces = r.walls * out.walls;
+      out.particles = r.particles * out.walls;
+      out.floppy = floppy_;
+      return out;
     }
-    return r;
+    if (stale_ && !factor_of(sliding))
+      factorize(sliding);
+    Eigen::VectorXd& v = guess(load, strain, b);
+    for (;;) {
+      assemble(sliding);
+      const WallConditions c = wall_conditions(assembly_.walls, load, strain, prestress, b);
+      const Bordered system = bordered(sliding, prestress, c, b);
+      const int n = net_.dofs(), m = static_cast<int>(c.free.size());
+      const auto apply = [&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd {
+        Eigen::MatrixXd out(n + m, z.cols());
+        out.topRows(n) = system.k * z.topRows(n) + system.free_coupling * z.bottomRows(m);
+        out.bottomRows(m) = system.d * z.topRows(n) + system.e * z.bottomRows(m);
+        return out;
+      };
+      // Block elimination of the free walls on the factor: M = [S C_F; D E] is inverted with
+      // S^-1 and the Schur complement E - D S^-1 C_F.
+      const Eigen::MatrixXd z_free = solved_coupling_(Eigen::all, c.free);
+      const Eigen::MatrixXd schur = system.e - system.d * z_free;
+      const Eigen::FullPivLU<Eigen::MatrixXd> schur_lu(schur);
+      const auto precondition = [&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd {
+        Eigen::MatrixXd out(n + m, z.cols());
+        out.topRows(n) = factor_.solve(z.topRows(n));
+        if (m > 0) {
+          out.bottomRows(m) = schur_lu.solve(z.bottomRows(m) - system.d * out.topRows(n));
+          out.topRows(n) -= z_free * out.bottomRows(m);
+        }
+        return out;
+      };
+      Eigen::MatrixXd x = v;
+      const GmresResult g = gmres(apply, precondition, system.rhs, x, gmres_options);
+      gmres_iterations_ += g.iterations;
+      if (g.converged)
+        stale_ = g.iterations > refresh_iterations;
+      else if (factor_of(sliding))
+        x = solve_lu(system, prestress);
+      if (g.converged || factor_of(sliding)) {
+        v = x.col(0);
+        CaseSolution out;
+        out.walls = c.prescribed;
+        for (int i = 0; i < m; ++i)
+          out.walls[c.free[i]] = v[n + i];
+        out.particles = v.head(n);
+        out.forces = assembly_.walls * out.walls + assembly_.coupling.transpose() * out.particles;
+        out.floppy = floppy_;
+        return out;
+      }
+      factorize(sliding);
+    }
   }
 
   int factorizations() const { return factor_.factorizations(); }
@@ -686,73 +858,86 @@ public:
   int lu_factorizations() const { return lu_factorizations_; }
 
 private:
-  SlipWeights weights(const SlipSet& sliding) const {
-    return SlipWeights(net_.contacts.size(), sliding);
+  // A load case's bordered system [K C_F; D E] [x; w_F] = rhs: K the whole particle tangent, C_F
+  // the particle-wall coupling of the free walls, D and E their constant-stress rows.
+  struct Bordered {
+    Sparse k;
+    Eigen::MatrixXd free_coupling, d, e;
+    Eigen::VectorXd rhs;
+  };
+
+  Bordered bordered(const SlipSet& sliding, bool prestress, const WallConditions& c,
+                    const Boundary& b) const {
+    const int n = net_.dofs(), m = static_cast<int>(c.free.size());
+    Bordered s{tangent(sliding, prestress), assembly_.coupling(Eigen::all, c.free),
+               Eigen::MatrixXd(m, n), Eigen::MatrixXd(m, m), Eigen::VectorXd(n + m)};
+    s.rhs.head(n) = -assembly_.coupling * c.prescribed;
+    for (int i = 0; i < m; ++i) {
+      const int w = c.free[i];
+      const Vec6 row = b.inward[w] * assembly_.walls.row(w).transpose() + c.prestress_row[i];
+      s.d.row(i) = b.inward[w] * s.free_coupling.col(i).transpose();
+      for (int j = 0; j < m; ++j)
+        s.e(i, j) = row[c.free[j]];
+      s.rhs[n + i] = -row.dot(c.prescribed);
+    }
+    return s;
   }
 
-  Response& cached(const SlipSet& sliding, bool prestress) {
-    for (auto& [set, pre, response] : cache_)
-      if (pre == prestress && set == sliding)
-        return response;
-    return std::get<2>(cache_.emplace_back(sliding, prestress, Response{}));
+  // Where GMRES starts for `load`: its last solution on this solver, else the no-slip one.
+  Eigen::VectorXd& guess(const LoadCase& load, double strain, const Boundary& b) {
+    const auto found = guesses_.find(load);
+    if (found != guesses_.end())
+      return found->second;
+    const Response& r = no_slip();
+    const WallConditions c = wall_conditions(r.walls, load, strain, false, b);
+    const Vec6 w = wall_displacements(r.walls, c, b);
+    Eigen::VectorXd v(net_.dofs() + c.free.size());
+    v.head(net_.dofs()) = r.particles * w;
+    for (std::size_t i = 0; i < c.free.size(); ++i)
+      v[net_.dofs() + i] = w[c.free[i]];
+    return guesses_[load] = std::move(v);
   }
 
   bool factor_of(const SlipSet& sliding) const {
     return factor_current_ && factored_slip_ == sliding;
   }
 
-  // Particle loads of unit displacements of `walls`, one column each.
-  Eigen::MatrixXd loads(const std::vector<int>& walls) const {
-    Eigen::MatrixXd rhs(net_.dofs(), walls.size());
-    for (std::size_t i = 0; i < walls.size(); ++i)
-      rhs.col(i) = -assembly_.coupling.col(walls[i]);
-    return rhs;
-  }
-
-  // The whole tangent of `sliding` (sliding coupling, geometric stiffness), non-symmetric: GMRES
-  // preconditioned by the Cholesky factor in hand, which is refreshed for this slip set if that
-  // does not converge; sparse LU if even the fresh one does not (a near-mechanism of the tangent).
-  Eigen::MatrixXd solve_nonsymmetric(const SlipSet& sliding, bool prestress,
-                                     const std::vector<int>& walls) {
-    if (stale_ && !factor_of(sliding))
-      factorize(sliding);
-    Eigen::MatrixXd x(net_.dofs(), walls.size());
-    for (std::size_t i = 0; i < walls.size(); ++i)
-      x.col(i) = guess_.col(walls[i]);
-    for (;;) {
-      const Sparse k = tangent(sliding, prestress);
-      const Eigen::MatrixXd rhs = loads(walls);
-      const GmresResult g =
-          gmres([&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd { return k * z; },
-                [&](const Eigen::MatrixXd& z) { return factor_.solve(z); }, rhs, x, gmres_options);
-      gmres_iterations_ += g.iterations;
-      if (g.converged) {
-        stale_ = g.iterations > refresh_iterations;
-        return x;
-      }
-      if (factor_of(sliding))
-        return solve_lu(k, rhs, prestress);
-      factorize(sliding);
-    }
-  }
-
   Sparse tangent(const SlipSet& sliding, bool prestress) const {
-    Sparse k = assemble_nonsymmetric(net_, weights(sliding), prestress, mu_);
+    Sparse k =
+        assemble_nonsymmetric(net_, SlipWeights(net_.contacts.size(), sliding), prestress, mu_);
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
         constrain(k, d, 0.0);
     return k + assembly_.sym;
   }
 
-  Eigen::MatrixXd solve_lu(const Sparse& k, const Eigen::MatrixXd& rhs, bool prestress) {
-    Eigen::UmfPackLU<Sparse> lu(k);
+  // A near-mechanism of the tangent that GMRES does not get through even on the slip set's own
+  // factor: sparse LU of the whole bordered matrix.
+  Eigen::VectorXd solve_lu(const Bordered& s, bool prestress) {
+    const int n = net_.dofs(), m = static_cast<int>(s.e.rows());
+    std::vector<Eigen::Triplet<double>> entries;
+    for (int j = 0; j < n; ++j)
+      for (Sparse::InnerIterator it(s.k, j); it; ++it)
+        entries.emplace_back(it.row(), j, it.value());
+    for (int i = 0; i < m; ++i) {
+      for (int d = 0; d < n; ++d)
+        if (s.free_coupling(d, i) != 0.0) {
+          entries.emplace_back(d, n + i, s.free_coupling(d, i));
+          entries.emplace_back(n + i, d, s.d(i, d));
+        }
+      for (int j = 0; j < m; ++j)
+        entries.emplace_back(n + i, n + j, s.e(i, j));
+    }
+    Sparse a(n + m, n + m);
+    a.setFromTriplets(entries.begin(), entries.end());
+    Eigen::UmfPackLU<Sparse> lu(a);
     ++lu_factorizations_;
     if (lu.info() != Eigen::Success)
       throw RunError(singular_tangent_message(
           prestress, fmt::format("UMFPACK status {}", lu.umfpackFactorizeReturncode())));
-    Eigen::MatrixXd x = lu.solve(rhs);
+    Eigen::VectorXd x = lu.solve(s.rhs);
     // UMFPACK flags only exact zero pivots; a near-mechanism shows as a residual.
-    const double residual = (k * x - rhs).norm() / rhs.norm();
+    const double residual = (a * x - s.rhs).norm() / s.rhs.norm();
     if (!(residual < lu_residual_tolerance))
       throw RunError(
           singular_tangent_message(prestress, fmt::format("LU residual {:.2g}", residual)));
@@ -763,7 +948,7 @@ private:
   void assemble(const SlipSet& sliding) {
     if (assembled_ && sliding == assembled_slip_)
       return;
-    assembly_ = assemble_symmetric(net_, weights(sliding), mu_);
+    assembly_ = assemble_symmetric(net_, SlipWeights(net_.contacts.size(), sliding), mu_);
     diagonal_ = assembly_.sym.diagonal().mean();
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
@@ -782,15 +967,14 @@ private:
   void factorize(const SlipSet& sliding) {
     const int n = net_.dofs();
     fixed_.assign(n, 0);
-    if (guess_.size() == 0)
-      guess_.setZero(n, 6);
     floppy_ = 0;
     assembled_ = false;
     assemble(sliding);
     const auto fix = [&](int d) {
       fixed_[d] = 1;
       fix_in_assembly(d);
-      guess_.row(d).setZero();
+      for (auto& [load, v] : guesses_)
+        v[d] = 0.0;
     };
     // Rotation-locked clumps keep their orientation, as the time stepper does.
     const int free_per_clump = rotation_locked_ ? 3 : 6;
@@ -817,6 +1001,8 @@ private:
         ++floppy_;
       }
     }
+    // S^-1 C of every wall, for the block elimination of the free walls in solve_case.
+    solved_coupling_ = factor_.solve(assembly_.coupling);
     factored_ = factor_current_ = true;
     stale_ = false;
     factored_slip_ = sliding;
@@ -830,105 +1016,17 @@ private:
   bool factor_current_ = false; // ... of the network's present state
   bool stale_ = false;          // the last solve on it was slow: refactorise before the next
   SlipSet factored_slip_;
+  Eigen::MatrixXd solved_coupling_; // dofs x 6: the factor applied to the coupling
   Assembly assembly_;
   double diagonal_ = 0.0; // of the fixed DOFs in assembly_.sym
   bool assembled_ = false;
   SlipSet assembled_slip_;
   std::vector<char> fixed_;
   int floppy_ = 0;
-  Eigen::MatrixXd guess_; // the last solution per wall column, where GMRES starts
+  std::optional<Response> no_slip_;
+  std::map<LoadCase, Eigen::VectorXd> guesses_; // the last solution of each load case
   int gmres_iterations_ = 0, lu_factorizations_ = 0;
-  std::deque<std::tuple<SlipSet, bool, Response>> cache_; // stable references
 };
-
-// The box as the walls measure it.
-struct Boundary {
-  std::array<double, 3> length{}, area{}, stress{};
-  std::array<double, 6> inward{};
-};
-
-Boundary boundary(const Specimen& s, const Network& net) {
-  Boundary b;
-  for (int a = 0; a < 3; ++a) {
-    b.length[a] = s.box.length(a);
-    b.area[a] = s.box.area(a);
-    b.stress[a] = 0.5 * (net.wall_force[2 * a] + net.wall_force[2 * a + 1]) / b.area[a];
-  }
-  for (int w = 0; w < 6; ++w)
-    b.inward[w] = s.box.walls[w].inward_sign();
-  return b;
-}
-
-// Triaxial: the axial walls move in by strain * L / 2 each, each lateral pair keeps its stress
-// (lower wall fixed: the assembly may translate freely between two force-controlled walls).
-// Uniaxial: the axial walls move, the other four stay.
-struct LoadCase {
-  int axis;
-  bool triaxial;
-
-  // The walls that move: the axial pair and, in the triaxial probe, the upper lateral walls.
-  std::vector<int> moving() const {
-    std::vector<int> walls{2 * axis, 2 * axis + 1};
-    if (triaxial)
-      for (int b : {(axis + 1) % 3, (axis + 2) % 3})
-        walls.push_back(2 * b + 1);
-    return walls;
-  }
-};
-
-Vec6 strain_row(int axis, const Boundary& b) {
-  Vec6 r = Vec6::Zero();
-  r[2 * axis] = 1.0 / b.length[axis];
-  r[2 * axis + 1] = -1.0 / b.length[axis];
-  return r;
-}
-
-Vec6 wall_displacements(const Mat6& s, const LoadCase& load, double strain, bool prestress,
-                        const Boundary& b) {
-  Mat6 a = Mat6::Zero();
-  Vec6 rhs = Vec6::Zero();
-  const double h = 0.5 * strain * b.length[load.axis];
-  for (int w = 0; w < 6; ++w) {
-    const int axis = w / 2;
-    const bool lower = w % 2 == 0;
-    if (axis == load.axis || !load.triaxial || lower) {
-      a(w, w) = 1.0;
-      if (axis == load.axis)
-        rhs[w] = lower ? h : -h;
-      continue;
-    }
-    if (s(w, w) <= 0.0)
-      throw RunError(fmt::format("stiffness: the {} wall touches no load-bearing clump, so the "
-                                 "constant-stress boundary of the {} probe is undetermined",
-                                 wall_name(w), axis_name(load.axis)));
-    // Compressive force increment = stress x area increment (zero without prestress).
-    a.row(w) = b.inward[w] * s.row(w);
-    if (prestress)
-      for (int c = 0; c < 3; ++c)
-        if (c != axis)
-          a.row(w) += b.stress[axis] * b.area[axis] * strain_row(c, b).transpose();
-  }
-  return a.fullPivLu().solve(rhs);
-}
-
-struct Increment {
-  Vec3 strain, stress; // compression positive
-};
-
-Increment increments(const Mat6& s, const Vec6& w, bool prestress, const Boundary& b) {
-  const Vec6 f = s * w;
-  Increment inc;
-  for (int a = 0; a < 3; ++a) {
-    inc.strain[a] = strain_row(a, b).dot(w);
-    inc.stress[a] =
-        0.5 * (b.inward[2 * a] * f[2 * a] + b.inward[2 * a + 1] * f[2 * a + 1]) / b.area[a];
-  }
-  // d(F / A) = dF / A - sigma dA / A with dA / A = -(the two other strains).
-  if (prestress)
-    for (int a = 0; a < 3; ++a)
-      inc.stress[a] += b.stress[a] * (inc.strain.sum() - inc.strain[a]);
-  return inc;
-}
 
 // Relative displacement d of a contact's point (body 1 minus body 2, or minus the wall) for the
 // scaled particle displacements x and the wall displacements w; the contact law acts on it.
@@ -1046,16 +1144,14 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
   std::vector<SlipSet> seen;
   p.sliding = std::move(start);
   for (;; ++p.iterations) {
-    const Response& r = solver.response(p.sliding, prestress, load.moving());
-    const Vec6 w = wall_displacements(r.walls, load, strain, prestress, b);
-    p.answer = increments(r.walls, w, prestress, b);
-    p.floppy = r.floppy;
-    Eigen::VectorXd x = r.particles * w;
-    SlipSet next = slip_set(net, x, mu, within_step);
+    CaseSolution c = solver.solve_case(p.sliding, prestress, load, strain, b);
+    p.answer = increments(c.walls, c.forces, prestress, b);
+    p.floppy = c.floppy;
+    SlipSet next = slip_set(net, c.particles, mu, within_step);
     if (walls)
-      *walls = w;
+      *walls = c.walls;
     if (particles)
-      *particles = std::move(x);
+      *particles = std::move(c.particles);
     if (same_slip(next, p.sliding) ||
         (within_step && p.iterations > 0 && answer_change(previous, p.answer) <= answer_tolerance))
       return p;
@@ -1075,9 +1171,8 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
 LoadAnswer solve_load(Solver& solver, const Network& net, const Boundary& b, const LoadCase& load,
                       double strain, bool prestress, SlipSet start, double mu,
                       Vec6* walls = nullptr, Eigen::VectorXd* particles = nullptr) {
-  const Response& plain = solver.response(SlipSet{}, prestress, all_walls);
-  const Increment no_slip = increments(
-      plain.walls, wall_displacements(plain.walls, load, strain, prestress, b), prestress, b);
+  const CaseSolution plain = solver.solve_case(SlipSet{}, prestress, load, strain, b);
+  const Increment no_slip = increments(plain.walls, plain.forces, prestress, b);
   LoadAnswer p = iterate_slip(solver, net, b, load, strain, prestress, std::move(start), mu, false,
                               walls, particles);
   p.no_slip = no_slip;
@@ -1235,9 +1330,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   const double strain = options.strain;
   // The no-slip tangents are shared by every load case: all their columns first, while their
   // factor is the current one.
-  solver.response(SlipSet{}, false, all_walls);
-  if (options.prestress)
-    solver.response(SlipSet{}, true, all_walls);
+  solver.no_slip();
 
   nlohmann::json report;
   // The tangents share the solver; the followed paths (jobs) are independent and run after.
@@ -1390,7 +1483,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   report["wall_contacts"] = net.contacts.size() - net.pair_contacts;
   report["contacts_at_limit"] = net.at_limit.size();
   report["rattlers_removed"] = net.rattlers;
-  report["floppy_modes"] = solver.response(SlipSet{}, false, all_walls).floppy;
+  report["floppy_modes"] = solver.no_slip().floppy;
   report["dofs"] = net.dofs() + 6;
   report["nonzeros"] = net.pattern.nonZeros();
   report["factor_nonzeros"] = solver.factor_nonzeros();
