@@ -131,21 +131,19 @@ Mat36 point_map(const Vec3& arm, double length) {
 }
 
 // The contact law's 3x3 tangent on the relative contact displacement d (force on body 1 is
-// -K d), split into a symmetric PSD part (factorised) and the sliding coupling: at the limit the
-// shear follows mu dFn along the slip direction t, and only the stiffness across t stays. A
-// contact that slides for the fraction `slide` of a load step has the average of the sticking and
-// the sliding law over the step.
-void contact_law(const Contact& c, double slide, const Vec3& t, double mu, Mat3& sym,
-                 Mat3& nonsym) {
+// -K d) while the contact sticks.
+Mat3 sticking_law(const Contact& c) {
   const Mat3 nn = c.normal * c.normal.transpose();
-  sym = c.kn * nn;
-  nonsym.setZero();
-  if (c.kt == 0.0)
-    return;
-  sym += c.kt * (Mat3::Identity() - nn);
-  if (slide == 0.0)
-    return;
-  sym -= slide * c.kt * t * t.transpose();
+  return c.kn * nn + c.kt * (Mat3::Identity() - nn);
+}
+
+// What sliding changes in it, split into a symmetric part (factorised with the sticking law) and
+// the coupling: at the limit the shear follows mu dFn along the slip direction t, and only the
+// stiffness across t stays. A contact that slides for the fraction `slide` of a load step has the
+// average of the sticking and the sliding law over the step.
+void sliding_change(const Contact& c, double slide, const Vec3& t, double mu, Mat3& sym,
+                    Mat3& nonsym) {
+  sym = -slide * c.kt * t * t.transpose();
   nonsym = -slide * mu * c.kn * t * c.normal.transpose();
 }
 
@@ -182,21 +180,33 @@ struct WallBlocks {
   Mat7 sym, nonsym; // DOFs: the clump's six, then the wall's
 };
 
-// lengths l1, l2 scale the rotations (theta' = l theta) so that all entries are in N/m.
-PairBlocks pair_blocks(const Contact& c, double l1, double l2, double slide, const Vec3& t,
-                       bool prestress, double mu) {
-  Mat3 ks, kn;
-  contact_law(c, slide, t, mu, ks, kn);
+// The relative contact displacement of a pair on the scaled DOFs (u1, l1 theta1, u2, l2 theta2):
+// the lengths l1, l2 scale the rotations so that all entries of the blocks are in N/m.
+Mat3x12 pair_map(const Contact& c, double l1, double l2) {
   Mat3x12 b;
   b << point_map(c.arm1, l1), -point_map(c.arm2, l2);
-  PairBlocks out{b.transpose() * ks * b, b.transpose() * kn * b};
-  if (prestress) {
-    Eigen::Matrix<double, 12, 1> s = Eigen::Matrix<double, 12, 1>::Ones();
-    s.segment<3>(3).setConstant(1.0 / l1);
-    s.segment<3>(9).setConstant(1.0 / l2);
-    out.nonsym += s.asDiagonal() * pair_geometric(c) * s.asDiagonal();
-  }
-  return out;
+  return b;
+}
+
+Mat12 pair_sticking(const Contact& c, double l1, double l2) {
+  const Mat3x12 b = pair_map(c, l1, l2);
+  return b.transpose() * sticking_law(c) * b;
+}
+
+PairBlocks pair_sliding(const Contact& c, double l1, double l2, double slide, const Vec3& t,
+                        double mu) {
+  Mat3 sym, nonsym;
+  sliding_change(c, slide, t, mu, sym, nonsym);
+  const Mat3x12 b = pair_map(c, l1, l2);
+  return {b.transpose() * sym * b, b.transpose() * nonsym * b};
+}
+
+// The geometric stiffness of a pair on the scaled DOFs.
+Mat12 pair_prestress(const Contact& c, double l1, double l2) {
+  Eigen::Matrix<double, 12, 1> s = Eigen::Matrix<double, 12, 1>::Ones();
+  s.segment<3>(3).setConstant(1.0 / l1);
+  s.segment<3>(9).setConstant(1.0 / l2);
+  return s.asDiagonal() * pair_geometric(c) * s.asDiagonal();
 }
 
 WallBlocks wall_blocks(const Contact& c, double l1, bool prestress) {
@@ -226,20 +236,6 @@ struct SlipSet {
   }
   bool operator==(const SlipSet& o) const {
     return contacts == o.contacts && fraction == o.fraction && direction == o.direction;
-  }
-};
-
-// Per network contact: the fraction of the step it slides for, and its slip direction.
-struct SlipWeights {
-  std::vector<double> fraction;
-  std::vector<Vec3> direction;
-
-  SlipWeights(std::size_t contacts, const SlipSet& set)
-      : fraction(contacts, 0.0), direction(contacts, Vec3::Zero()) {
-    for (std::size_t i = 0; i < set.size(); ++i) {
-      fraction[set.contacts[i]] = set.fraction[i];
-      direction[set.contacts[i]] = set.direction[i];
-    }
   }
 };
 
@@ -396,7 +392,7 @@ template <class Blocks> void scatter(const Network& net, int k, const Blocks& bl
   add_block(m, net.block_start[id[3]], blocks.template block<6, 6>(6, 6));
 }
 
-// The factorised part of one slip set: symmetric particle matrix, particle-wall coupling
+// The symmetric part of a tangent (factorised): particle matrix, particle-wall coupling
 // (symmetric: walls see only kn) and the wall block.
 struct Assembly {
   Sparse sym;
@@ -404,7 +400,8 @@ struct Assembly {
   Mat6 walls = Mat6::Zero();
 };
 
-Assembly assemble_symmetric(const Network& net, const SlipWeights& slip, double mu) {
+// The sticking law of every contact: the tangent with no slip and no prestress.
+Assembly assemble_sticking(const Network& net) {
   Assembly a{net.pattern, Eigen::MatrixXd::Zero(net.dofs(), 6)};
   for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
     const Contact& c = net.contacts[k];
@@ -416,38 +413,45 @@ Assembly assemble_symmetric(const Network& net, const SlipWeights& slip, double 
       a.walls(c.wall, c.wall) += b(6, 6);
       continue;
     }
-    const int q = net.kept[c.clump2];
-    scatter(
-        net, k,
-        pair_blocks(c, net.length[p], net.length[q], slip.fraction[k], slip.direction[k], false, mu)
-            .sym,
-        a.sym);
+    scatter(net, k, pair_sticking(c, net.length[p], net.length[net.kept[c.clump2]]), a.sym);
   }
   return a;
 }
 
-// The rest of the tangent: the sliding coupling and, with prestress, the geometric stiffness.
-Sparse assemble_nonsymmetric(const Network& net, const SlipWeights& slip, bool prestress,
-                             double mu) {
+// The geometric stiffness of every contact's force (on the particle DOFs: the walls' normals stay).
+Sparse assemble_geometric(const Network& net) {
   Sparse m = net.pattern;
   for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
     const Contact& c = net.contacts[k];
     const int p = net.kept[c.clump1];
-    if (c.wall >= 0) {
-      if (prestress)
-        scatter(net, k, wall_blocks(c, net.length[p], true).nonsym, m);
-      continue;
-    }
-    if (slip.fraction[k] == 0.0 && !prestress)
-      continue;
-    const int q = net.kept[c.clump2];
-    scatter(net, k,
-            pair_blocks(c, net.length[p], net.length[q], slip.fraction[k], slip.direction[k],
-                        prestress, mu)
-                .nonsym,
-            m);
+    if (c.wall >= 0)
+      scatter(net, k, wall_blocks(c, net.length[p], true).nonsym, m);
+    else
+      scatter(net, k, pair_prestress(c, net.length[p], net.length[net.kept[c.clump2]]), m);
   }
   return m;
+}
+
+// Adds what the sliding contacts change: the symmetric part into sym, the coupling into nonsym.
+void add_sliding(const Network& net, const SlipSet& sliding, double mu, Sparse* sym,
+                 Sparse* nonsym) {
+  for (std::size_t i = 0; i < sliding.size(); ++i) {
+    const int k = sliding.contacts[i];
+    const Contact& c = net.contacts[k];
+    const PairBlocks b =
+        pair_sliding(c, net.length[net.kept[c.clump1]], net.length[net.kept[c.clump2]],
+                     sliding.fraction[i], sliding.direction[i], mu);
+    if (sym)
+      scatter(net, k, b.sym, *sym);
+    if (nonsym)
+      scatter(net, k, b.nonsym, *nonsym);
+  }
+}
+
+// to += from, both on the network's pattern.
+void add_values(Sparse& to, const Sparse& from) {
+  Eigen::Map<Eigen::VectorXd>(to.valuePtr(), to.nonZeros()) +=
+      Eigen::Map<const Eigen::VectorXd>(from.valuePtr(), from.nonZeros());
 }
 
 // Fixes DOF d at zero: its row and column are cleared and, in the factorised matrix, its diagonal
@@ -764,6 +768,8 @@ public:
   // the start of the next ones.
   void network_advanced() {
     no_slip_.reset();
+    sticking_.reset();
+    geometric_.reset();
     assembled_ = false;
     factor_current_ = false;
   }
@@ -867,7 +873,7 @@ private:
   };
 
   Bordered bordered(const SlipSet& sliding, bool prestress, const WallConditions& c,
-                    const Boundary& b) const {
+                    const Boundary& b) {
     const int n = net_.dofs(), m = static_cast<int>(c.free.size());
     Bordered s{tangent(sliding, prestress), assembly_.coupling(Eigen::all, c.free),
                Eigen::MatrixXd(m, n), Eigen::MatrixXd(m, m), Eigen::VectorXd(n + m)};
@@ -902,13 +908,27 @@ private:
     return factor_current_ && factored_slip_ == sliding;
   }
 
-  Sparse tangent(const SlipSet& sliding, bool prestress) const {
-    Sparse k =
-        assemble_nonsymmetric(net_, SlipWeights(net_.contacts.size(), sliding), prestress, mu_);
+  // The whole tangent of `sliding` (after assemble(sliding)), fixed DOFs constrained.
+  Sparse tangent(const SlipSet& sliding, bool prestress) {
+    Sparse k = prestress ? geometric() : net_.pattern;
+    add_sliding(net_, sliding, mu_, nullptr, &k);
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
         constrain(k, d, 0.0);
-    return k + assembly_.sym;
+    add_values(k, assembly_.sym);
+    return k;
+  }
+
+  // The parts of the present state's tangent that no slip set changes, assembled once per state.
+  const Assembly& sticking() {
+    if (!sticking_)
+      sticking_ = assemble_sticking(net_);
+    return *sticking_;
+  }
+  const Sparse& geometric() {
+    if (!geometric_)
+      geometric_ = assemble_geometric(net_);
+    return *geometric_;
   }
 
   // A near-mechanism of the tangent that GMRES does not get through even on the slip set's own
@@ -948,7 +968,8 @@ private:
   void assemble(const SlipSet& sliding) {
     if (assembled_ && sliding == assembled_slip_)
       return;
-    assembly_ = assemble_symmetric(net_, SlipWeights(net_.contacts.size(), sliding), mu_);
+    assembly_ = sticking();
+    add_sliding(net_, sliding, mu_, &assembly_.sym, nullptr);
     diagonal_ = assembly_.sym.diagonal().mean();
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
@@ -1024,6 +1045,8 @@ private:
   std::vector<char> fixed_;
   int floppy_ = 0;
   std::optional<Response> no_slip_;
+  std::optional<Assembly> sticking_;
+  std::optional<Sparse> geometric_;
   std::map<LoadCase, Eigen::VectorXd> guesses_; // the last solution of each load case
   int gmres_iterations_ = 0, lu_factorizations_ = 0;
 };
@@ -1385,25 +1408,31 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     report[axis_name(axis)] = j;
   }
 
-  // One path per thread, each with a one-thread BLAS: the factorisations of one path keep two
-  // OpenBLAS threads busy only part of the time (the loose AR 2.5 solve spent a third of its CPU
-  // time in the kernel with them), and the paths have nothing to share.
+  // Whole rounds of paths run one per thread, each with a one-thread BLAS: the factorisations of
+  // one path keep two OpenBLAS threads busy only part of the time (the loose AR 2.5 solve spent a
+  // third of its CPU time in the kernel with them), and the paths have nothing to share. A last,
+  // partial round (the third path of three on two cores) runs alone with every thread in its BLAS,
+  // which solves one path 1.3 times as fast as one thread.
   const int threads = thread_count();
-  const bool parallel_paths = threads > 1 && jobs.size() > 1;
-  if (parallel_paths)
-    set_blas_thread_count(1);
+  const std::size_t in_rounds = threads > 1 ? jobs.size() / threads * threads : 0;
   std::vector<std::exception_ptr> failed(jobs.size());
-#pragma omp parallel for schedule(dynamic, 1) if (parallel_paths)
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
+  const auto follow = [&](std::size_t i) {
     try {
       jobs[i].answer = follow_probe(net, box, jobs[i].axis, strain, options.path_steps,
                                     specimen.material, specimen.rotation_locked, jobs[i].prestress);
     } catch (...) {
       failed[i] = std::current_exception();
     }
-  }
-  if (parallel_paths)
+  };
+  if (in_rounds > 0)
+    set_blas_thread_count(1);
+#pragma omp parallel for schedule(dynamic, 1) if (in_rounds > 0)
+  for (std::size_t i = 0; i < in_rounds; ++i)
+    follow(i);
+  if (in_rounds > 0)
     set_blas_thread_count(threads);
+  for (std::size_t i = in_rounds; i < jobs.size(); ++i)
+    follow(i);
   for (const std::exception_ptr& e : failed)
     if (e)
       std::rethrow_exception(e);
@@ -1517,7 +1546,6 @@ void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOpti
 }
 
 Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double skin, bool prestress) {
-  const double mu = specimen.material.friction;
   const int walls = 6 * static_cast<int>(specimen.clumps.size());
   std::vector<Eigen::Triplet<double>> entries;
   for (const Contact& c : gather_contacts(specimen, skin)) {
@@ -1530,8 +1558,9 @@ Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double ski
       k = b.sym + b.nonsym;
       dof.push_back(walls + c.wall);
     } else {
-      const PairBlocks b = pair_blocks(c, 1.0, 1.0, 0.0, Vec3::Zero(), prestress, mu);
-      k = b.sym + b.nonsym;
+      k = pair_sticking(c, 1.0, 1.0);
+      if (prestress)
+        k += pair_prestress(c, 1.0, 1.0);
       for (int i = 0; i < 6; ++i)
         dof.push_back(6 * c.clump2 + i);
     }
