@@ -67,11 +67,17 @@ def orientation(row):
 
 
 def g0_cell(row):
-    """G0 with a mark where the probe flagged the response as not small-strain."""
+    """G0 with a mark where the probe flagged the response as not small-strain, or where the
+    linear solve's sliding set did not settle."""
     value = num(row, "G0_MPa")
     if value is None:
         return MISSING
-    return f"{value:.1f}" + (" (not small-strain)" if row.get("small_strain") is False else "")
+    marks = []
+    if row.get("small_strain") is False:
+        marks.append("not small-strain")
+    if row.get("slip_converged") is False:
+        marks.append("sliding set not settled")
+    return f"{value:.1f}" + "".join(f" ({m})" for m in marks)
 
 
 def text(key):

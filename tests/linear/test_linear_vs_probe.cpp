@@ -64,6 +64,7 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
     const auto& z = c.linear["z"];
     EXPECT_GT(z["contacts_reaching_limit"].get<int>(), 0) << seed; // the case the path is for
     EXPECT_EQ(z["path_increments"], linear::StiffnessOptions{}.path_steps) << seed;
+    EXPECT_TRUE(c.linear["slip_converged"].get<bool>()) << seed; // every increment settled
     EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02) << seed;
     ratio_sum += c.dynamic.g0 / (z["G0_MPa"].get<double>() * 1e6);
   }

@@ -80,6 +80,8 @@ def synthetic_rows():
     # response as not small-strain.
     rows[0]["nu0"] = -0.01
     rows[0]["small_strain"] = False
+    # A linear solve whose sliding set did not settle on a path increment.
+    rows[-1]["slip_converged"] = False
     return rows
 
 
@@ -176,6 +178,11 @@ class FullStudy(unittest.TestCase):
         flagged = [line for line in lines if "(not small-strain)" in line]
         self.assertEqual(len(flagged), 1)
         self.assertTrue(flagged[0].startswith(f"| {self.results['rows'][0]['specimen']} |"))
+        unsettled = [line for line in lines if "(sliding set not settled)" in line]
+        self.assertEqual(len(unsettled), 1)
+        last = self.results["rows"][-1]
+        self.assertTrue(unsettled[0].startswith(
+            f"| {last['specimen']} | {last['series']} | {last['measurement']} |"))
         for name in FIGURES:
             self.assertIn(f"(figures/{name}.png)", self.md)
 

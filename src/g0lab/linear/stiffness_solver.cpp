@@ -1154,6 +1154,7 @@ struct LoadAnswer {
   SlipSet sliding;
   int iterations = 0;
   bool converged = true;
+  double change = 0.0; // of the answer in the last iteration (answer_change)
   int floppy = 0;
 };
 
@@ -1175,8 +1176,9 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
       *walls = c.walls;
     if (particles)
       *particles = std::move(c.particles);
+    p.change = p.iterations > 0 ? answer_change(previous, p.answer) : 0.0;
     if (same_slip(next, p.sliding) ||
-        (within_step && p.iterations > 0 && answer_change(previous, p.answer) <= answer_tolerance))
+        (within_step && p.iterations > 0 && p.change <= answer_tolerance))
       return p;
     previous = p.answer;
     seen.push_back(p.sliding);
@@ -1252,6 +1254,7 @@ struct PathAnswer {
   std::size_t max_sliding = 0; // largest sliding set of an increment
   int increments = 0;
   bool converged = true;
+  double unconverged_change = 0.0; // the largest last answer change of an unconverged increment
   int factorizations = 0, gmres_iterations = 0, lu_factorizations = 0; // its cost
 };
 
@@ -1275,6 +1278,8 @@ PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, doubl
     const LoadAnswer p = iterate_slip(solver, net, b, {axis, true}, strain / steps, prestress,
                                       sliding, material.friction, true, &w, &x);
     out.converged = out.converged && p.converged;
+    if (!p.converged)
+      out.unconverged_change = std::max(out.unconverged_change, p.change);
     out.max_sliding = std::max(out.max_sliding, p.sliding.size());
     ProbePoint point = curve.back();
     for (int a = 0; a < 3; ++a) {
@@ -1450,6 +1455,8 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     j["path_increments"] = path.increments;
     j["path_max_sliding_contacts"] = path.max_sliding;
     j["path_converged"] = path.converged;
+    if (!path.converged)
+      j["path_unconverged_change"] = path.unconverged_change;
     j["path_factorizations"] = path.factorizations;
     j["path_gmres_iterations"] = path.gmres_iterations;
     j["path_lu_factorizations"] = path.lu_factorizations;
@@ -1501,6 +1508,10 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   report["strain"] = strain;
   report["path_steps"] = options.path_steps;
   report["axes"] = options.axes;
+  report["slip_converged"] = std::all_of(options.axes.begin(), options.axes.end(), [&](int a) {
+    const nlohmann::json& j = report[axis_name(a)];
+    return j["slip_converged"].get<bool>() && j.value("path_converged", true);
+  });
   report["path_followed"] = std::any_of(options.axes.begin(), options.axes.end(), [&](int a) {
     return report[axis_name(a)].contains("path_increments");
   });
@@ -1543,6 +1554,24 @@ void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOpti
              moduli, report["dofs"].get<int>(), report["rattlers_removed"].get<int>(),
              report["floppy_modes"].get<int>(), report["solve_time_s"].get<double>(),
              (dir / "stiffness.json").string());
+  std::fflush(stdout); // the warnings below follow the line they qualify
+  for (int axis : options.axes) {
+    const auto& j = report[axis_name(axis)];
+    if (!j["slip_converged"].get<bool>())
+      fmt::print(stderr,
+                 "g0lab: warning: {}: the sliding set of the {} tangent alternates between two "
+                 "sets without settling; its G0_tangent_MPa is that of the last one\n",
+                 dir.string(), axis_name(axis));
+    if (!j.value("path_converged", true))
+      fmt::print(stderr,
+                 "g0lab: warning: {}: along {}, the sliding set of a path increment did not "
+                 "settle in {} iterations (its stress and strain increments still changed by "
+                 "{:.1e} between iterations; settled is below {:.0e}): G0 {:.2f} MPa carries "
+                 "that uncertainty\n",
+                 dir.string(), axis_name(axis), max_slip_iterations,
+                 j["path_unconverged_change"].get<double>(), answer_tolerance,
+                 j["G0_MPa"].get<double>());
+  }
 }
 
 Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double skin, bool prestress) {

@@ -131,6 +131,7 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
             row["rate_change"] = r["rate_check"]["relative_change"];
         } else {
           row["state"] = r.value("state", std::string("specimen"));
+          row["slip_converged"] = r.value("slip_converged", true);
           if (r.contains("G0_prestress_MPa")) {
             row["G0_prestress_MPa"] = r["G0_prestress_MPa"];
             row["nu0_prestress"] = r.at("nu0_prestress");
