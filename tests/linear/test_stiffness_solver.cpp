@@ -297,6 +297,40 @@ Specimen frictional_cluster() {
   return s;
 }
 
+// The followed path's Newton step needs the derivative of a contact's law over a step that
+// carries it past the Coulomb cap: the sliding fraction and the slip direction move with the
+// displacement. Checked against central differences of the law itself, and the law against its
+// defining property: at the end of the step the shear along the slip direction is on the cap
+// mu (Fn + kn dn).
+TEST(StiffnessSolver, CrossingStepLawAndItsDerivative) {
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
+  const double kn = 2.0e6, kt = 1.7e6, fn = 0.8, mu = 0.5;
+  // Shear at 80 % of the cap, tilted; the step moves the contact point across and slightly in.
+  const Eigen::Vector3d across = n.cross(Eigen::Vector3d::UnitX()).normalized();
+  const Eigen::Vector3d other = n.cross(across);
+  const Eigen::Vector3d shear = 0.8 * mu * fn * (0.8 * across + 0.6 * other);
+  const Eigen::Vector3d d = -2.0e-7 * across + 0.7e-7 * other + 0.4e-7 * n;
+  const StepLaw law = crossing_step_law(n, kn, kt, fn, shear, mu, d);
+  ASSERT_TRUE(law.crosses);
+  EXPECT_GT(law.sliding_fraction, 0.05);
+  EXPECT_LT(law.sliding_fraction, 0.95);
+  const Eigen::Vector3d end = shear + law.force - law.force.dot(n) * n;
+  EXPECT_NEAR(law.direction.dot(end), mu * (fn + kn * n.dot(d)), 1e-12 * mu * fn);
+  EXPECT_NEAR(law.force.dot(n), -kn * n.dot(d), 1e-12 * kn * d.norm());
+
+  Eigen::Matrix3d numeric;
+  const double h = 1e-5 * d.norm();
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(i);
+    numeric.col(i) = (crossing_step_law(n, kn, kt, fn, shear, mu, d + e).force -
+                      crossing_step_law(n, kn, kt, fn, shear, mu, d - e).force) /
+                     (2 * h);
+  }
+  // Central differences are exact for the linear parts and O(h^2) for the rest; the law with its
+  // fraction and direction frozen misses them by 5-60 % of its norm on the specimens of the tests.
+  EXPECT_LT((numeric - law.derivative).norm(), 1e-6 * law.derivative.norm());
+}
+
 TEST(StiffnessSolver, TangentMatchesFiniteDifferencesOfTheForceKernel) {
   const Specimen s = frictional_cluster();
   const int n = static_cast<int>(s.clumps.size());

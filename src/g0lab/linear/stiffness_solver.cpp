@@ -227,12 +227,17 @@ struct SlipSet {
   std::vector<int> contacts; // ascending
   std::vector<double> fraction;
   std::vector<Vec3> direction;
+  // Per contact: how the step's contact law moves with the contact displacement d through the
+  // fraction and the direction (the force on body 1 is -(K + change) d to first order in a change
+  // of d); zero for a contact that slides for the whole step. Not part of the set's identity.
+  std::vector<Mat3> change;
 
   std::size_t size() const { return contacts.size(); }
-  void add(int k, double f, const Vec3& t) {
+  void add(int k, double f, const Vec3& t, const Mat3& law_change = Mat3::Zero()) {
     contacts.push_back(k);
     fraction.push_back(f);
     direction.push_back(t);
+    change.push_back(law_change);
   }
   bool operator==(const SlipSet& o) const {
     return contacts == o.contacts && fraction == o.fraction && direction == o.direction;
@@ -755,6 +760,8 @@ struct CaseSolution {
 // preconditioner. With the current slip set's own factor GMRES needs a few iterations per sliding
 // contact cluster; a factor from an earlier increment of the path still serves, more slowly.
 constexpr GmresOptions gmres_options{1e-6, 50, 150};
+// A Newton step is solved at least to this relative residual of its own right-hand side.
+constexpr double newton_step_tolerance = 0.1;
 // A solve that needed more iterations than this refreshes the factor for the next one.
 constexpr int refresh_iterations = 40;
 
@@ -794,8 +801,13 @@ public:
   // conditions, so that each GMRES iteration is one single-column Cholesky solve (7.9 ms on the
   // loose 4000-clump AR 2.5 specimen, where the four wall columns of a triaxial probe took
   // 17.4 ms).
+  //
+  // `newton`: instead a Newton step from this load case's last solution v on the equations that
+  // v's own slip set `sliding` defines: (A + E) dv = rhs - A v, where E is how the sliding
+  // fractions and directions of the contacts that reach the limit within the step move with v
+  // (SlipSet::change). Plain iteration (v <- A^-1 rhs) converges only linearly in them.
   CaseSolution solve_case(const SlipSet& sliding, bool prestress, const LoadCase& load,
-                          double strain, const Boundary& b) {
+                          double strain, const Boundary& b, bool newton = false) {
     if (!factored_)
       factorize(sliding);
     if (sliding.size() == 0 && !prestress) {
@@ -814,7 +826,7 @@ public:
     for (;;) {
       assemble(sliding);
       const WallConditions c = wall_conditions(assembly_.walls, load, strain, prestress, b);
-      const Bordered system = bordered(sliding, prestress, c, b);
+      Bordered system = bordered(sliding, prestress, c, b);
       const int n = net_.dofs(), m = static_cast<int>(c.free.size());
       const auto apply = [&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd {
         Eigen::MatrixXd out(n + m, z.cols());
@@ -836,15 +848,28 @@ public:
         }
         return out;
       };
+      GmresOptions options = gmres_options;
       Eigen::MatrixXd x = v;
-      const GmresResult g = gmres(apply, precondition, system.rhs, x, gmres_options);
+      if (newton) {
+        // The step's residual needs only the accuracy that the plain solve's answer has.
+        const double norm = system.rhs.norm();
+        system.rhs -= apply(v);
+        options.tolerance = std::clamp(gmres_options.tolerance * norm / system.rhs.norm(),
+                                       gmres_options.tolerance, newton_step_tolerance);
+        add_crossing_changes(sliding, system.k);
+        x.setZero();
+      }
+      const GmresResult g = gmres(apply, precondition, system.rhs, x, options);
       gmres_iterations_ += g.iterations;
       if (g.converged)
         stale_ = g.iterations > refresh_iterations;
       else if (factor_of(sliding))
         x = solve_lu(system, prestress);
       if (g.converged || factor_of(sliding)) {
-        v = x.col(0);
+        if (newton)
+          v += x.col(0);
+        else
+          v = x.col(0);
         CaseSolution out;
         out.walls = c.prescribed;
         for (int i = 0; i < m; ++i)
@@ -929,6 +954,22 @@ private:
     if (!geometric_)
       geometric_ = assemble_geometric(net_);
     return *geometric_;
+  }
+
+  // Adds E of solve_case's Newton step to the particle tangent k.
+  void add_crossing_changes(const SlipSet& sliding, Sparse& k) const {
+    Sparse e = net_.pattern;
+    for (std::size_t i = 0; i < sliding.size(); ++i) {
+      const int contact = sliding.contacts[i];
+      const Contact& c = net_.contacts[contact];
+      const Mat3x12 map =
+          pair_map(c, net_.length[net_.kept[c.clump1]], net_.length[net_.kept[c.clump2]]);
+      scatter(net_, contact, Mat12(map.transpose() * sliding.change[i] * map), e);
+    }
+    for (int d = 0; d < net_.dofs(); ++d)
+      if (fixed_[d])
+        constrain(e, d, 0.0);
+    add_values(k, e);
   }
 
   // A near-mechanism of the tangent that GMRES does not get through even on the slip set's own
@@ -1074,6 +1115,51 @@ double limit_crossing(const Vec3& a, const Vec3& b, double c, double e) {
   return 0.5 * (below + above);
 }
 
+// The derivative of the step's contact law of a contact that reaches the limit within the step at
+// the load parameter `reached` (elastic trial shear `trial`, cap rate `cap_rate`, shear w there):
+// its sliding fraction f = 1 - reached and direction t = w / |w| move with d. The force on body 1
+// is -K(f, t) d with K d = kn n (n.d) + kt P d - f kt t (t.d) - f mu kn t (n.d); with
+// g = kt t.d + mu kn n.d its derivative is -(K + E) with
+//   E = -g t (df/dd)^T - f (g I + kt t d^T) dt/dd,
+// where reached solves |s0 - reached trial| = mu fn + reached cap_rate.
+Mat3 crossing_change(const Contact& c, const Vec3& d, const Vec3& trial, double cap_rate,
+                     double reached, const Vec3& w, double mu) {
+  const Vec3 t = w.normalized();
+  const double speed = t.dot(trial) + cap_rate; // -d(|w| - cap)/d(reached): < 0 at a crossing
+  if (!(std::abs(speed) > limit_tolerance * (trial.norm() + std::abs(cap_rate))))
+    return Mat3::Zero(); // a grazing crossing: no derivative to speak of
+  const Mat3 tangential = Mat3::Identity() - c.normal * c.normal.transpose();
+  const Vec3 reached_d = -reached * (c.kt * t + mu * c.kn * c.normal) / speed;
+  const Mat3 w_d = -trial * reached_d.transpose() - reached * c.kt * tangential;
+  const Mat3 t_d = (Mat3::Identity() - t * t.transpose()) * w_d / w.norm();
+  const double g = c.kt * t.dot(d) + mu * c.kn * c.normal.dot(d);
+  const double f = 1.0 - reached;
+  return g * t * reached_d.transpose() -
+         f * (g * Mat3::Identity() + c.kt * t * d.transpose()) * t_d;
+}
+
+// A contact below the limit that the step's relative displacement d carries past it: the fraction
+// of the step it slides for, its slip direction (its shear where it reaches the limit) and how
+// its law moves with d (crossing_change). None where it sticks through the step or opens (which
+// advance_contact handles).
+struct Crossing {
+  double fraction;
+  Vec3 direction;
+  Mat3 change;
+};
+
+std::optional<Crossing> crossing(const Contact& c, const Vec3& d, double mu) {
+  const double normal_motion = c.normal.dot(d);
+  const Vec3 trial = c.kt * (d - normal_motion * c.normal);
+  const double cap = mu * c.fn, cap_rate = mu * c.kn * normal_motion;
+  if (cap + cap_rate <= 0.0 || (c.shear - trial).norm() <= cap + cap_rate)
+    return std::nullopt;
+  const double reached = limit_crossing(c.shear, trial, cap, cap_rate);
+  const Vec3 w = c.shear - reached * trial;
+  return Crossing{1.0 - reached, w.normalized(),
+                  crossing_change(c, d, trial, cap_rate, reached, w, mu)};
+}
+
 // The slip set that the step x implies. A contact at the limit slides for the whole step where x
 // loads it further: the elastic trial shear along the slip direction grows faster than mu dFn
 // (neutral loading, within rounding, sticks). With `within_step` (the finite increments of the
@@ -1097,12 +1183,8 @@ SlipSet slip_set(const Network& net, const Eigen::VectorXd& x, double mu, bool w
         out.add(k, 1.0, t);
       continue;
     }
-    const Vec3 trial = c.kt * (d - normal_motion * c.normal);
-    const double cap = mu * c.fn, cap_rate = mu * c.kn * normal_motion;
-    if (cap + cap_rate <= 0.0 || (c.shear - trial).norm() <= cap + cap_rate)
-      continue; // sticks through the step (or opens, which advance_contact handles)
-    const double reached = limit_crossing(c.shear, trial, cap, cap_rate);
-    out.add(k, 1.0 - reached, (c.shear - reached * trial).normalized());
+    if (const std::optional<Crossing> x = crossing(c, d, mu))
+      out.add(k, x->fraction, x->direction, x->change);
   }
   return out;
 }
@@ -1168,7 +1250,9 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
   std::vector<SlipSet> seen;
   p.sliding = std::move(start);
   for (;; ++p.iterations) {
-    CaseSolution c = solver.solve_case(p.sliding, prestress, load, strain, b);
+    // Within a step, Newton steps after the first solve (see Solver::solve_case).
+    CaseSolution c =
+        solver.solve_case(p.sliding, prestress, load, strain, b, within_step && p.iterations > 0);
     p.answer = increments(c.walls, c.forces, prestress, b);
     p.floppy = c.floppy;
     SlipSet next = slip_set(net, c.particles, mu, within_step);
@@ -1177,14 +1261,16 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
     if (particles)
       *particles = std::move(c.particles);
     p.change = p.iterations > 0 ? answer_change(previous, p.answer) : 0.0;
-    if (same_slip(next, p.sliding) ||
-        (within_step && p.iterations > 0 && p.change <= answer_tolerance))
+    // A Newton iterate solves its set's equations only once the steps stop changing the answer,
+    // and its sets may repeat meanwhile; a plain one reproduces its set at the fixed point.
+    if (within_step ? p.iterations > 0 && p.change <= answer_tolerance : same_slip(next, p.sliding))
       return p;
     previous = p.answer;
     seen.push_back(p.sliding);
     if (p.iterations == max_slip_iterations ||
-        std::find_if(seen.begin(), seen.end(),
-                     [&](const SlipSet& s) { return same_slip(s, next); }) != seen.end()) {
+        (!within_step && std::find_if(seen.begin(), seen.end(), [&](const SlipSet& s) {
+                           return same_slip(s, next);
+                         }) != seen.end())) {
       p.converged = false;
       return p;
     }
@@ -1572,6 +1658,30 @@ void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOpti
                  j["path_unconverged_change"].get<double>(), answer_tolerance,
                  j["G0_MPa"].get<double>());
   }
+}
+
+StepLaw crossing_step_law(const Eigen::Vector3d& normal, double kn, double kt, double fn,
+                          const Eigen::Vector3d& shear, double mu, const Eigen::Vector3d& d) {
+  Contact c;
+  c.normal = normal;
+  c.kn = kn;
+  c.kt = kt;
+  c.fn = fn;
+  c.shear = shear;
+  StepLaw out;
+  Mat3 law = sticking_law(c), change = Mat3::Zero();
+  if (const std::optional<Crossing> x = crossing(c, d, mu)) {
+    Mat3 sym, nonsym;
+    sliding_change(c, x->fraction, x->direction, mu, sym, nonsym);
+    law += sym + nonsym;
+    change = x->change;
+    out.crosses = true;
+    out.sliding_fraction = x->fraction;
+    out.direction = x->direction;
+  }
+  out.force = -law * d;
+  out.derivative = -(law + change);
+  return out;
 }
 
 Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double skin, bool prestress) {

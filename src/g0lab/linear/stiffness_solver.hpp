@@ -24,6 +24,8 @@
 //   stiffer there than in a dynamic probe to gamma = 1e-6. The triaxial probes are therefore also
 //   followed in path_steps strain increments, each solved on the tangent of the contact state the
 //   last one left (overlaps and shears advanced by the Hertz-Mindlin laws of the time stepper),
+//   its sliding set found by Newton steps on the law over the increment (the fractions of the step
+//   that contacts reaching the limit slide for, and their directions, move with the solution),
 //   and the curve is fitted like the dynamic probe's (least squares, secant alongside). One
 //   solver serves the whole path: the factor of an earlier increment preconditions the next
 //   ones until GMRES needs more than 40 iterations on it. Only when
@@ -82,5 +84,21 @@ void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOpti
 // the generalised contact forces (force, torque about the centroid, force on a wall along +axis)
 // is -K dq. With prestress the geometric stiffness is included. For tests and diagnostics.
 Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double skin, bool prestress);
+
+// One contact's law over a load step of relative contact displacement d (body 1 minus body 2)
+// as the followed path has it: a contact whose elastic trial shear leaves the Coulomb cap within
+// the step sticks up to there and then slides along its shear at that point, the cap following
+// mu dFn. `force` is the increment of the force on body 1, `derivative` its derivative with
+// respect to d (the Newton step's tangent). Contact state: unit normal from body 1 to body 2,
+// kn, kt, Fn and the shear force on body 1 (below the cap). For tests and diagnostics.
+struct StepLaw {
+  bool crosses = false; // the trial shear leaves the cap within the step
+  double sliding_fraction = 0.0;
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero(); // of the slip
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d derivative = Eigen::Matrix3d::Zero();
+};
+StepLaw crossing_step_law(const Eigen::Vector3d& normal, double kn, double kt, double fn,
+                          const Eigen::Vector3d& shear, double mu, const Eigen::Vector3d& d);
 
 } // namespace g0lab::linear
