@@ -78,6 +78,26 @@ TEST(Gmres, AWarmStartNeedsFewerIterations) {
   EXPECT_LT(from_near, from_zero);
 }
 
+// The solution is built from the preconditioned vectors themselves, so a preconditioner that
+// changes between applications (here two different SPD approximations in turn, far more than the
+// rounding of a single-precision factor) still gives the answer in one cycle; an update that
+// applied the last preconditioner to the basis would leave the Arnoldi relation and need restarts.
+TEST(Gmres, AChangingPreconditionerStillConvergesInOneCycle) {
+  const Problem p = problem(120, 6, 5);
+  const Eigen::LLT<Eigen::MatrixXd> other(1.5 * p.s + Eigen::MatrixXd::Identity(120, 120));
+  int calls = 0;
+  const Eigen::MatrixXd b = Eigen::MatrixXd::Random(120, 2);
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(120, 2);
+  const GmresResult r = gmres([&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd { return p.a * z; },
+                              [&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd {
+                                return ++calls % 2 ? p.factor.solve(z) : other.solve(z);
+                              },
+                              b, x, {1e-10, 60, 60});
+  ASSERT_TRUE(r.converged);
+  EXPECT_LT(r.iterations, 60);
+  EXPECT_LE((b - p.a * x).colwise().norm().maxCoeff(), 1e-10 * b.colwise().norm().maxCoeff());
+}
+
 TEST(Gmres, ReportsAnUnconvergedSolveWithItsTrueResidual) {
   const Problem p = problem(150, 30, 4);
   const Eigen::MatrixXd b = Eigen::MatrixXd::Random(150, 1);

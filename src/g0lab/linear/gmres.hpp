@@ -1,4 +1,5 @@
-// Restarted GMRES with right preconditioning, run on every column of a right-hand side at once.
+// Restarted flexible GMRES (right preconditioning, the preconditioned vectors kept), run on every
+// column of a right-hand side at once.
 //
 // Why this shape: the non-symmetric tangents of the linear solve (sliding contacts, geometric
 // stiffness) differ from a symmetric positive definite matrix that has a Cholesky factor only in
@@ -6,7 +7,9 @@
 // all columns of a block, so the columns' Arnoldi processes advance in lockstep and share each
 // preconditioner application. Right preconditioning keeps the residual that is tested the true
 // one, and each restart recomputes it from scratch, so a column is reported converged only when
-// |b - A x| <= tolerance |b| holds for the x that is returned.
+// |b - A x| <= tolerance |b| holds for the x that is returned. The solution is updated from the
+// preconditioned vectors themselves (flexible GMRES), so a preconditioner that is linear only to
+// rounding (a single-precision factor) is no error in the update.
 #pragma once
 
 #include <Eigen/Dense>
@@ -23,7 +26,7 @@ struct GmresOptions {
 };
 
 struct GmresResult {
-  int iterations = 0;        // block iterations (preconditioner applications, restarts' excluded)
+  int iterations = 0;        // block iterations, one preconditioner application each
   bool converged = false;    // every column met the tolerance
   double max_residual = 0.0; // largest relative true residual at return
 };
@@ -46,6 +49,7 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
 
   struct Arnoldi {
     MatrixXd basis, hessenberg; // n x (m + 1), (m + 1) x m
+    MatrixXd preconditioned;    // n x m: M^-1 of the basis vectors
     VectorXd g, cosine, sine;   // rotated residual and the Givens rotations
     int steps = 0;
     bool running = false;
@@ -75,6 +79,7 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
       Arnoldi& a = runs[j];
       const double beta = residual.col(j).norm();
       a.basis.resize(n, m + 1);
+      a.preconditioned.resize(n, m);
       a.hessenberg.setZero(m + 1, m);
       a.g.setZero(m + 1);
       a.cosine.setZero(m);
@@ -94,10 +99,12 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
       MatrixXd v(n, step.size());
       for (std::size_t i = 0; i < step.size(); ++i)
         v.col(i) = runs[step[i]].basis.col(k);
-      const MatrixXd w = apply(precondition(v));
+      const MatrixXd z = precondition(v);
+      const MatrixXd w = apply(z);
       ++out.iterations;
       for (std::size_t i = 0; i < step.size(); ++i) {
         Arnoldi& a = runs[step[i]];
+        a.preconditioned.col(k) = z.col(i);
         VectorXd u = w.col(i);
         // Classical Gram-Schmidt twice: as stable as the modified form, in matrix-vector products.
         VectorXd h = a.basis.leftCols(k + 1).transpose() * u;
@@ -129,19 +136,15 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
           a.basis.col(k + 1) = u / norm;
       }
     }
-    MatrixXd update(n, open.size());
-    for (std::size_t i = 0; i < open.size(); ++i) {
-      Arnoldi& a = runs[open[i]];
+    for (int j : open) {
+      Arnoldi& a = runs[j];
       const int s = a.steps;
       const VectorXd y =
           a.hessenberg.topLeftCorner(s, s).template triangularView<Eigen::Upper>().solve(
               a.g.head(s));
-      update.col(i) = a.basis.leftCols(s) * y;
+      x.col(j) += a.preconditioned.leftCols(s) * y;
       a.running = false;
     }
-    const MatrixXd correction = precondition(update);
-    for (std::size_t i = 0; i < open.size(); ++i)
-      x.col(open[i]) += correction.col(i);
   }
 }
 

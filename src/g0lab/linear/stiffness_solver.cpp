@@ -560,6 +560,48 @@ public:
     return Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x_->x), b.rows(), b.cols());
   }
 
+  // One column solved on a single-precision copy of the factor: half the memory traffic of the
+  // double solve, which is what a supernodal solve of one column is bound by. As a preconditioner
+  // it serves flexible GMRES (linear/gmres.hpp), which tolerates its rounding.
+  Eigen::VectorXd solve_single(const Eigen::VectorXd& b) const {
+    using Block = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
+    const int n = static_cast<int>(factor_->n);
+    const int* perm = static_cast<const int*>(factor_->Perm);
+    const int* super = static_cast<const int*>(factor_->super);
+    const int* pi = static_cast<const int*>(factor_->pi);
+    const int* px = static_cast<const int*>(factor_->px);
+    const int* rows = static_cast<const int*>(factor_->s);
+    Eigen::VectorXf& y = single_work_;
+    y.resize(n);
+    for (int k = 0; k < n; ++k)
+      y[k] = static_cast<float>(b[perm[k]]);
+    Eigen::VectorXf& update = single_update_;
+    const int supernodes = static_cast<int>(factor_->nsuper);
+    for (int s = 0; s < supernodes; ++s) { // L z = P b
+      const int first = super[s], columns = super[s + 1] - first, height = pi[s + 1] - pi[s];
+      const Block l(single_.data() + px[s], height, columns, Eigen::OuterStride<>(height));
+      auto z = y.segment(first, columns);
+      l.topRows(columns).triangularView<Eigen::Lower>().solveInPlace(z);
+      update.noalias() = l.bottomRows(height - columns) * z;
+      for (int r = columns; r < height; ++r)
+        y[rows[pi[s] + r]] -= update[r - columns];
+    }
+    for (int s = supernodes - 1; s >= 0; --s) { // L' w = z
+      const int first = super[s], columns = super[s + 1] - first, height = pi[s + 1] - pi[s];
+      const Block l(single_.data() + px[s], height, columns, Eigen::OuterStride<>(height));
+      update.resize(height - columns);
+      for (int r = columns; r < height; ++r)
+        update[r - columns] = y[rows[pi[s] + r]];
+      auto w = y.segment(first, columns);
+      w.noalias() -= l.bottomRows(height - columns).transpose() * update;
+      l.topRows(columns).triangularView<Eigen::Lower>().transpose().solveInPlace(w);
+    }
+    Eigen::VectorXd x(n);
+    for (int k = 0; k < n; ++k)
+      x[perm[k]] = y[k];
+    return x;
+  }
+
   double nonzeros() const { return common_.lnz; }
   int factorizations() const { return factorizations_; }
 
@@ -582,6 +624,9 @@ private:
       throw RunError(
           fmt::format("stiffness: CHOLMOD factorisation failed (status {})", common_.status));
     ++factorizations_;
+    single_ = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(factor_->x),
+                                                static_cast<Eigen::Index>(factor_->xsize))
+                  .cast<float>();
     const Eigen::VectorXd diagonal = m.diagonal();
     const int minor = static_cast<int>(factor_->minor);
     const int* perm = static_cast<const int*>(factor_->Perm);
@@ -623,6 +668,8 @@ private:
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
   mutable cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr; // cholmod_solve2 workspace
+  Eigen::VectorXf single_;                              // the factor's values, single precision
+  mutable Eigen::VectorXf single_work_, single_update_; // solve_single workspace
   int factorizations_ = 0;
 };
 
@@ -841,7 +888,8 @@ public:
       const Eigen::FullPivLU<Eigen::MatrixXd> schur_lu(schur);
       const auto precondition = [&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd {
         Eigen::MatrixXd out(n + m, z.cols());
-        out.topRows(n) = factor_.solve(z.topRows(n));
+        for (Eigen::Index j = 0; j < z.cols(); ++j)
+          out.col(j).head(n) = factor_.solve_single(z.col(j).head(n));
         if (m > 0) {
           out.bottomRows(m) = schur_lu.solve(z.bottomRows(m) - system.d * out.topRows(n));
           out.topRows(n) -= z_free * out.bottomRows(m);
