@@ -84,6 +84,21 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
   const auto fine = linear::stiffness_report(c.held, finer)["z"];
   EXPECT_NEAR(z["G0_secant_MPa"].get<double>() / fine["G0_secant_MPa"].get<double>(), 1.0, 0.005);
   EXPECT_NEAR(z["nu0"].get<double>(), fine["nu0"].get<double>(), 0.005);
+
+  // Big factors precondition in single precision; this one is small, so forcing it shows what
+  // that changes. The tangent's answer only by the GMRES tolerance (relative residual 1e-6); the
+  // path's also through the sliding sets, which are settled to answer changes of 1e-4.
+  linear::StiffnessOptions single = c.options;
+  single.single_precision_nonzeros = 0;
+  const auto in_single = linear::stiffness_report(c.held, single)["z"];
+  for (const char* key : {"G0_tangent_MPa", "nu0_tangent"})
+    EXPECT_NEAR(in_single[key].get<double>() / z[key].get<double>(), 1.0, 1e-6) << key;
+  EXPECT_NEAR(in_single["G0_MPa"].get<double>() / z["G0_MPa"].get<double>(), 1.0, 1e-4);
+  EXPECT_NEAR(in_single["nu0"].get<double>(), z["nu0"].get<double>(), 1e-4);
+  // GMRES gets the answer with any preconditioner; a wrong single-precision solve would show as
+  // iterations (its rounding, ~1e-7, costs none).
+  EXPECT_LE(in_single["path_gmres_iterations"].get<int>(),
+            z["path_gmres_iterations"].get<int>() + 2);
 }
 
 } // namespace

@@ -814,8 +814,11 @@ constexpr int refresh_iterations = 40;
 
 class Solver {
 public:
-  Solver(const Network& net, const Material& material, bool rotation_locked)
-      : net_(net), mu_(material.friction), rotation_locked_(rotation_locked) {}
+  // `single_from`: factors with at least this many non-zeros precondition in single precision.
+  Solver(const Network& net, const Material& material, bool rotation_locked,
+         std::size_t single_from)
+      : net_(net), mu_(material.friction), rotation_locked_(rotation_locked),
+        single_from_(single_from) {}
 
   // The network's contacts moved on (an increment of the path): the no-slip response is stale;
   // the factor stays, as the preconditioner of the next solves, and so do the last solutions, as
@@ -888,8 +891,11 @@ public:
       const Eigen::FullPivLU<Eigen::MatrixXd> schur_lu(schur);
       const auto precondition = [&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd {
         Eigen::MatrixXd out(n + m, z.cols());
-        for (Eigen::Index j = 0; j < z.cols(); ++j)
-          out.col(j).head(n) = factor_.solve_single(z.col(j).head(n));
+        if (factor_.nonzeros() >= static_cast<double>(single_from_))
+          for (Eigen::Index j = 0; j < z.cols(); ++j)
+            out.col(j).head(n) = factor_.solve_single(z.col(j).head(n));
+        else
+          out.topRows(n) = factor_.solve(z.topRows(n));
         if (m > 0) {
           out.bottomRows(m) = schur_lu.solve(z.bottomRows(m) - system.d * out.topRows(n));
           out.topRows(n) -= z_free * out.bottomRows(m);
@@ -1121,6 +1127,7 @@ private:
   const Network& net_;
   double mu_;
   bool rotation_locked_;
+  std::size_t single_from_;
   CholeskyFactor factor_;
   bool factored_ = false;       // factor_ holds a factorisation
   bool factor_current_ = false; // ... of the network's present state
@@ -1397,7 +1404,8 @@ struct PathAnswer {
 // are near the Coulomb limit and reach it during the probe slide from then on, as in the dynamic
 // probe; the curve is fitted exactly like the dynamic one.
 PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, double strain, int steps,
-                        const Material& material, bool rotation_locked, bool prestress) {
+                        const Material& material, bool rotation_locked, bool prestress,
+                        std::size_t single_from) {
   Network net = start;
   PathAnswer out;
   std::vector<ProbePoint> curve(1);
@@ -1405,7 +1413,7 @@ PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, doubl
     curve[0].stress[a] = b.stress[a];
   SlipSet sliding;
   // One solver for the whole path: its last factor preconditions the next increment's solves.
-  Solver solver(net, material, rotation_locked);
+  Solver solver(net, material, rotation_locked, single_from);
   for (int s = 1; s <= steps; ++s) {
     Vec6 w;
     Eigen::VectorXd x;
@@ -1488,7 +1496,8 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   const double mu = specimen.material.friction;
   const Network net = build_network(specimen, options.skin);
   const Boundary box = boundary(specimen, net);
-  Solver solver(net, specimen.material, specimen.rotation_locked);
+  Solver solver(net, specimen.material, specimen.rotation_locked,
+                options.single_precision_nonzeros);
   const double strain = options.strain;
   // The no-slip tangents are shared by every load case: all their columns first, while their
   // factor is the current one.
@@ -1558,7 +1567,8 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   const auto follow = [&](std::size_t i) {
     try {
       jobs[i].answer = follow_probe(net, box, jobs[i].axis, strain, options.path_steps,
-                                    specimen.material, specimen.rotation_locked, jobs[i].prestress);
+                                    specimen.material, specimen.rotation_locked, jobs[i].prestress,
+                                    options.single_precision_nonzeros);
     } catch (...) {
       failed[i] = std::current_exception();
     }
