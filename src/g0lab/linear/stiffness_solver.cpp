@@ -1556,15 +1556,19 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     report[axis_name(axis)] = j;
   }
 
-  // Whole rounds of paths run one per thread, each with a one-thread BLAS: the factorisations of
-  // one path keep two OpenBLAS threads busy only part of the time (the loose AR 2.5 solve spent a
-  // third of its CPU time in the kernel with them), and the paths have nothing to share. A last,
-  // partial round (the third path of three on two cores) runs alone with every thread in its BLAS,
-  // which solves one path 1.3 times as fast as one thread.
+  // With more than one thread every path gets a thread of its own, even beyond the cores, each
+  // with a one-thread BLAS: the paths never synchronise, so the system shares the cores among
+  // them, and none is left to finish alone on one core (its preconditioner solves are serial).
+  // Three paths on two cores: 9.5 s instead of 10.5-10.9 s with two in parallel and the third
+  // after them on both cores' BLAS. One thread (a study worker): one path after another.
   const int threads = thread_count();
-  const std::size_t in_rounds = threads > 1 ? jobs.size() / threads * threads : 0;
+  const bool parallel_paths = threads > 1 && jobs.size() > 1;
+  if (parallel_paths)
+    set_blas_thread_count(1);
   std::vector<std::exception_ptr> failed(jobs.size());
-  const auto follow = [&](std::size_t i) {
+  const int path_threads = static_cast<int>(jobs.size());
+#pragma omp parallel for schedule(static, 1) num_threads(path_threads) if (parallel_paths)
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
     try {
       jobs[i].answer = follow_probe(net, box, jobs[i].axis, strain, options.path_steps,
                                     specimen.material, specimen.rotation_locked, jobs[i].prestress,
@@ -1572,16 +1576,9 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     } catch (...) {
       failed[i] = std::current_exception();
     }
-  };
-  if (in_rounds > 0)
-    set_blas_thread_count(1);
-#pragma omp parallel for schedule(dynamic, 1) if (in_rounds > 0)
-  for (std::size_t i = 0; i < in_rounds; ++i)
-    follow(i);
-  if (in_rounds > 0)
+  }
+  if (parallel_paths)
     set_blas_thread_count(threads);
-  for (std::size_t i = in_rounds; i < jobs.size(); ++i)
-    follow(i);
   for (const std::exception_ptr& e : failed)
     if (e)
       std::rethrow_exception(e);
