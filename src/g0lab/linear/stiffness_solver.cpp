@@ -1304,10 +1304,15 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
   Increment previous;
   std::vector<SlipSet> seen;
   p.sliding = std::move(start);
+  // Within a step, Newton steps after the first solve (see Solver::solve_case) while they bring
+  // the answer closer each time. The problem is only piecewise smooth (contacts join and leave the
+  // sliding set), and on a loose 4000-clump AR 1.5 specimen Newton alone wandered off and then
+  // diverged to sets no factor could take; from the first step that changes the answer more than
+  // the one before, plain iterations finish the increment.
+  bool newton = within_step;
   for (;; ++p.iterations) {
-    // Within a step, Newton steps after the first solve (see Solver::solve_case).
     CaseSolution c =
-        solver.solve_case(p.sliding, prestress, load, strain, b, within_step && p.iterations > 0);
+        solver.solve_case(p.sliding, prestress, load, strain, b, newton && p.iterations > 0);
     p.answer = increments(c.walls, c.forces, prestress, b);
     p.floppy = c.floppy;
     SlipSet next = slip_set(net, c.particles, mu, within_step);
@@ -1315,7 +1320,9 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
       *walls = c.walls;
     if (particles)
       *particles = std::move(c.particles);
+    const double last_change = p.change;
     p.change = p.iterations > 0 ? answer_change(previous, p.answer) : 0.0;
+    newton = newton && (p.iterations < 2 || p.change < last_change);
     // A Newton iterate solves its set's equations only once the steps stop changing the answer,
     // and its sets may repeat meanwhile; a plain one reproduces its set at the fixed point.
     if (within_step ? p.iterations > 0 && p.change <= answer_tolerance : same_slip(next, p.sliding))
