@@ -565,40 +565,47 @@ public:
   // it serves flexible GMRES (linear/gmres.hpp), which tolerates its rounding.
   Eigen::VectorXd solve_single(const Eigen::VectorXd& b) const {
     using Block = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
+    if (!single_current_) { // made on first use: small factors never need it
+      single_ = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(factor_->x),
+                                                  static_cast<Eigen::Index>(factor_->xsize))
+                    .cast<float>();
+      single_current_ = true;
+    }
+    const Supernodes sn = supernodes();
     const int n = static_cast<int>(factor_->n);
-    const int* perm = static_cast<const int*>(factor_->Perm);
-    const int* super = static_cast<const int*>(factor_->super);
-    const int* pi = static_cast<const int*>(factor_->pi);
-    const int* px = static_cast<const int*>(factor_->px);
-    const int* rows = static_cast<const int*>(factor_->s);
     Eigen::VectorXf& y = single_work_;
     y.resize(n);
     for (int k = 0; k < n; ++k)
-      y[k] = static_cast<float>(b[perm[k]]);
+      y[k] = static_cast<float>(b[sn.perm[k]]);
     Eigen::VectorXf& update = single_update_;
-    const int supernodes = static_cast<int>(factor_->nsuper);
-    for (int s = 0; s < supernodes; ++s) { // L z = P b
-      const int first = super[s], columns = super[s + 1] - first, height = pi[s + 1] - pi[s];
-      const Block l(single_.data() + px[s], height, columns, Eigen::OuterStride<>(height));
-      auto z = y.segment(first, columns);
+    const auto block = [&](int s) {
+      return Block(single_.data() + sn.value_start[s], sn.height(s), sn.columns(s),
+                   Eigen::OuterStride<>(sn.height(s)));
+    };
+    for (int s = 0; s < sn.count; ++s) { // L z = P b
+      const Block l = block(s);
+      const int columns = sn.columns(s), below = sn.height(s) - columns;
+      const int* rows = sn.rows + sn.row_start[s] + columns;
+      auto z = y.segment(sn.first[s], columns);
       l.topRows(columns).triangularView<Eigen::Lower>().solveInPlace(z);
-      update.noalias() = l.bottomRows(height - columns) * z;
-      for (int r = columns; r < height; ++r)
-        y[rows[pi[s] + r]] -= update[r - columns];
+      update.noalias() = l.bottomRows(below) * z;
+      for (int r = 0; r < below; ++r)
+        y[rows[r]] -= update[r];
     }
-    for (int s = supernodes - 1; s >= 0; --s) { // L' w = z
-      const int first = super[s], columns = super[s + 1] - first, height = pi[s + 1] - pi[s];
-      const Block l(single_.data() + px[s], height, columns, Eigen::OuterStride<>(height));
-      update.resize(height - columns);
-      for (int r = columns; r < height; ++r)
-        update[r - columns] = y[rows[pi[s] + r]];
-      auto w = y.segment(first, columns);
-      w.noalias() -= l.bottomRows(height - columns).transpose() * update;
+    for (int s = sn.count - 1; s >= 0; --s) { // L' w = z
+      const Block l = block(s);
+      const int columns = sn.columns(s), below = sn.height(s) - columns;
+      const int* rows = sn.rows + sn.row_start[s] + columns;
+      update.resize(below);
+      for (int r = 0; r < below; ++r)
+        update[r] = y[rows[r]];
+      auto w = y.segment(sn.first[s], columns);
+      w.noalias() -= l.bottomRows(below).transpose() * update;
       l.topRows(columns).triangularView<Eigen::Lower>().transpose().solveInPlace(w);
     }
     Eigen::VectorXd x(n);
     for (int k = 0; k < n; ++k)
-      x[perm[k]] = y[k];
+      x[sn.perm[k]] = y[k];
     return x;
   }
 
@@ -606,6 +613,22 @@ public:
   int factorizations() const { return factorizations_; }
 
 private:
+  // The supernodal layout of the factor (CHOLMOD's arrays): supernode s holds the columns
+  // first[s] .. first[s + 1] - 1, its rows are rows[row_start[s] ..] (its own columns first), and
+  // its values, column-major with height(s) rows, start at value_start[s].
+  struct Supernodes {
+    const int *perm, *first, *row_start, *value_start, *rows;
+    int count;
+    int columns(int s) const { return first[s + 1] - first[s]; }
+    int height(int s) const { return row_start[s + 1] - row_start[s]; }
+  };
+
+  Supernodes supernodes() const {
+    return {static_cast<const int*>(factor_->Perm), static_cast<const int*>(factor_->super),
+            static_cast<const int*>(factor_->pi),   static_cast<const int*>(factor_->px),
+            static_cast<const int*>(factor_->s),    static_cast<int>(factor_->nsuper)};
+  }
+
   // One numeric factorisation: the floppy pivots among the columns it completed, plus the column
   // where it stopped if it did.
   std::vector<int> numeric(Sparse& m) {
@@ -624,27 +647,22 @@ private:
       throw RunError(
           fmt::format("stiffness: CHOLMOD factorisation failed (status {})", common_.status));
     ++factorizations_;
-    single_ = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(factor_->x),
-                                                static_cast<Eigen::Index>(factor_->xsize))
-                  .cast<float>();
+    single_current_ = false;
     const Eigen::VectorXd diagonal = m.diagonal();
     const int minor = static_cast<int>(factor_->minor);
-    const int* perm = static_cast<const int*>(factor_->Perm);
-    const int* super = static_cast<const int*>(factor_->super);
-    const int* pi = static_cast<const int*>(factor_->pi);
-    const int* px = static_cast<const int*>(factor_->px);
+    const Supernodes sn = supernodes();
     const double* x = static_cast<const double*>(factor_->x);
     std::vector<int> floppy;
-    for (std::size_t s = 0; s < factor_->nsuper; ++s) {
-      const int rows = pi[s + 1] - pi[s];
-      for (int k = super[s]; k < std::min(super[s + 1], minor); ++k) {
-        const double l = x[px[s] + (k - super[s]) * (rows + 1)];
-        if (l * l < floppy_tolerance * diagonal[perm[k]])
-          floppy.push_back(perm[k]);
+    for (int s = 0; s < sn.count; ++s) {
+      const int first = sn.first[s], height = sn.height(s);
+      for (int k = first; k < std::min(sn.first[s + 1], minor); ++k) {
+        const double l = x[sn.value_start[s] + (k - first) * (height + 1)];
+        if (l * l < floppy_tolerance * diagonal[sn.perm[k]])
+          floppy.push_back(sn.perm[k]);
       }
     }
     if (minor < static_cast<int>(factor_->n))
-      floppy.push_back(perm[minor]);
+      floppy.push_back(sn.perm[minor]);
     return floppy;
   }
 
@@ -668,7 +686,8 @@ private:
   mutable cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
   mutable cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr; // cholmod_solve2 workspace
-  Eigen::VectorXf single_;                              // the factor's values, single precision
+  mutable Eigen::VectorXf single_;      // the factor's values in single precision, made on demand
+  mutable bool single_current_ = false; // single_ is of the present factorisation
   mutable Eigen::VectorXf single_work_, single_update_; // solve_single workspace
   int factorizations_ = 0;
 };
