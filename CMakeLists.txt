@@ -29,7 +29,9 @@ target_include_directories(g0lab_core PUBLIC src ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(g0lab_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
                                         nlohmann_json::nlohmann_json fmt::fmt ${CHOLMOD_LIBRARY}
                                         ${UMFPACK_LIBRARY})
-target_compile_options(g0lab_core PUBLIC -Wall -Wextra)
+# No errno from sqrt and friends (nothing reads it): a square root is then one instruction, and
+# loops over contacts can run it in SIMD lanes.
+target_compile_options(g0lab_core PUBLIC -Wall -Wextra -fno-math-errno)
 if(G0LAB_NATIVE)
   target_compile_options(g0lab_core PUBLIC -march=native)
 endif()

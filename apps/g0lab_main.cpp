@@ -2,6 +2,7 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/io/results.hpp"
+#include "g0lab/io/specimen_file.hpp"
 #include "g0lab/io/toml_reader.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/protocol/pour_benchmark.hpp"
@@ -132,6 +133,14 @@ int main(int argc, char** argv) {
       ->add_option("--timed-threads", bench_threads,
                    "time the same settled packing with each of these thread counts (e.g. 1,2)")
       ->delimiter(',');
+  std::string settled_file, save_settled_file;
+  bench
+      ->add_option("--settled", settled_file,
+                   "time this packing (saved by --save-settled) instead of pouring one: builds "
+                   "compared side by side skip the settle")
+      ->check(CLI::ExistingFile);
+  bench->add_option("--save-settled", save_settled_file,
+                    "after settling, save the packing to this file");
   for (auto* sub : {prepare, study})
     sub->add_option("--checkpoint-interval", checkpoint_interval,
                     "seconds between checkpoints of a preparation; a killed run resumes from "
@@ -201,8 +210,12 @@ int main(int argc, char** argv) {
     } else if (*bench) {
       if (bench_threads.empty())
         bench_threads.push_back(g0lab::thread_count());
-      for (const auto& r : g0lab::run_pour_benchmark(bench_case, settle_steps, settle_energy,
-                                                     timed_steps, bench_threads)) {
+      auto packing = settled_file.empty()
+                         ? g0lab::settle_pour(bench_case, settle_steps, settle_energy)
+                         : g0lab::io::load_specimen(settled_file);
+      if (!save_settled_file.empty())
+        g0lab::io::save_specimen(packing, save_settled_file);
+      for (const auto& r : g0lab::time_pour(packing, bench_case, timed_steps, bench_threads)) {
         const nlohmann::json j = {{"code", "g0lab"},
                                   {"case", r.name},
                                   {"threads", r.threads},

@@ -7,19 +7,31 @@
 
 #include <benchmark/benchmark.h>
 
+#include <random>
+
 namespace {
 
-// 4000 spheres or AR 1.5 clumps placed at solid fraction 0.3, then pulled 12 % towards the
-// centre so that most subspheres overlap their neighbours (a dense contact network).
+// 4000 spheres or AR 1.5 clumps placed at solid fraction 0.3, then pulled towards the centre
+// until a subsphere has about as many touching partners as in the settled pour (~2.7 per
+// sphere in the half list for spheres). Small random velocities and spins make the signs that
+// damping and sliding branch on as unpredictable as in a resting packing.
 g0lab::Specimen packed_clumps(const benchmark::State& state) {
   g0lab::Specimen s;
-  s.templates.push_back(g0lab::shape::protocol_template(state.range(0) == 1 ? 1.0 : 1.5));
+  const bool spheres = state.range(0) == 1;
+  s.templates.push_back(g0lab::shape::protocol_template(spheres ? 1.0 : 1.5));
   g0lab::GenerationSettings g;
   g.particles = 4000;
   g0lab::generate_specimen(s, g);
   const g0lab::Vec3 centre = 0.5 * g0lab::Vec3::Constant(s.box.length(0));
+  const double pull = spheres ? 0.74 : 0.88;
   for (auto& x : s.clumps.position)
-    x = centre + 0.88 * (x - centre);
+    x = centre + pull * (x - centre);
+  std::mt19937_64 random(7);
+  std::normal_distribution<double> normal;
+  for (std::size_t c = 0; c < s.clumps.size(); ++c) {
+    s.clumps.velocity[c] = 1e-3 * g0lab::Vec3(normal(random), normal(random), normal(random));
+    s.clumps.angular_velocity[c] = g0lab::Vec3(normal(random), normal(random), normal(random));
+  }
   s.update_sphere_positions();
   return s;
 }
@@ -41,7 +53,7 @@ void BM_ContactForces(benchmark::State& state) {
   g0lab::NeighborList list(0.1e-3);
   list.build(s);
   g0lab::ContactForces forces;
-  g0lab::ForceStats stats;
+  g0lab::ForceStats stats = forces.compute(s, list, 1e-7); // carried shear from here on
   for (auto _ : state)
     stats = forces.compute(s, list, 1e-7);
   state.counters["contacts_per_sphere"] = double(stats.contacts) / s.spheres.size();

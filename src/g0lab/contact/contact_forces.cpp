@@ -2,6 +2,7 @@
 
 #include "g0lab/contact/contact_geometry.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/contact/pair_batch.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/neighbor/pair_traversal.hpp"
 
@@ -44,15 +45,9 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     std::fill(torque, torque + nc, Vec3::Zero());
     double local_force_sum = 0.0;
 
-    // Cost per touching pair: ~250 flops, two clump gathers (pos, vel, omega), one shear
-    // read-modify-write; untouched entries cost one distance test.
-    for_each_pair(list, [&](int i, int j, int e) {
+    // The scalar law, for the rare pair whose twist is beyond the batch's series.
+    const auto scalar_pair = [&](int i, int j, int e) {
       const auto g = contact::sphere_pair_geometry(sph, i, j);
-      if (!g.touching()) {
-        if (list.shear[e][0] != 0.0 || list.shear[e][1] != 0.0 || list.shear[e][2] != 0.0)
-          list.shear[e] = Vec3::Zero(); // a broken contact forgets its history
-        return;
-      }
       const int a = sph.clump[i], b = sph.clump[j];
       const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
       const double kt = contact::mindlin_stiffness(g_star, normal.contact_radius);
@@ -70,11 +65,67 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       torque[a] += g.arm1.cross(f);
       force[b] -= f;
       torque[b] -= g.arm2.cross(f);
-      ++contacts;
       sliding += shear.sliding;
       if (measure)
         local_force_sum += f.norm();
+    };
+    contact::PairBatch batch;
+    const contact::PairLaw law{e_star, g_star, mu, dt};
+    const auto flush = [&] {
+      contact::resolve(batch, law);
+      for (int k = 0; k < batch.size; ++k) {
+        if (batch.large_twist[k] != 0.0) {
+          scalar_pair(batch.i[k], batch.j[k], batch.entry[k]);
+          continue;
+        }
+        const int a = batch.a[k], b = batch.b[k];
+        list.shear[batch.entry[k]] = Vec3(batch.shear[0][k], batch.shear[1][k], batch.shear[2][k]);
+        const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
+        force[a] += f;
+        torque[a] += Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]);
+        force[b] -= f;
+        torque[b] -= Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]);
+        sliding += batch.sliding[k] != 0.0;
+        if (measure)
+          local_force_sum += batch.magnitude[k];
+      }
+      contacts += batch.size;
+      batch.size = 0;
+    };
+    // Untouched entries cost one distance test; touching pairs are gathered into batches.
+    for_each_pair(list, [&](int i, int j, int e) {
+      const Vec3 d = sph.position[j] - sph.position[i];
+      const double reach = sph.radius[i] + sph.radius[j];
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= reach * reach) {
+        if (list.shear[e][0] != 0.0 || list.shear[e][1] != 0.0 || list.shear[e][2] != 0.0)
+          list.shear[e] = Vec3::Zero(); // a broken contact forgets its history
+        return;
+      }
+      const int k = batch.size++;
+      const int a = sph.clump[i], b = sph.clump[j];
+      batch.entry[k] = e;
+      batch.i[k] = i;
+      batch.j[k] = j;
+      batch.a[k] = a;
+      batch.b[k] = b;
+      batch.dist2[k] = dist2;
+      batch.ri[k] = sph.radius[i];
+      batch.rj[k] = sph.radius[j];
+      const Vec3 dv = clumps.velocity[a] - clumps.velocity[b];
+      for (int c = 0; c < 3; ++c) {
+        batch.d[c][k] = d[c];
+        batch.arm_i[c][k] = sph.arm[i][c];
+        batch.arm_j[c][k] = sph.arm[j][c];
+        batch.dv[c][k] = dv[c];
+        batch.wa[c][k] = clumps.angular_velocity[a][c];
+        batch.wb[c][k] = clumps.angular_velocity[b][c];
+        batch.shear[c][k] = list.shear[e][c];
+      }
+      if (batch.size == contact::PairBatch::capacity)
+        flush();
     });
+    flush();
 
     for_each_wall_pair(list, [&](int i, int w, int e) {
       const Wall& wall = specimen.box.walls[w];

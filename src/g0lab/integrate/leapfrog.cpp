@@ -60,10 +60,15 @@ void advance_clumps(Specimen& specimen, double dt) {
   // clump's pose is read once).
 #pragma omp parallel for schedule(static)
   for (int k = 0; k < n; ++k) {
-    const Vec3 contact = c.force[k] - c.mass[k] * gravity;
-    c.velocity[k] +=
-        local_damping(c.force[k], contact, c.velocity[k], alpha) * (dt * c.inverse_mass[k]);
-    c.position[k] += c.velocity[k] * dt;
+    // The new pose is built in registers and stored once: reading back a just-stored Vec3
+    // (for the subsphere placement) would stall on store forwarding.
+    const Vec3 force = c.force[k];
+    const Vec3 velocity =
+        c.velocity[k] + local_damping(force, force - c.mass[k] * gravity, c.velocity[k], alpha) *
+                            (dt * c.inverse_mass[k]);
+    const Vec3 position = c.position[k] + velocity * dt;
+    c.velocity[k] = velocity;
+    c.position[k] = position;
     if (locked) {
       c.angular_velocity[k].setZero();
     } else {
@@ -73,7 +78,7 @@ void advance_clumps(Specimen& specimen, double dt) {
       if (inertia[0] == inertia[1] && inertia[1] == inertia[2]) {
         c.angular_velocity[k] += torque * (dt * inverse_inertia[0]);
         if (c.is_sphere[k]) { // spin without orientation: see ClumpArrays::is_sphere
-          specimen.place_spheres(k);
+          specimen.spheres.position[c.first_sphere[k]] = position;
           continue;
         }
         rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);

@@ -6,6 +6,7 @@
 #include "g0lab/protocol/simulation.hpp"
 
 #include <chrono>
+#include <fmt/format.h>
 
 namespace g0lab {
 
@@ -18,19 +19,24 @@ double kinetic_energy(const Specimen& s) {
   return e;
 }
 
+const shape::ClumpTemplate& case_template(const std::string& name) {
+  static const auto spheres = shape::collinear_template(1.0, 1, 1e-3);
+  static const auto clumps = shape::protocol_template(1.5, 1e-3);
+  if (name == "pour-spheres")
+    return spheres;
+  if (name == "pour-clumps-ar1.5")
+    return clumps;
+  throw InputError("CASE", "unknown benchmark; the cases are pour-spheres and pour-clumps-ar1.5");
+}
+
 } // namespace
 
-std::vector<PourBenchmarkResult> run_pour_benchmark(const std::string& name,
-                                                    std::int64_t min_settle_steps,
-                                                    double settle_energy, std::int64_t timed_steps,
-                                                    const std::vector<int>& timed_threads) {
+// The peer runs the case with a 0.2 mm skin and a 2e-7 s step.
+constexpr double bench_skin = 0.2e-3, bench_time_step = 2e-7;
+
+Specimen settle_pour(const std::string& name, std::int64_t min_settle_steps, double settle_energy) {
   Specimen s;
-  if (name == "pour-spheres")
-    s.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
-  else if (name == "pour-clumps-ar1.5")
-    s.templates.push_back(shape::protocol_template(1.5, 1e-3));
-  else
-    throw InputError("CASE", "unknown benchmark; the cases are pour-spheres and pour-clumps-ar1.5");
+  s.templates.push_back(case_template(name));
   // Young's modulus 66.7 GPa with nu = 0.15 is G = 29 GPa; friction 0.5 everywhere.
   s.material.friction = 0.5;
   s.material.wall_friction = 0.5;
@@ -45,14 +51,26 @@ std::vector<PourBenchmarkResult> run_pour_benchmark(const std::string& name,
 #ifdef _OPENMP
   omp_set_num_threads(omp_get_num_procs());
 #endif
-  Simulation sim(s, 0.2e-3, 2e-7); // walls fixed: the default drive
-  std::int64_t settle_steps = min_settle_steps;
+  Simulation sim(s, bench_skin, bench_time_step); // walls fixed: the default drive
   sim.run(min_settle_steps);
-  while (kinetic_energy(s) > settle_energy && settle_steps < 2'000'000) {
+  while (kinetic_energy(s) > settle_energy && s.step < 2'000'000)
     sim.run(10000);
-    settle_steps += 10000;
-  }
+  sim.store_history();
+  return s;
+}
+
+std::vector<PourBenchmarkResult> time_pour(Specimen& s, const std::string& name,
+                                           std::int64_t timed_steps,
+                                           const std::vector<int>& timed_threads) {
+  const auto& t = case_template(name);
+  if (s.clumps.size() != 4000 || s.templates.size() != 1 ||
+      s.templates[0].sphere_radii != t.sphere_radii)
+    throw InputError("--settled", fmt::format("the packing is not one of case {}; settle it with "
+                                              "--save-settled and the same CASE",
+                                              name));
+  const std::int64_t settle_steps = s.step;
   const double settled_energy = kinetic_energy(s);
+  Simulation sim(s, bench_skin, bench_time_step);
   std::vector<PourBenchmarkResult> results;
   for (int threads : timed_threads) {
 #ifdef _OPENMP

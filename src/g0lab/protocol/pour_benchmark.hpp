@@ -2,6 +2,8 @@
 // settled, then a timed stretch of steps on the resting packing.
 #pragma once
 
+#include "g0lab/state/specimen.hpp"
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,15 +25,18 @@ struct PourBenchmarkResult {
   int threads = 1;
 };
 
-// `name` is "pour-spheres" or "pour-clumps-ar1.5"; throws InputError otherwise. Settles for at
-// least min_settle_steps and then until the kinetic energy is below settle_energy (J): local
-// damping dissipates collisions more slowly than the peer's e = 0.5 dashpot, so the same resting
-// state takes more steps (at most 2 million).
-// The settle runs on all threads; then the same settled state is timed once per entry of
-// `timed_threads`, so thread scaling is measured on one packing.
-std::vector<PourBenchmarkResult> run_pour_benchmark(const std::string& name,
-                                                    std::int64_t min_settle_steps,
-                                                    double settle_energy, std::int64_t timed_steps,
-                                                    const std::vector<int>& timed_threads);
+// Pours case `name` ("pour-spheres" or "pour-clumps-ar1.5"; throws InputError otherwise) and
+// settles it for at least min_settle_steps and then until the kinetic energy is below
+// settle_energy (J): local damping dissipates collisions more slowly than the peer's e = 0.5
+// dashpot, so the same resting state takes more steps (at most 2 million). The settle runs on
+// all cores. The returned packing carries its contact history, ready to save or time.
+Specimen settle_pour(const std::string& name, std::int64_t min_settle_steps, double settle_energy);
+
+// Times the same settled packing once per entry of `timed_threads`, so thread scaling is
+// measured on one packing; the packing moves on by timed_steps per entry. Throws InputError
+// when `settled` is not a packing of case `name`.
+std::vector<PourBenchmarkResult> time_pour(Specimen& settled, const std::string& name,
+                                           std::int64_t timed_steps,
+                                           const std::vector<int>& timed_threads);
 
 } // namespace g0lab
