@@ -57,29 +57,34 @@ TEST(NeighborList, MatchesBruteForceAndNeverPairsSpheresOfOneClump) {
   EXPECT_EQ(listed(list), expected);
 }
 
-// The pair loop's split among threads: contiguous, covering every row once, and equal in work
-// (untouched entry 1, touching entry 8) to within the largest row, which cannot be split.
+// The pair loop's split among threads: contiguous, covering every row once, each share starting
+// at a clump's first subsphere (a clump has one thread), and equal in work (untouched entry 1,
+// touching entry 8) to within the largest clump's rows, which cannot be split.
 TEST(NeighborList, SplitsTheRowsIntoEqualWorkForEachThread) {
   const Specimen s = random_clumps();
   NeighborList list(0.1e-3);
   list.build(s);
   const auto& sp = s.spheres;
   const int rows = static_cast<int>(list.row_start.size()) - 1;
-  std::vector<long> work(rows, 0);
-  for (int i = 0; i < rows; ++i)
+  std::vector<long> work(rows, 0), clump_work(s.clumps.size(), 0);
+  for (int i = 0; i < rows; ++i) {
     for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
       const int j = list.partner[e];
       const double touch = sp.radius[i] + sp.radius[j];
       work[i] += (sp.position[i] - sp.position[j]).squaredNorm() < touch * touch ? 8 : 1;
     }
+    clump_work[sp.clump[i]] += work[i];
+  }
   const long total = std::accumulate(work.begin(), work.end(), 0L);
-  const long largest = *std::max_element(work.begin(), work.end());
+  const long largest = *std::max_element(clump_work.begin(), clump_work.end());
   for (int threads : {1, 2, 3, 5}) {
     int next = 0;
     for (int t = 0; t < threads; ++t) {
       const auto [first, last] = list.thread_rows(t, threads);
       EXPECT_EQ(first, next) << threads << " threads, thread " << t;
       EXPECT_LE(first, last);
+      if (first < rows && first > 0)
+        EXPECT_NE(sp.clump[first], sp.clump[first - 1]) << threads << " threads, thread " << t;
       next = last;
       const long mine = std::accumulate(work.begin() + first, work.begin() + last, 0L);
       EXPECT_NEAR(mine, total / threads, largest) << threads << " threads, thread " << t;

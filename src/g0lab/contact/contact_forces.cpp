@@ -13,10 +13,6 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   const auto& sph = specimen.spheres;
   const int nc = static_cast<int>(clumps.size());
   const int threads = thread_count();
-  // Thread 0 accumulates straight into the clumps (starting from gravity); the others go through
-  // per-thread buffers, added in thread order after the loops.
-  thread_force_.resize(static_cast<std::size_t>(threads - 1) * nc);
-  thread_torque_.resize(static_cast<std::size_t>(threads - 1) * nc);
   const double e_star = specimen.material.effective_young();
   const double g_star = specimen.material.effective_shear();
   const double mu = specimen.material.friction;
@@ -24,6 +20,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   thread_wall_force_.assign(6 * threads, 0.0);
   thread_wall_stiffness_.assign(6 * threads, 0.0);
   thread_wall_contacts_.assign(6 * threads, 0);
+  spills_.resize(threads);
   ForceStats stats;
   int contacts = 0, sliding = 0, wall_contacts = 0;
   std::vector<double>& force_sum = thread_force_sum_;
@@ -31,18 +28,27 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
 
 #pragma omp parallel reduction(+ : contacts, sliding, wall_contacts)
   {
-    const int t = thread_id();
+    // Each thread owns the clumps of its rows and writes only theirs; a pair whose partner's
+    // clump belongs to a later thread leaves that share in the thread's spill list, which the
+    // owner adds after the loops. Every clump's sum thus runs in one fixed order.
+    const int t = thread_id(), team = team_size();
+    const auto [first_row, last_row] = list.thread_rows(t, team);
+    const auto [first_clump, end_clump] = list.thread_clumps(t, team);
     Vec3 *force = clumps.force.data(), *torque = clumps.torque.data();
-    if (t == 0) {
-      for (int c = 0; c < nc; ++c)
-        force[c] = clumps.mass[c] * specimen.gravity;
-    } else {
-      const std::size_t buffer = static_cast<std::size_t>(t - 1) * nc;
-      force = thread_force_.data() + buffer;
-      torque = thread_torque_.data() + buffer;
-      std::fill(force, force + nc, Vec3::Zero());
+    for (int c = first_clump; c < end_clump; ++c) {
+      force[c] = clumps.mass[c] * specimen.gravity;
+      torque[c].setZero();
     }
-    std::fill(torque, torque + nc, Vec3::Zero());
+    std::vector<Spill>& spill = spills_[t];
+    spill.clear();
+    const auto add_to_partner = [&](int b, const Vec3& f, const Vec3& moment) {
+      if (b < end_clump) {
+        force[b] -= f;
+        torque[b] -= moment;
+      } else {
+        spill.push_back({b, f, moment});
+      }
+    };
     double local_force_sum = 0.0;
 
     // The scalar law, for the rare pair whose twist is beyond the batch's series.
@@ -63,8 +69,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       const Vec3 f = shear.force - normal.force * g.normal; // on clump a
       force[a] += f;
       torque[a] += g.arm1.cross(f);
-      force[b] -= f;
-      torque[b] -= g.arm2.cross(f);
+      add_to_partner(b, f, g.arm2.cross(f));
       sliding += shear.sliding;
       if (measure)
         local_force_sum += f.norm();
@@ -83,8 +88,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
         force[a] += f;
         torque[a] += Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]);
-        force[b] -= f;
-        torque[b] -= Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]);
+        add_to_partner(b, f,
+                       Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
         sliding += batch.sliding[k] != 0.0;
         if (measure)
           local_force_sum += batch.magnitude[k];
@@ -127,7 +132,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     });
     flush();
 
-    for_each_wall_pair(list, [&](int i, int w, int e) {
+    for_each_wall_pair(list, first_row, last_row, [&](int i, int w, int e) {
       const Wall& wall = specimen.box.walls[w];
       const auto g = contact::sphere_wall_geometry(sph, i, wall);
       if (!g.touching()) {
@@ -162,15 +167,14 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         local_force_sum += f.norm();
     });
     force_sum[t] = local_force_sum;
-    if (threads > 1) { // the same branch on every thread
+    if (team > 1) { // the same branch on every thread
 #pragma omp barrier
-      // Add the buffers in thread order: the same result for the same thread count.
-#pragma omp for schedule(static)
-      for (int c = 0; c < nc; ++c)
-        for (int k = 0; k < threads - 1; ++k) {
-          clumps.force[c] += thread_force_[static_cast<std::size_t>(k) * nc + c];
-          clumps.torque[c] += thread_torque_[static_cast<std::size_t>(k) * nc + c];
-        }
+      for (int from = 0; from < t; ++from)
+        for (const Spill& s : spills_[from])
+          if (s.clump >= first_clump && s.clump < end_clump) {
+            force[s.clump] -= s.force;
+            torque[s.clump] -= s.torque;
+          }
     }
   }
   for (int w = 0; w < 6; ++w) {

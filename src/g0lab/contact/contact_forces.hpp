@@ -29,8 +29,13 @@ public:
   ForceStats compute(Specimen& specimen, NeighborList& list, double dt, bool measure = true);
 
 private:
-  // Per-thread accumulators, so the half list needs no atomics and sums are reproducible.
-  std::vector<Vec3> thread_force_, thread_torque_;
+  // A force on a clump of a later thread, and its torque, both to be subtracted there.
+  struct Spill {
+    int clump;
+    Vec3 force, torque;
+  };
+  std::vector<std::vector<Spill>> spills_; // per thread, kept between steps (no allocation)
+  // Per-thread sums of the wall measures and of |F|, added in thread order.
   std::vector<double> thread_wall_force_, thread_wall_stiffness_, thread_force_sum_;
   std::vector<int> thread_wall_contacts_;
 };

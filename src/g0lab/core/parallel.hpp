@@ -3,6 +3,8 @@
 // `reduction(+)` combines partials in an unspecified order).
 #pragma once
 
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #ifdef _OPENMP
@@ -89,6 +91,22 @@ inline void enable_flush_to_zero() {
   _mm_setcsr(_mm_getcsr() | 0x8040);
 #endif
 }
+
+// Contiguous shares of the items [0, n) for the threads of a team: thread t takes
+// [bounds[t], bounds[t+1]). Passes over the same items in a step take the same shares, so that
+// an item's data stays in one core's cache (between the two cores of these machines a line
+// moved at a cost that made a pass with other shares slower on two threads than on one).
+struct TeamShares {
+  std::vector<int> bounds; // team size + 1 entries; any other size: equal shares
+  // The calling thread's share, inside a parallel region (all of [0, n) outside one).
+  std::pair<int, int> mine(int n) const {
+    const int t = thread_id(), team = team_size();
+    if (static_cast<int>(bounds.size()) == team + 1)
+      return {bounds[t], bounds[t + 1]};
+    return {static_cast<int>(static_cast<std::int64_t>(n) * t / team),
+            static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team)};
+  }
+};
 
 // Sum of term(i) for i in [0, n), reproducible for a given thread count.
 template <class Term> double ordered_sum(int n, Term&& term) {

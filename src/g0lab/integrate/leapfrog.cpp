@@ -49,7 +49,7 @@ void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inverse_inert
   rotate_about_axis(orientation, l_body, inverse_inertia, 0, 0.5 * dt);
 }
 
-void advance_clumps(Specimen& specimen, double dt) {
+void advance_clumps(Specimen& specimen, double dt, const TeamShares& shares) {
   auto& c = specimen.clumps;
   const double alpha = specimen.material.local_damping;
   const bool locked = specimen.rotation_locked;
@@ -58,42 +58,45 @@ void advance_clumps(Specimen& specimen, double dt) {
   // Cost per clump: ~60 flops for translation and damping, one sincos-free rotation for
   // spheres or five axis rotations for clumps, then its subspheres are placed (fused so each
   // clump's pose is read once).
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < n; ++k) {
-    // The new pose is built in registers and stored once: reading back a just-stored Vec3
-    // (for the subsphere placement) would stall on store forwarding.
-    const Vec3 force = c.force[k];
-    const Vec3 velocity =
-        c.velocity[k] + local_damping(force, force - c.mass[k] * gravity, c.velocity[k], alpha) *
-                            (dt * c.inverse_mass[k]);
-    const Vec3 position = c.position[k] + velocity * dt;
-    c.velocity[k] = velocity;
-    c.position[k] = position;
-    if (locked) {
-      c.angular_velocity[k].setZero();
-    } else {
-      const Vec3 torque = local_damping(c.torque[k], c.torque[k], c.angular_velocity[k], alpha);
-      const Vec3& inertia = c.inertia[k];
-      const Vec3& inverse_inertia = c.inverse_inertia[k];
-      if (inertia[0] == inertia[1] && inertia[1] == inertia[2]) {
-        c.angular_velocity[k] += torque * (dt * inverse_inertia[0]);
-        if (c.is_sphere[k]) { // spin without orientation: see ClumpArrays::is_sphere
-          specimen.spheres.position[c.first_sphere[k]] = position;
-          continue;
-        }
-        rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);
+#pragma omp parallel
+  {
+    const auto [first, last] = shares.mine(n);
+    for (int k = first; k < last; ++k) {
+      // The new pose is built in registers and stored once: reading back a just-stored Vec3
+      // (for the subsphere placement) would stall on store forwarding.
+      const Vec3 force = c.force[k];
+      const Vec3 velocity =
+          c.velocity[k] + local_damping(force, force - c.mass[k] * gravity, c.velocity[k], alpha) *
+                              (dt * c.inverse_mass[k]);
+      const Vec3 position = c.position[k] + velocity * dt;
+      c.velocity[k] = velocity;
+      c.position[k] = position;
+      if (locked) {
+        c.angular_velocity[k].setZero();
       } else {
-        const Mat3 rotation = c.orientation[k].toRotationMatrix();
-        Vec3 l_body = inertia.cwiseProduct(rotation.transpose() * c.angular_velocity[k]) +
-                      rotation.transpose() * torque * dt;
-        rotate_free_body(c.orientation[k], l_body, inverse_inertia, dt);
-        c.angular_velocity[k] = c.orientation[k] * l_body.cwiseProduct(inverse_inertia);
+        const Vec3 torque = local_damping(c.torque[k], c.torque[k], c.angular_velocity[k], alpha);
+        const Vec3& inertia = c.inertia[k];
+        const Vec3& inverse_inertia = c.inverse_inertia[k];
+        if (inertia[0] == inertia[1] && inertia[1] == inertia[2]) {
+          c.angular_velocity[k] += torque * (dt * inverse_inertia[0]);
+          if (c.is_sphere[k]) { // spin without orientation: see ClumpArrays::is_sphere
+            specimen.spheres.position[c.first_sphere[k]] = position;
+            continue;
+          }
+          rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);
+        } else {
+          const Mat3 rotation = c.orientation[k].toRotationMatrix();
+          Vec3 l_body = inertia.cwiseProduct(rotation.transpose() * c.angular_velocity[k]) +
+                        rotation.transpose() * torque * dt;
+          rotate_free_body(c.orientation[k], l_body, inverse_inertia, dt);
+          c.angular_velocity[k] = c.orientation[k] * l_body.cwiseProduct(inverse_inertia);
+        }
+        // First-order renormalisation: the rotations are unit to rounding, so this suffices.
+        Quat& q = c.orientation[k];
+        q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
       }
-      // First-order renormalisation: the rotations are unit to rounding, so this suffices.
-      Quat& q = c.orientation[k];
-      q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
+      specimen.place_spheres(k);
     }
-    specimen.place_spheres(k);
   }
 }
 

@@ -5,6 +5,7 @@
 // second order without drift.
 #pragma once
 
+#include "g0lab/core/parallel.hpp"
 #include "g0lab/state/specimen.hpp"
 
 namespace g0lab {
@@ -31,8 +32,9 @@ void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inverse_inert
 
 // One leapfrog step for every clump, from the forces and torques already in `specimen.clumps`:
 // v(t+dt/2) = v(t-dt/2) + F_damped/m dt, x(t+dt) = x(t) + v dt; likewise for rotation unless
-// rotation is locked. Subsphere world positions are refreshed afterwards.
-void advance_clumps(Specimen& specimen, double dt);
+// rotation is locked. Subsphere world positions are refreshed afterwards. Thread t advances
+// the clumps of its share (equal shares by default).
+void advance_clumps(Specimen& specimen, double dt, const TeamShares& shares = {});
 
 // Rayleigh time step of the smallest subsphere at the scaled density; callers take a fraction.
 double rayleigh_time_step(const Specimen& specimen);

@@ -66,16 +66,24 @@ int find_sorted(const std::vector<int>& keys, int first, int last, int j) {
 
 std::pair<int, int> NeighborList::thread_rows(int thread, int threads) const {
   const int rows = static_cast<int>(row_start.size()) - 1;
-  if (threads == 1)
-    return {0, rows};
+  if (threads == 1 || cost_prefix_.size() != row_start.size()) // a list not built: one thread
+    return thread == 0 ? std::pair{0, rows} : std::pair{rows, rows};
   const auto first_row = [&](int t) {
-    if (cost_prefix_.size() != row_start.size()) // not built yet: equal rows
-      return static_cast<int>(static_cast<std::int64_t>(rows) * t / threads);
     const std::int64_t target = cost_prefix_.back() * t / threads;
-    return static_cast<int>(std::lower_bound(cost_prefix_.begin(), cost_prefix_.end(), target) -
-                            cost_prefix_.begin());
+    int row = static_cast<int>(std::lower_bound(cost_prefix_.begin(), cost_prefix_.end(), target) -
+                               cost_prefix_.begin());
+    while (row > 0 && row < rows && row_clump_[row] == row_clump_[row - 1])
+      ++row;
+    return row;
   };
   return {first_row(thread), thread + 1 == threads ? rows : first_row(thread + 1)};
+}
+
+std::pair<int, int> NeighborList::thread_clumps(int thread, int threads) const {
+  const auto [first, last] = thread_rows(thread, threads);
+  const int rows = static_cast<int>(row_clump_.size());
+  const auto clump_of = [&](int row) { return row < rows ? row_clump_[row] : clumps_; };
+  return {clump_of(first), clump_of(last)};
 }
 
 bool NeighborList::needs_rebuild(const Specimen& specimen) const {
@@ -84,9 +92,13 @@ bool NeighborList::needs_rebuild(const Specimen& specimen) const {
   const auto& pos = specimen.spheres.position;
   const int n = static_cast<int>(pos.size());
   double max_move2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_move2)
-  for (int i = 0; i < n; ++i)
-    max_move2 = std::max(max_move2, (pos[i] - position_at_build_[i]).squaredNorm());
+#pragma omp parallel reduction(max : max_move2)
+  {
+    // The rows of the force loop: these positions are in this core's cache.
+    const auto [first, last] = thread_rows(thread_id(), team_size());
+    for (int i = first; i < std::min(last, n); ++i)
+      max_move2 = std::max(max_move2, (pos[i] - position_at_build_[i]).squaredNorm());
+  }
   double max_wall_move = 0.0;
   for (int w = 0; w < 6; ++w)
     max_wall_move =
@@ -188,6 +200,8 @@ void NeighborList::build(const Specimen& specimen) {
   wall_index = std::move(wi);
   wall_shear = std::move(wsh);
 
+  row_clump_ = sph.clump;
+  clumps_ = static_cast<int>(specimen.clumps.size());
   position_at_build_ = sph.position;
   for (int w = 0; w < 6; ++w)
     wall_at_build_[w] = specimen.box.walls[w].position;

@@ -25,9 +25,12 @@ public:
   void export_history(PairHistory& pairs, WallHistory& walls) const;
 
   // Rows [first, last) of the half list that thread `thread` of a team of `threads` handles.
-  // The split, fixed at each build, gives the threads equal work rather than equal rows: in a
-  // settled pour sorted by height the lower half of the rows had 1.36x the touching pairs.
+  // The split, fixed at each build, gives the threads equal work rather than equal rows (in a
+  // settled pour sorted by height the lower half of the rows had 1.36x the touching pairs), and
+  // each share begins at a clump's first subsphere, so that every clump has one thread.
   std::pair<int, int> thread_rows(int thread, int threads) const;
+  // The clumps [first, last) whose subspheres are those rows.
+  std::pair<int, int> thread_clumps(int thread, int threads) const;
 
   int builds() const { return builds_; }
   std::size_t pair_entries() const { return partner.size(); }
@@ -48,6 +51,8 @@ private:
   int builds_ = 0;
   bool force_rebuild_ = true;
   std::vector<std::int64_t> cost_prefix_; // work of rows [0, i), see build()
+  std::vector<int> row_clump_;            // clump of row i's subsphere
+  int clumps_ = 0;
   std::vector<Vec3> position_at_build_;
   std::array<double, 6> wall_at_build_{};
 };

@@ -16,10 +16,20 @@ Simulation::Simulation(Specimen& specimen, double skin, double time_step)
 }
 
 void Simulation::step(bool measure) {
-  if (list_.needs_rebuild(specimen_))
+  const int threads = thread_count();
+  if (list_.needs_rebuild(specimen_)) {
     list_.build(specimen_);
+    clump_shares_.bounds.clear();
+  }
+  // The integrator takes the clumps of each thread's force rows (see TeamShares).
+  if (static_cast<int>(clump_shares_.bounds.size()) != threads + 1) {
+    clump_shares_.bounds.resize(threads + 1);
+    for (int t = 0; t <= threads; ++t)
+      clump_shares_.bounds[t] =
+          t < threads ? list_.thread_clumps(t, threads).first : specimen_.clumps.size();
+  }
   stats_ = forces_.compute(specimen_, list_, dt_, measure);
-  advance_clumps(specimen_, dt_);
+  advance_clumps(specimen_, dt_, clump_shares_);
   drive_walls(specimen_.box, drives, servo, dt_);
   specimen_.time += dt_;
   ++specimen_.step;

@@ -4,6 +4,7 @@
 
 #include "g0lab/boundary/wall_drive.hpp"
 #include "g0lab/contact/contact_forces.hpp"
+#include "g0lab/core/parallel.hpp"
 #include "g0lab/neighbor/neighbor_list.hpp"
 
 namespace g0lab {
@@ -42,6 +43,7 @@ private:
   NeighborList list_;
   ContactForces forces_;
   ForceStats stats_;
+  TeamShares clump_shares_; // of the current list and thread count
   double dt_;
 };
 
