@@ -130,39 +130,65 @@ TEST(ContactForces, SphereWallContactIsHertzWithTheSphereRadius) {
   EXPECT_EQ(s.box.upper(2).force, 0.0);
 }
 
-// One thread accumulates straight into the clumps, several through per-thread buffers: both give
-// the same forces and torques (to rounding: the order of the sums differs), gravity included.
-TEST(ContactForces, OneAndTwoThreadsGiveTheSameForces) {
+// Each clump's shares are summed in the single-thread order on any thread count and any split
+// of the rows: forces, torques, wall forces and histories are the same bits.
+TEST(ContactForces, AnyThreadCountAndSplitGiveTheSameBits) {
   Specimen s = test::generated_specimen(300, 1.5, 11);
   const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
   for (auto& x : s.clumps.position)
     x = centre + 0.85 * (x - centre); // pulled together: most subspheres overlap
   s.update_sphere_positions();
+  double lowest = 1.0; // the bottom wall is at z = 0
+  for (std::size_t i = 0; i < s.spheres.size(); ++i)
+    lowest = std::min(lowest, s.spheres.position[i].z() - s.spheres.radius[i]);
+  for (auto& x : s.clumps.position)
+    x.z() -= lowest + 0.2e-3; // the lowest subspheres press on the bottom wall
+  s.update_sphere_positions();
   s.material.friction = 0.5;
   s.gravity = Vec3(0.0, 0.0, -9.81);
-  for (std::size_t c = 0; c < s.clumps.size(); ++c)
+  for (std::size_t c = 0; c < s.clumps.size(); ++c) {
     s.clumps.velocity[c] = Vec3(1e-3 * std::sin(c), 1e-3 * std::cos(c), 0.0);
-  std::array<ClumpArrays, 2> result;
-  std::array<ForceStats, 2> stats;
-  for (int threads : {1, 2}) {
-    set_openmp_thread_count(threads);
+    s.clumps.angular_velocity[c] = Vec3(std::cos(3.0 * c), 0.0, std::sin(5.0 * c));
+  }
+  struct Run {
+    int threads;
+    std::vector<double> busy; // a measured imbalance to split by, or none
+  };
+  const std::vector<Run> runs = {{1, {}}, {2, {}}, {2, {1.0, 4.0}}, {2, {4.0, 1.0}}, {3, {}}};
+  std::vector<Specimen> result;
+  std::vector<NeighborList> lists;
+  std::vector<ForceStats> stats;
+  for (const Run& r : runs) {
+    set_openmp_thread_count(r.threads);
     Specimen run = s;
     NeighborList list(1e-4);
     list.build(run);
+    if (!r.busy.empty())
+      list.rebalance(r.busy);
     ContactForces forces;
     for (int k = 0; k < 3; ++k) // shear history builds up
-      stats[threads - 1] = forces.compute(run, list, 1e-7);
-    result[threads - 1] = run.clumps;
+      stats.push_back(forces.compute(run, list, 1e-7));
+    result.push_back(run);
+    lists.push_back(list);
   }
   set_openmp_thread_count(thread_count_at_start);
+  // The skewed splits really moved the boundary.
+  EXPECT_NE(lists[2].thread_rows(0, 2), lists[1].thread_rows(0, 2));
+  EXPECT_NE(lists[3].thread_rows(0, 2), lists[1].thread_rows(0, 2));
   ASSERT_GT(stats[0].contacts, 300);
-  EXPECT_EQ(stats[0].contacts, stats[1].contacts);
-  EXPECT_NEAR(stats[0].contact_force_sum, stats[1].contact_force_sum,
-              1e-12 * stats[0].contact_force_sum);
-  const double scale = stats[0].mean_contact_force();
-  for (std::size_t c = 0; c < s.clumps.size(); ++c) {
-    EXPECT_NEAR((result[0].force[c] - result[1].force[c]).norm(), 0.0, 1e-12 * scale) << c;
-    EXPECT_NEAR((result[0].torque[c] - result[1].torque[c]).norm(), 0.0, 1e-12 * scale * 1e-3) << c;
+  ASSERT_GT(stats[0].wall_contacts, 10);
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    const auto& a = result[0].clumps;
+    const auto& b = result[r].clumps;
+    EXPECT_EQ(stats[3 * r + 2].contacts, stats[2].contacts);
+    EXPECT_EQ(stats[3 * r + 2].contact_force_sum, stats[2].contact_force_sum) << "run " << r;
+    for (std::size_t c = 0; c < s.clumps.size(); ++c) {
+      EXPECT_EQ(a.force[c], b.force[c]) << "run " << r << ", clump " << c;
+      EXPECT_EQ(a.torque[c], b.torque[c]) << "run " << r << ", clump " << c;
+    }
+    for (int w = 0; w < 6; ++w)
+      EXPECT_EQ(result[0].box.walls[w].force, result[r].box.walls[w].force) << "run " << r;
+    EXPECT_EQ(lists[0].shear, lists[r].shear) << "run " << r;
   }
 }
 

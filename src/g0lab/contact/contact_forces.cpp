@@ -17,20 +17,25 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   const double g_star = specimen.material.effective_shear();
   const double mu = specimen.material.friction;
   const double mu_wall = specimen.material.wall_friction;
-  thread_wall_force_.assign(6 * threads, 0.0);
-  thread_wall_stiffness_.assign(6 * threads, 0.0);
-  thread_wall_contacts_.assign(6 * threads, 0);
-  spills_.resize(threads);
-  ForceStats stats;
-  int contacts = 0, sliding = 0, wall_contacts = 0;
-  std::vector<double>& force_sum = thread_force_sum_;
-  force_sum.assign(threads, 0.0);
+  deferred_.resize(threads);
+  walls_.resize(list.wall_sphere.size());
+  if (measure)
+    clump_force_sum_.resize(nc);
+  if (static_cast<int>(busy_seconds_.size()) != threads) {
+    busy_seconds_.assign(threads, 0.0);
+    timed_calls_ = 0;
+  }
+  int contacts = 0, sliding = 0;
 
-#pragma omp parallel reduction(+ : contacts, sliding, wall_contacts)
+#pragma omp parallel reduction(+ : contacts, sliding)
   {
-    // Each thread owns the clumps of its rows and writes only theirs; a pair whose partner's
-    // clump belongs to a later thread leaves that share in the thread's spill list, which the
-    // owner adds after the loops. Every clump's sum thus runs in one fixed order.
+    const double start = wall_clock_seconds();
+    // Each thread owns the clumps of its rows. Single-threaded, a clump receives its shares in
+    // row order, then from its walls; the same order holds on any split: a thread adds straight
+    // only to its clumps that no earlier row touches, and defers every other share (to a later
+    // thread's clump, or to one of its own that earlier rows touch) to its list, which the
+    // owners replay in thread order after the loops. Forces are then the same bits on any
+    // thread count and split, which lets the split follow the cores' speed.
     const int t = thread_id(), team = team_size();
     const auto [first_row, last_row] = list.thread_rows(t, team);
     const auto [first_clump, end_clump] = list.thread_clumps(t, team);
@@ -38,18 +43,24 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     for (int c = first_clump; c < end_clump; ++c) {
       force[c] = clumps.mass[c] * specimen.gravity;
       torque[c].setZero();
+      if (measure)
+        clump_force_sum_[c] = 0.0;
     }
-    std::vector<Spill>& spill = spills_[t];
-    spill.clear();
-    const auto add_to_partner = [&](int b, const Vec3& f, const Vec3& moment) {
-      if (b < end_clump) {
-        force[b] -= f;
-        torque[b] -= moment;
+    std::vector<DeferredShare>& deferred = deferred_[t];
+    deferred.clear();
+    const auto add = [&](int c, const Vec3& f, const Vec3& moment) {
+      if (c < end_clump && list.first_touching_row(c) >= first_row) {
+        force[c] += f;
+        torque[c] += moment;
       } else {
-        spill.push_back({b, f, moment});
+        deferred.push_back({c, f, moment});
       }
     };
-    double local_force_sum = 0.0;
+    // Magnitudes go to the clump of the row (or of the wall's subsphere): only its owner.
+    const auto add_magnitude = [&](int a, const Vec3& f) {
+      if (measure)
+        clump_force_sum_[a] += f.norm();
+    };
 
     // The scalar law, for the rare pair whose twist is beyond the batch's series.
     const auto scalar_pair = [&](int i, int j, int e) {
@@ -67,12 +78,10 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
           contact::carry_shear(list.shear[e], g.normal, twist), du_t, kt, mu, normal.force);
       list.shear[e] = shear.force;
       const Vec3 f = shear.force - normal.force * g.normal; // on clump a
-      force[a] += f;
-      torque[a] += g.arm1.cross(f);
-      add_to_partner(b, f, g.arm2.cross(f));
+      add(a, f, g.arm1.cross(f));
+      add(b, -f, -g.arm2.cross(f));
       sliding += shear.sliding;
-      if (measure)
-        local_force_sum += f.norm();
+      add_magnitude(a, f);
     };
     contact::PairBatch batch;
     const contact::PairLaw law{e_star, g_star, mu, dt};
@@ -86,13 +95,10 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         const int a = batch.a[k], b = batch.b[k];
         list.shear[batch.entry[k]] = Vec3(batch.shear[0][k], batch.shear[1][k], batch.shear[2][k]);
         const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
-        force[a] += f;
-        torque[a] += Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]);
-        add_to_partner(b, f,
-                       Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
+        add(a, f, Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]));
+        add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
         sliding += batch.sliding[k] != 0.0;
-        if (measure)
-          local_force_sum += batch.magnitude[k];
+        add_magnitude(a, f);
       }
       contacts += batch.size;
       batch.size = 0;
@@ -136,6 +142,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       const Wall& wall = specimen.box.walls[w];
       const auto g = contact::sphere_wall_geometry(sph, i, wall);
       if (!g.touching()) {
+        walls_[e] = {};
         list.wall_shear[e] = Vec3::Zero();
         return;
       }
@@ -157,42 +164,48 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       }
       list.wall_shear[e] = shear;
       const Vec3 f = shear - normal.force * g.normal;
-      force[a] += f;
-      torque[a] += g.arm1.cross(f);
-      thread_wall_force_[6 * t + w] += normal.force;
-      thread_wall_stiffness_[6 * t + w] += normal.stiffness;
-      ++thread_wall_contacts_[6 * t + w];
-      ++wall_contacts;
-      if (measure)
-        local_force_sum += f.norm();
+      add(a, f, g.arm1.cross(f));
+      add_magnitude(a, f);
+      walls_[e] = {normal.force, normal.stiffness, true};
     });
-    force_sum[t] = local_force_sum;
+    busy_seconds_[t] += wall_clock_seconds() - start;
     if (team > 1) { // the same branch on every thread
 #pragma omp barrier
-      for (int from = 0; from < t; ++from)
-        for (const Spill& s : spills_[from])
-          if (s.clump >= first_clump && s.clump < end_clump) {
-            force[s.clump] -= s.force;
-            torque[s.clump] -= s.torque;
-          }
     }
+    for (int from = 0; from <= t; ++from)
+      for (const DeferredShare& share : deferred_[from])
+        if (share.clump >= first_clump && share.clump < end_clump) {
+          force[share.clump] += share.force;
+          torque[share.clump] += share.torque;
+        }
   }
-  for (int w = 0; w < 6; ++w) {
-    Wall& wall = specimen.box.walls[w];
+
+  // The walls and the sums of the magnitudes, in entry and clump order.
+  ForceStats stats;
+  for (Wall& wall : specimen.box.walls) {
     wall.force = wall.stiffness = 0.0;
     wall.contacts = 0;
-    for (int k = 0; k < threads; ++k) {
-      wall.force += thread_wall_force_[6 * k + w];
-      wall.stiffness += thread_wall_stiffness_[6 * k + w];
-      wall.contacts += thread_wall_contacts_[6 * k + w];
-    }
   }
+  for (std::size_t e = 0; e < walls_.size(); ++e)
+    if (walls_[e].touching) {
+      Wall& wall = specimen.box.walls[list.wall_index[e]];
+      wall.force += walls_[e].normal_force;
+      wall.stiffness += walls_[e].stiffness;
+      ++wall.contacts;
+      ++stats.wall_contacts;
+    }
   stats.contacts = contacts;
   stats.sliding = sliding;
-  stats.wall_contacts = wall_contacts;
   stats.measured = measure;
-  for (double s : force_sum)
-    stats.contact_force_sum += s;
+  if (measure)
+    for (double m : clump_force_sum_)
+      stats.contact_force_sum += m;
+  // Every so many steps the rows are split again by the threads' measured speeds.
+  if (threads > 1 && ++timed_calls_ == rebalance_interval) {
+    list.rebalance(busy_seconds_);
+    std::fill(busy_seconds_.begin(), busy_seconds_.end(), 0.0);
+    timed_calls_ = 0;
+  }
   return stats;
 }
 

@@ -29,15 +29,21 @@ public:
   ForceStats compute(Specimen& specimen, NeighborList& list, double dt, bool measure = true);
 
 private:
-  // A force on a clump of a later thread, and its torque, both to be subtracted there.
-  struct Spill {
+  // A force (and torque) to add to a clump after the loops, in the order it was found.
+  struct DeferredShare {
     int clump;
     Vec3 force, torque;
   };
-  std::vector<std::vector<Spill>> spills_; // per thread, kept between steps (no allocation)
-  // Per-thread sums of the wall measures and of |F|, added in thread order.
-  std::vector<double> thread_wall_force_, thread_wall_stiffness_, thread_force_sum_;
-  std::vector<int> thread_wall_contacts_;
+  struct WallMeasure {
+    double normal_force = 0.0, stiffness = 0.0;
+    bool touching = false;
+  };
+  static constexpr int rebalance_interval = 100;     // steps between splits of the rows
+  std::vector<std::vector<DeferredShare>> deferred_; // per thread, kept (no allocation per step)
+  std::vector<WallMeasure> walls_;                   // per wall-list entry
+  std::vector<double> clump_force_sum_;              // sum of |F| of each clump's rows and walls
+  std::vector<double> busy_seconds_;                 // per thread, since the last split
+  int timed_calls_ = 0;
 };
 
 } // namespace g0lab

@@ -3,6 +3,7 @@
 // `reduction(+)` combines partials in an unspecified order).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -90,6 +91,11 @@ inline void enable_flush_to_zero() {
 #pragma omp parallel
   _mm_setcsr(_mm_getcsr() | 0x8040);
 #endif
+}
+
+// Seconds on a monotonic clock, for timing work (not results).
+inline double wall_clock_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Contiguous shares of the items [0, n) for the threads of a team: thread t takes

@@ -68,8 +68,10 @@ std::pair<int, int> NeighborList::thread_rows(int thread, int threads) const {
   const int rows = static_cast<int>(row_start.size()) - 1;
   if (threads == 1 || cost_prefix_.size() != row_start.size()) // a list not built: one thread
     return thread == 0 ? std::pair{0, rows} : std::pair{rows, rows};
+  const bool measured = static_cast<int>(split_.size()) == threads + 1;
   const auto first_row = [&](int t) {
-    const std::int64_t target = cost_prefix_.back() * t / threads;
+    const double fraction = measured ? split_[t] : static_cast<double>(t) / threads;
+    const auto target = static_cast<std::int64_t>(fraction * cost_prefix_.back());
     int row = static_cast<int>(std::lower_bound(cost_prefix_.begin(), cost_prefix_.end(), target) -
                                cost_prefix_.begin());
     while (row > 0 && row < rows && row_clump_[row] == row_clump_[row - 1])
@@ -84,6 +86,29 @@ std::pair<int, int> NeighborList::thread_clumps(int thread, int threads) const {
   const int rows = static_cast<int>(row_clump_.size());
   const auto clump_of = [&](int row) { return row < rows ? row_clump_[row] : clumps_; };
   return {clump_of(first), clump_of(last)};
+}
+
+void NeighborList::rebalance(const std::vector<double>& busy_seconds) {
+  const int threads = static_cast<int>(busy_seconds.size());
+  if (threads < 2 || *std::min_element(busy_seconds.begin(), busy_seconds.end()) <= 0.0)
+    return;
+  if (static_cast<int>(split_.size()) != threads + 1) {
+    split_.resize(threads + 1);
+    for (int t = 0; t <= threads; ++t)
+      split_[t] = static_cast<double>(t) / threads;
+  }
+  // Work per second of each thread, and the shares that would take equal time; half the way
+  // there per call, so that one noisy interval does not swing the split.
+  std::vector<double> speed(threads);
+  for (int t = 0; t < threads; ++t)
+    speed[t] = (split_[t + 1] - split_[t]) / busy_seconds[t];
+  const double total = std::accumulate(speed.begin(), speed.end(), 0.0);
+  double target = 0.0;
+  for (int t = 1; t < threads; ++t) {
+    target += speed[t - 1] / total;
+    split_[t] = 0.5 * split_[t] + 0.5 * target;
+  }
+  ++split_version_;
 }
 
 bool NeighborList::needs_rebuild(const Specimen& specimen) const {
@@ -202,6 +227,15 @@ void NeighborList::build(const Specimen& specimen) {
 
   row_clump_ = sph.clump;
   clumps_ = static_cast<int>(specimen.clumps.size());
+  first_touching_row_.resize(clumps_);
+  for (int c = 0; c < clumps_; ++c)
+    first_touching_row_[c] = specimen.clumps.first_sphere[c];
+  for (int i = 0; i < n; ++i)
+    for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
+      int& first = first_touching_row_[sph.clump[partner[e]]];
+      first = std::min(first, i);
+    }
+  ++split_version_;
   position_at_build_ = sph.position;
   for (int w = 0; w < 6; ++w)
     wall_at_build_[w] = specimen.box.walls[w].position;

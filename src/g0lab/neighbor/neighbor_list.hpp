@@ -31,6 +31,13 @@ public:
   std::pair<int, int> thread_rows(int thread, int threads) const;
   // The clumps [first, last) whose subspheres are those rows.
   std::pair<int, int> thread_clumps(int thread, int threads) const;
+  // Moves the split towards equal time, from each thread's time on its rows since the last
+  // call (the cores of a shared machine need not run at one speed). Results do not depend on
+  // the split; split_version() counts its changes (builds included).
+  void rebalance(const std::vector<double>& busy_seconds);
+  int split_version() const { return split_version_; }
+  // The first row with an entry on clump c (its own first subsphere's row at the latest).
+  int first_touching_row(int c) const { return first_touching_row_[c]; }
 
   int builds() const { return builds_; }
   std::size_t pair_entries() const { return partner.size(); }
@@ -53,6 +60,9 @@ private:
   std::vector<std::int64_t> cost_prefix_; // work of rows [0, i), see build()
   std::vector<int> row_clump_;            // clump of row i's subsphere
   int clumps_ = 0;
+  std::vector<int> first_touching_row_; // per clump
+  std::vector<double> split_;           // thread t's rows start at work fraction split_[t]
+  int split_version_ = 0;
   std::vector<Vec3> position_at_build_;
   std::array<double, 6> wall_at_build_{};
 };

@@ -17,12 +17,12 @@ Simulation::Simulation(Specimen& specimen, double skin, double time_step)
 
 void Simulation::step(bool measure) {
   const int threads = thread_count();
-  if (list_.needs_rebuild(specimen_)) {
+  if (list_.needs_rebuild(specimen_))
     list_.build(specimen_);
-    clump_shares_.bounds.clear();
-  }
   // The integrator takes the clumps of each thread's force rows (see TeamShares).
-  if (static_cast<int>(clump_shares_.bounds.size()) != threads + 1) {
+  if (static_cast<int>(clump_shares_.bounds.size()) != threads + 1 ||
+      shares_version_ != list_.split_version()) {
+    shares_version_ = list_.split_version();
     clump_shares_.bounds.resize(threads + 1);
     for (int t = 0; t <= threads; ++t)
       clump_shares_.bounds[t] =

@@ -43,7 +43,8 @@ private:
   NeighborList list_;
   ContactForces forces_;
   ForceStats stats_;
-  TeamShares clump_shares_; // of the current list and thread count
+  TeamShares clump_shares_; // of the list's current split and thread count
+  int shares_version_ = -1;
   double dt_;
 };
 
