@@ -133,11 +133,7 @@ TEST(ContactForces, SphereWallContactIsHertzWithTheSphereRadius) {
 // Each clump's shares are summed in the single-thread order on any thread count and any split
 // of the rows: forces, torques, wall forces and histories are the same bits.
 TEST(ContactForces, AnyThreadCountAndSplitGiveTheSameBits) {
-  Specimen s = test::generated_specimen(300, 1.5, 11);
-  const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
-  for (auto& x : s.clumps.position)
-    x = centre + 0.85 * (x - centre); // pulled together: most subspheres overlap
-  s.update_sphere_positions();
+  Specimen s = test::pressed_specimen(300, 1.5, 11);
   double lowest = 1.0; // the bottom wall is at z = 0
   for (std::size_t i = 0; i < s.spheres.size(); ++i)
     lowest = std::min(lowest, s.spheres.position[i].z() - s.spheres.radius[i]);

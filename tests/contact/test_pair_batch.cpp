@@ -17,13 +17,7 @@ namespace g0lab {
 namespace {
 
 TEST(ContactForces, BatchedPairLawMatchesTheScalarLawPairByPair) {
-  Specimen s = test::generated_specimen(300, 1.5, 5);
-  const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
-  for (auto& x : s.clumps.position)
-    x = centre + 0.85 * (x - centre); // pulled together: most subspheres overlap
-  s.update_sphere_positions();
-  s.material.friction = 0.5;
-  s.gravity = Vec3(0.0, 0.0, -9.81);
+  Specimen s = test::pressed_specimen(300, 1.5, 5);
   const double dt = 1e-7;
   std::mt19937_64 random(3);
   std::normal_distribution<double> normal;

@@ -18,4 +18,17 @@ inline Specimen generated_specimen(int particles, double aspect_ratio, std::uint
   return s;
 }
 
+// The same, pulled 15 % towards the centre of the box: most subspheres overlap a neighbour (a
+// dense contact network for the force kernel, gravity on, friction 0.5).
+inline Specimen pressed_specimen(int particles, double aspect_ratio, std::uint64_t seed) {
+  Specimen s = generated_specimen(particles, aspect_ratio, seed);
+  const Vec3 centre = 0.5 * Vec3::Constant(s.box.length(0));
+  for (auto& x : s.clumps.position)
+    x = centre + 0.85 * (x - centre);
+  s.update_sphere_positions();
+  s.material.friction = 0.5;
+  s.gravity = Vec3(0.0, 0.0, -9.81);
+  return s;
+}
+
 } // namespace g0lab::test

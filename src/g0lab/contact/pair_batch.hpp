@@ -1,7 +1,8 @@
 // The subsphere-pair contact law of the time stepper for a batch of touching pairs at once,
 // laid out as one array per component so that the arithmetic runs in SIMD lanes, several
 // pairs per instruction. It is the law of contact_geometry.hpp and hertz_mindlin.hpp written
-// for lanes (branches become selects); PairBatch tests hold it to those scalar functions.
+// for lanes (branches become selects); ContactForces.BatchedPairLawMatchesTheScalarLawPairByPair
+// holds it to those scalar functions.
 #pragma once
 
 #include "g0lab/core/types.hpp"
