@@ -70,8 +70,9 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
     // changing by 1.5e-3 against the 1e-4 answer tolerance; seeds 5 and 6 settle.
     const bool settled = z["path_converged"].get<bool>();
     EXPECT_EQ(c.linear["slip_converged"].get<bool>(), settled) << seed;
-    if (!settled)
+    if (!settled) {
       EXPECT_GT(z["path_unconverged_change"].get<double>(), 1e-4) << seed;
+    }
     settled_paths += settled;
     EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02) << seed;
     ratio_sum += c.dynamic.g0 / (z["G0_MPa"].get<double>() * 1e6);

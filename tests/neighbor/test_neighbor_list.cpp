@@ -83,8 +83,9 @@ TEST(NeighborList, SplitsTheRowsIntoEqualWorkForEachThread) {
       const auto [first, last] = list.thread_rows(t, threads);
       EXPECT_EQ(first, next) << threads << " threads, thread " << t;
       EXPECT_LE(first, last);
-      if (first < rows && first > 0)
+      if (first < rows && first > 0) {
         EXPECT_NE(sp.clump[first], sp.clump[first - 1]) << threads << " threads, thread " << t;
+      }
       next = last;
       const long mine = std::accumulate(work.begin() + first, work.begin() + last, 0L);
       EXPECT_NEAR(mine, total / threads, largest) << threads << " threads, thread " << t;
