@@ -87,7 +87,13 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     const contact::PairLaw law{e_star, g_star, mu, dt};
     const auto flush = [&] {
       contact::resolve(batch, law);
+      int touching = 0;
       for (int k = 0; k < batch.size; ++k) {
+        if (batch.touching[k] == 0.0) { // no overlap after all, as sphere_pair_geometry finds
+          list.shear[batch.entry[k]] = Vec3::Zero();
+          continue;
+        }
+        ++touching;
         if (batch.large_twist[k] != 0.0) {
           scalar_pair(batch.i[k], batch.j[k], batch.entry[k]);
           continue;
@@ -100,7 +106,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         sliding += batch.sliding[k] != 0.0;
         add_magnitude(a, f);
       }
-      contacts += batch.size;
+      contacts += touching;
       batch.size = 0;
     };
     // Untouched entries cost one distance test; touching pairs are gathered into batches.

@@ -32,6 +32,7 @@ struct PairBatch {
   alignas(64) double magnitude[capacity];
   alignas(64) double sliding[capacity];     // 1 at the Coulomb cap
   alignas(64) double large_twist[capacity]; // 1 where the series below is not exact
+  alignas(64) double touching[capacity];    // 0 where sqrt(dist2) rounded up to the reach
 };
 
 inline void resolve(PairBatch& p, const PairLaw& law) {
@@ -44,6 +45,7 @@ inline void resolve(PairBatch& p, const PairLaw& law) {
     const double inv = 1.0 / dist;
     const double nx = p.d[0][k] * inv, ny = p.d[1][k] * inv, nz = p.d[2][k] * inv;
     const double overlap = reach - dist;
+    p.touching[k] = overlap > 0.0 ? 1.0 : 0.0;
     const double radius = p.ri[k] * p.rj[k] / reach;
     const double lever_i = p.ri[k] - 0.5 * overlap, lever_j = p.rj[k] - 0.5 * overlap;
     const double a1x = p.arm_i[0][k] + lever_i * nx, a1y = p.arm_i[1][k] + lever_i * ny,
