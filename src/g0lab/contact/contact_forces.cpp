@@ -32,24 +32,29 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     const double start = wall_clock_seconds();
     // Each thread owns the clumps of its rows. Single-threaded, a clump receives its shares in
     // row order, then from its walls; the same order holds on any split: a thread adds straight
-    // only to its clumps that no earlier row touches, and defers every other share (to a later
-    // thread's clump, or to one of its own that earlier rows touch) to its list, which the
-    // owners replay in thread order after the loops. Forces are then the same bits on any
-    // thread count and split, which lets the split follow the cores' speed.
+    // only to its clumps from direct_from on, which no earlier row touches, and defers every
+    // other share (to a later thread's clump, or to one of its own below direct_from) to its
+    // list, which the owners replay in thread order after the loops. Forces are then the same
+    // bits on any thread count and split, which lets the split follow the cores' speed.
     const int t = thread_id(), team = team_size();
     const auto [first_row, last_row] = list.thread_rows(t, team);
     const auto [first_clump, end_clump] = list.thread_clumps(t, team);
     Vec3 *force = clumps.force.data(), *torque = clumps.torque.data();
+    // Below direct_from some clump is touched by an earlier row; deferring all of them (one
+    // compare per share, no lookup) keeps each one's order just the same.
+    int direct_from = first_clump;
     for (int c = first_clump; c < end_clump; ++c) {
       force[c] = clumps.mass[c] * specimen.gravity;
       torque[c].setZero();
       if (measure)
         clump_force_sum_[c] = 0.0;
+      if (list.first_touching_row(c) < first_row)
+        direct_from = c + 1;
     }
     std::vector<DeferredShare>& deferred = deferred_[t];
     deferred.clear();
     const auto add = [&](int c, const Vec3& f, const Vec3& moment) {
-      if (c < end_clump && list.first_touching_row(c) >= first_row) {
+      if (c >= direct_from && c < end_clump) {
         force[c] += f;
         torque[c] += moment;
       } else {
