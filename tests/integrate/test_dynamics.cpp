@@ -89,6 +89,52 @@ TEST(FreeRotation, AsymmetricBodyConservesMomentumAndEnergyAndFollowsEuler) {
   EXPECT_LT((l - reference).norm() / l0.norm(), 1e-3);
 }
 
+// The orientation of a torque-free body from the kinematics q' = (0, w) q / 2 with
+// w = R I^-1 R^T L, by RK4 with a tiny step: a reference independent of the splitting.
+Quat free_orientation_rk4(Quat q, const Vec3& l_world, const Vec3& inertia, double t, int steps) {
+  using Vec4 = Eigen::Vector4d;
+  const auto rate = [&](const Vec4& c) {
+    const Quat p = Quat(c).normalized();
+    const Vec3 w = p * (p.conjugate() * l_world).cwiseQuotient(inertia);
+    return Vec4(0.5 * (Quat(0.0, w[0], w[1], w[2]) * p).coeffs());
+  };
+  const double h = t / steps;
+  Vec4 c = q.coeffs();
+  for (int k = 0; k < steps; ++k) {
+    const Vec4 k1 = rate(c), k2 = rate(c + 0.5 * h * k1), k3 = rate(c + 0.5 * h * k2),
+               k4 = rate(c + h * k3);
+    c += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    c.normalize();
+  }
+  return Quat(c);
+}
+
+TEST(FreeRotation, SymmetricTopPrecessesExactly) {
+  // Axis k = 1 carries the distinct moment, so the index bookkeeping is tested off axis 0.
+  const Vec3 inertia(2.0, 0.7, 2.0);
+  ASSERT_EQ(symmetry_axis(inertia), 1);
+  EXPECT_EQ(symmetry_axis(Vec3(1.0, 2.0, 3.0)), -1);
+  EXPECT_EQ(symmetry_axis(Vec3::Constant(1.0)), -1);
+  const Vec3 l_world(0.4, -1.1, 0.9);
+  const Quat q0 = Quat(Eigen::AngleAxisd(0.8, Vec3(1.0, 2.0, -0.5).normalized()));
+  const Vec3 inverse = inertia.cwiseInverse();
+  const double dt = 1e-3;
+  const int steps = 10000; // ~ 8 precession periods
+  Quat q = q0;
+  for (int k = 0; k < steps; ++k)
+    rotate_symmetric_top(q, l_world, inverse[1], inverse[0], 1, dt);
+  const Quat reference = free_orientation_rk4(q0, l_world, inertia, steps * dt, 100000);
+  // Exact motion: only rounding and the RK4 reference's O(h^4) error remain.
+  EXPECT_LT(q.angularDistance(reference), 1e-9);
+  // The splitting converges to the same motion at second order.
+  Quat split = q0;
+  Vec3 l_body = q0.conjugate() * l_world;
+  for (int k = 0; k < steps; ++k)
+    rotate_free_body(split, l_body, inverse, dt);
+  EXPECT_LT(split.angularDistance(reference), 1e-6); // O(dt^2): 2.5e-7 here
+  EXPECT_GT(split.angularDistance(reference), 1e-9); // the splitting is not exact
+}
+
 TEST(FreeRotation, AdvanceClumpsTumblesAClumpWithoutTorque) {
   Specimen s;
   s.templates.push_back(shape::protocol_template(2.5));

@@ -41,6 +41,29 @@ inline void rotate_isotropic(Quat& q, const Vec3& omega, double dt) {
 
 } // namespace
 
+int symmetry_axis(const Vec3& inertia) {
+  for (int k = 0; k < 3; ++k)
+    if (inertia[(k + 1) % 3] == inertia[(k + 2) % 3] && inertia[k] != inertia[(k + 1) % 3])
+      return k;
+  return -1;
+}
+
+void rotate_symmetric_top(Quat& orientation, const Vec3& l_world, double axial_inverse,
+                          double transverse_inverse, int k, double dt) {
+  const Vec3 axis = orientation.toRotationMatrix().col(k);
+  // Precession about the fixed L at |L| / I_t, as rotate_isotropic about omega = L / I_t.
+  const Vec3 half_precession = (0.5 * dt * transverse_inverse) * l_world;
+  double sinc, c;
+  sinc_cos_from_square(half_precession.squaredNorm(), sinc, c);
+  const Vec3 v = sinc * half_precession;
+  // Spin about the body axis at L_a (1/I_a - 1/I_t), relative to the precessing frame.
+  double s_spin, c_spin;
+  sin_cos(0.5 * dt * l_world.dot(axis) * (axial_inverse - transverse_inverse), s_spin, c_spin);
+  Quat spin(c_spin, 0.0, 0.0, 0.0);
+  spin.coeffs()[k] = s_spin;
+  orientation = Quat(c, v[0], v[1], v[2]) * orientation * spin;
+}
+
 void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inverse_inertia, double dt) {
   rotate_about_axis(orientation, l_body, inverse_inertia, 0, 0.5 * dt);
   rotate_about_axis(orientation, l_body, inverse_inertia, 1, 0.5 * dt);
@@ -84,6 +107,24 @@ void advance_clumps(Specimen& specimen, double dt, const TeamShares& shares) {
             continue;
           }
           rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);
+        } else if (const int axis = symmetry_axis(inertia); axis >= 0) {
+          // Exact free motion of an axisymmetric body: two rotations, not five.
+          const double axial_inverse = inverse_inertia[axis];
+          const double transverse_inverse = inverse_inertia[(axis + 1) % 3];
+          const Vec3 w = c.angular_velocity[k];
+          const Vec3 old_axis = c.orientation[k].toRotationMatrix().col(axis);
+          const double w_axial = w.dot(old_axis);
+          // L = I_t w + (I_a - I_t) (w . n) n, then the torque's kick.
+          const Vec3 l_world =
+              (w + (transverse_inverse / axial_inverse - 1.0) * w_axial * old_axis) /
+                  transverse_inverse +
+              torque * dt;
+          rotate_symmetric_top(c.orientation[k], l_world, axial_inverse, transverse_inverse, axis,
+                               dt);
+          const Vec3 new_axis = c.orientation[k].toRotationMatrix().col(axis);
+          c.angular_velocity[k] =
+              transverse_inverse * l_world +
+              (l_world.dot(new_axis) * (axial_inverse - transverse_inverse)) * new_axis;
         } else {
           const Mat3 rotation = c.orientation[k].toRotationMatrix();
           Vec3 l_body = inertia.cwiseProduct(rotation.transpose() * c.angular_velocity[k]) +

@@ -2,7 +2,8 @@
 // for rotation a kick of the world angular momentum followed by the symplectic splitting of
 // free rigid-body motion into rotations about the principal axes (Dullweber, Leimkuhler and
 // McLachlan 1997), which conserves |L| exactly and the energy of a free asymmetric body to
-// second order without drift.
+// second order without drift. Axisymmetric bodies (every elongated protocol clump) take the
+// exact free motion instead, which also costs two rotations rather than five.
 #pragma once
 
 #include "g0lab/core/parallel.hpp"
@@ -29,6 +30,17 @@ inline Vec3 local_damping(const Vec3& f, const Vec3& contact, const Vec3& v, dou
 // orientation and the body-frame angular momentum `l_body`. The quaternion stays unit to
 // rounding; callers renormalise.
 void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inverse_inertia, double dt);
+
+// The body axis k of an axisymmetric inertia (the other two moments equal, k's different), or
+// -1: spheres and asymmetric bodies.
+int symmetry_axis(const Vec3& inertia);
+
+// Exact free rotation over dt of an axisymmetric body with world angular momentum l_world
+// (fixed): the body precesses about L at |L| / I_t and spins about its axis k at
+// L_a (1/I_a - 1/I_t), so q <- exp(dt L / (2 I_t)) q exp(dt w_rel e_k / 2). Every elongated
+// protocol clump is such a body; the axial component L_a is conserved by construction.
+void rotate_symmetric_top(Quat& orientation, const Vec3& l_world, double axial_inverse,
+                          double transverse_inverse, int k, double dt);
 
 // One leapfrog step for every clump, from the forces and torques already in `specimen.clumps`:
 // v(t+dt/2) = v(t-dt/2) + F_damped/m dt, x(t+dt) = x(t) + v dt; likewise for rotation unless
