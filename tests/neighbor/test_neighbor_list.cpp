@@ -94,15 +94,16 @@ TEST(NeighborList, SplitsTheRowsIntoEqualWorkForEachThread) {
   }
 }
 
-TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
-  Specimen s = random_clumps();
-  const double skin = 0.1e-3;
-  NeighborList list(skin);
+// Random jiggling of the clumps for 200 steps; every touching pair must be listed at every step.
+// Returns the rebuilds and the skins the list used.
+std::pair<int, std::set<double>> jiggle_and_check(NeighborList& list, Specimen& s, double skin) {
   list.build(s);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> step(0.0, 0.02 * skin);
   int rebuilds = 0;
+  std::set<double> skins{list.skin()};
   for (int k = 0; k < 200; ++k) {
+    ++s.step;
     for (auto& x : s.clumps.position)
       x += Vec3(step(rng), step(rng), step(rng));
     for (auto& q : s.clumps.orientation)
@@ -110,15 +111,40 @@ TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
     s.update_sphere_positions();
     if (list.needs_rebuild(s)) {
       list.build(s);
+      skins.insert(list.skin());
       ++rebuilds;
     }
     // Every touching pair must be listed, rebuilt or not.
     const auto have = listed(list);
     for (const auto& p : brute_force(s, 0.0))
-      ASSERT_TRUE(have.count(p)) << "step " << k;
+      if (!have.count(p)) {
+        ADD_FAILURE() << "pair " << p.first << "-" << p.second << " not listed at step " << k;
+        return {rebuilds, skins};
+      }
   }
+  return {rebuilds, skins};
+}
+
+TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
+  Specimen s = random_clumps();
+  const double skin = 0.1e-3;
+  NeighborList list(skin);
+  const auto [rebuilds, skins] = jiggle_and_check(list, s, skin);
   EXPECT_GT(rebuilds, 0);
   EXPECT_LT(rebuilds, 100);
+  EXPECT_EQ(skins.size(), 1u);
+}
+
+TEST(NeighborList, AnAdaptedSkinStaysComplete) {
+  Specimen s = random_clumps();
+  const double skin = 0.1e-3;
+  NeighborList list(skin);
+  list.adapt_skin(10); // a short target, so that the skin changes often in 200 steps
+  const auto [rebuilds, skins] = jiggle_and_check(list, s, skin);
+  EXPECT_GT(rebuilds, 3);
+  EXPECT_GT(skins.size(), 2u);
+  EXPECT_GE(*skins.begin(), skin / 20);
+  EXPECT_LE(*skins.rbegin(), skin);
 }
 
 TEST(NeighborList, CarriesTheShearHistoryOfSurvivingPairsAcrossRebuilds) {

@@ -182,5 +182,29 @@ TEST(Preparation, SameSeedAndThreadsGiveTheSameRunBitForBit) {
   EXPECT_EQ(final_positions[0], final_positions[1]);
 }
 
+// Only touching pairs carry force, so the skin, fixed or adapted, changes the speed but not
+// one bit of the run (a pair missed by a too-thin list would).
+TEST(Preparation, AnAdaptedSkinGivesTheSameRunBitForBit) {
+  std::vector<Vec3> final_positions[2];
+  int builds[2];
+  double skin[2];
+  for (int run = 0; run < 2; ++run) {
+    Specimen s = generated_specimen(150, 1.25, 9);
+    s.material.friction = 0.5;
+    Simulation sim(s, 0.1e-3, 2e-7);
+    if (run == 1)
+      sim.neighbors().adapt_skin();
+    sim.drives = servo_all(100e3);
+    sim.run(6000);
+    final_positions[run] = s.clumps.position;
+    builds[run] = sim.neighbors().builds();
+    skin[run] = sim.neighbors().skin();
+  }
+  EXPECT_EQ(final_positions[0], final_positions[1]);
+  EXPECT_NE(builds[0], builds[1]);
+  EXPECT_EQ(skin[0], 0.1e-3);
+  EXPECT_LT(skin[1], 0.1e-3);
+}
+
 } // namespace
 } // namespace g0lab

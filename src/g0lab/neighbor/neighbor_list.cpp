@@ -112,8 +112,11 @@ void NeighborList::rebalance(const std::vector<double>& busy_seconds) {
 }
 
 bool NeighborList::needs_rebuild(const Specimen& specimen) const {
-  if (force_rebuild_ || position_at_build_.size() != specimen.spheres.size())
-    return true;
+  return force_rebuild_ || position_at_build_.size() != specimen.spheres.size() ||
+         closing(specimen) > skin_;
+}
+
+double NeighborList::closing(const Specimen& specimen) const {
   const auto& pos = specimen.spheres.position;
   const int n = static_cast<int>(pos.size());
   double max_move2 = 0.0;
@@ -130,12 +133,16 @@ bool NeighborList::needs_rebuild(const Specimen& specimen) const {
         std::max(max_wall_move, std::abs(specimen.box.walls[w].position - wall_at_build_[w]));
   const double max_move = std::sqrt(max_move2);
   // Two subspheres approach by at most 2 max_move; a subsphere and a wall by max_move + wall move.
-  return 2.0 * max_move > skin_ || max_move + max_wall_move > skin_;
+  return std::max(2.0 * max_move, max_move + max_wall_move);
 }
 
 void NeighborList::build(const Specimen& specimen) {
   const auto& sph = specimen.spheres;
   const int n = static_cast<int>(sph.size());
+  const std::int64_t steps = specimen.step - step_at_build_;
+  if (target_interval_ > 0 && !force_rebuild_ && position_at_build_.size() == sph.size() &&
+      steps > 0)
+    skin_ = std::clamp(closing(specimen) / steps * target_interval_, max_skin_ / 20, max_skin_);
   const double max_radius = n > 0 ? *std::max_element(sph.radius.begin(), sph.radius.end()) : 0.0;
   const CellGrid grid(sph.position, 2.0 * max_radius + skin_);
 
@@ -237,6 +244,7 @@ void NeighborList::build(const Specimen& specimen) {
     }
   ++split_version_;
   position_at_build_ = sph.position;
+  step_at_build_ = specimen.step;
   for (int w = 0; w < 6; ++w)
     wall_at_build_[w] = specimen.box.walls[w].position;
   force_rebuild_ = false;

@@ -12,8 +12,15 @@ namespace g0lab {
 
 class NeighborList {
 public:
-  explicit NeighborList(double skin) : skin_(skin) {}
+  explicit NeighborList(double skin) : skin_(skin), max_skin_(skin) {}
 
+  // From the next build on, each build sets the skin so that the build after it falls due
+  // about `target_interval` steps later at the pace of the interval just ended (the fastest
+  // closing of two subspheres, or of a subsphere and a wall, per step), between 1/20 of the
+  // skin given at construction and that skin. A quasi-static packing then lists few pairs
+  // beyond the touching ones. Results do not depend on the skin: only touching pairs carry
+  // force or history, and the rebuild test keeps every pair that may touch listed.
+  void adapt_skin(int target_interval = 100) { target_interval_ = target_interval; }
   double skin() const { return skin_; }
   // True once a subsphere or wall may have moved far enough for a contact to be missed.
   bool needs_rebuild(const Specimen& specimen) const;
@@ -54,7 +61,13 @@ public:
   std::vector<Vec3> wall_shear;
 
 private:
+  // The most two listed objects may have closed in on each other since the last build.
+  double closing(const Specimen& specimen) const;
+
   double skin_;
+  double max_skin_;
+  int target_interval_ = 0; // 0: a fixed skin
+  std::int64_t step_at_build_ = 0;
   int builds_ = 0;
   bool force_rebuild_ = true;
   std::vector<std::int64_t> cost_prefix_; // work of rows [0, i), see build()

@@ -103,6 +103,7 @@ PreparationResult prepare_specimen(Specimen& specimen, const PreparationSettings
   specimen.material.friction = settings.friction;
   specimen.rotation_locked = true;
   Simulation sim(specimen, settings.skin, preparation_time_step(specimen, settings));
+  sim.neighbors().adapt_skin();
   sim.servo = settings.servo;
   StageSequence stages(sim, settings, sink, checkpoints, resume);
   sim.drives = servo_all(p_lock);
@@ -123,6 +124,7 @@ PreparationResult recompress_specimen(Specimen& specimen, const PreparationSetti
   specimen.material.friction = settings.probe_friction;
   specimen.rotation_locked = false;
   Simulation sim(specimen, settings.skin, preparation_time_step(specimen, settings));
+  sim.neighbors().adapt_skin();
   sim.servo = settings.servo;
   StageSequence stages(sim, settings, sink, checkpoints, resume);
   sim.drives = servo_all(settings.confining_pressure);

@@ -18,7 +18,7 @@ struct PreparationSettings {
   double equilibrium_ratio = 1e-5;
   double stress_tolerance = 0.005;
   double timestep_fraction = 0.5; // of the Rayleigh time step
-  double skin = 0.1e-3;           // m, neighbour-list skin
+  double skin = 0.1e-3;           // m, the largest neighbour-list skin (NeighborList::adapt_skin)
   // The last stage holds the specimen at p0 for at least this many steps (criteria still apply):
   // the equilibrium check stops while contacts are still sliding at the Coulomb limit, and a rest
   // lets the servo settle them below it, as the probe's creep hold would. The probe's holds

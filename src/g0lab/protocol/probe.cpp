@@ -101,6 +101,7 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
   const auto start = clock::now();
   ProbeResult result;
   Simulation sim(specimen, settings.skin, settings.time_step);
+  sim.neighbors().adapt_skin();
   sim.servo = settings.servo;
   sim.drives = servo_all(settings.confining_pressure);
   const std::int64_t step0 = specimen.step;

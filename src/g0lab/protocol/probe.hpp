@@ -15,7 +15,7 @@ struct ProbeSettings {
   double strain_rate = 5e-4;              // axial strain rate, 1/s
   std::vector<double> gamma_levels{1e-6}; // stop at the largest; report each
   double confining_pressure = 500e3;      // p0, Pa (lateral servo target)
-  double skin = 0.1e-3;
+  double skin = 0.1e-3;   // m, the largest neighbour-list skin (NeighborList::adapt_skin)
   double time_step = 0.0; // s; the preparation's
   ServoSettings servo;
   double creep_margin = 100.0;     // probe rate / drift rate must exceed this
