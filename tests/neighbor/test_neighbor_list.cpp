@@ -94,27 +94,26 @@ TEST(NeighborList, SplitsTheRowsIntoEqualWorkForEachThread) {
   }
 }
 
-// Random jiggling of the clumps for 200 steps; every touching pair must be listed at every step.
-// Returns the rebuilds and the skins the list used.
-std::pair<int, std::set<double>> jiggle_and_check(NeighborList& list, Specimen& s, double skin) {
+// Moves the clumps step by step (`move(k)`, then their subspheres are placed), rebuilding
+// when the list asks; every touching pair must be listed at every `check_every`-th step (a
+// missed pair stays missed until the next rebuild). Returns the rebuilds and the skins used.
+template <class Move>
+std::pair<int, std::set<double>> move_and_check(NeighborList& list, Specimen& s, int steps,
+                                                Move&& move, int check_every = 1) {
   list.build(s);
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> step(0.0, 0.02 * skin);
   int rebuilds = 0;
   std::set<double> skins{list.skin()};
-  for (int k = 0; k < 200; ++k) {
+  for (int k = 0; k < steps; ++k) {
     ++s.step;
-    for (auto& x : s.clumps.position)
-      x += Vec3(step(rng), step(rng), step(rng));
-    for (auto& q : s.clumps.orientation)
-      q = (q * Quat(Eigen::AngleAxisd(step(rng) / 1e-3, Vec3::UnitZ()))).normalized();
+    move(k);
     s.update_sphere_positions();
     if (list.needs_rebuild(s)) {
       list.build(s);
       skins.insert(list.skin());
       ++rebuilds;
     }
-    // Every touching pair must be listed, rebuilt or not.
+    if (k % check_every != 0)
+      continue;
     const auto have = listed(list);
     for (const auto& p : brute_force(s, 0.0))
       if (!have.count(p)) {
@@ -129,7 +128,14 @@ TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
   Specimen s = random_clumps();
   const double skin = 0.1e-3;
   NeighborList list(skin);
-  const auto [rebuilds, skins] = jiggle_and_check(list, s, skin);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> step(0.0, 0.02 * skin);
+  const auto [rebuilds, skins] = move_and_check(list, s, 200, [&](int) {
+    for (auto& x : s.clumps.position)
+      x += Vec3(step(rng), step(rng), step(rng));
+    for (auto& q : s.clumps.orientation)
+      q = (q * Quat(Eigen::AngleAxisd(step(rng) / 1e-3, Vec3::UnitZ()))).normalized();
+  });
   EXPECT_GT(rebuilds, 0);
   EXPECT_LT(rebuilds, 100);
   EXPECT_EQ(skins.size(), 1u);
@@ -137,13 +143,32 @@ TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
 
 TEST(NeighborList, AnAdaptedSkinStaysComplete) {
   Specimen s = random_clumps();
-  const double skin = 0.1e-3;
+  const double skin = 0.5e-3; // thick, so that the cheapest skin lies well inside the range
   NeighborList list(skin);
-  list.adapt_skin(10); // a short target, so that the skin changes often in 200 steps
-  const auto [rebuilds, skins] = jiggle_and_check(list, s, skin);
-  EXPECT_GT(rebuilds, 3);
+  list.adapt_skin();
+  // Each clump drifts in its own direction and spins, fast for 100 steps and then at a tenth of
+  // the speed, so that the cheapest skin changes (and the slow part rebuilds at a thin skin).
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal;
+  std::vector<Vec3> direction(s.clumps.size());
+  for (auto& d : direction)
+    d = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+  const auto [rebuilds, skins] = move_and_check(
+      list, s, 700,
+      [&](int k) {
+        const double speed = k < 100 ? 5e-6 : 5e-7; // m per step
+        for (std::size_t c = 0; c < s.clumps.size(); ++c) {
+          s.clumps.position[c] += speed * direction[c];
+          s.clumps.orientation[c] =
+              (s.clumps.orientation[c] * Quat(Eigen::AngleAxisd(speed / 1e-3, direction[c])))
+                  .normalized();
+        }
+      },
+      4);
+  EXPECT_GT(rebuilds, 5);
   EXPECT_GT(skins.size(), 2u);
   EXPECT_GE(*skins.begin(), skin / 20);
+  EXPECT_LT(*skins.begin(), skin / 2);
   EXPECT_LE(*skins.rbegin(), skin);
 }
 

@@ -55,6 +55,11 @@ struct CellGrid {
 // settled pour-spheres packing, a touching pair cost ~38 ns more than the ~5 ns of a test.
 constexpr int touching_cost = 8;
 
+// A build's work in the same units (a step's distance test of one listed pair, ~4 ns), measured
+// on the dense 4000-clump AR 1.5 packing at 500 kPa on one thread: about 6.5 ms for its 24,000
+// subspheres plus 39 ns per entry listed.
+constexpr double build_tests_per_sphere = 65.0, build_tests_per_entry = 9.0;
+
 // Position of j in the sorted range [first, last) of `keys`, or -1.
 int find_sorted(const std::vector<int>& keys, int first, int last, int j) {
   const auto begin = keys.begin() + first, end = keys.begin() + last;
@@ -111,6 +116,18 @@ void NeighborList::rebalance(const std::vector<double>& busy_seconds) {
   ++split_version_;
 }
 
+double NeighborList::cheapest_skin(double closing_per_step, int spheres) const {
+  // Per step, the listed pairs beyond the touching ones cost about rho s distance tests (rho
+  // from the last build) and a build B tests' worth every s / closing_per_step steps; the sum
+  // is least at s = sqrt(B closing_per_step / rho).
+  const double rho = listed_beyond_touching_ / skin_;
+  if (rho <= 0.0)
+    return max_skin_;
+  const double build_work = build_tests_per_sphere * spheres +
+                            build_tests_per_entry * static_cast<double>(partner.size());
+  return std::clamp(std::sqrt(build_work * closing_per_step / rho), max_skin_ / 20, max_skin_);
+}
+
 bool NeighborList::needs_rebuild(const Specimen& specimen) const {
   return force_rebuild_ || position_at_build_.size() != specimen.spheres.size() ||
          closing(specimen) > skin_;
@@ -140,9 +157,8 @@ void NeighborList::build(const Specimen& specimen) {
   const auto& sph = specimen.spheres;
   const int n = static_cast<int>(sph.size());
   const std::int64_t steps = specimen.step - step_at_build_;
-  if (target_interval_ > 0 && !force_rebuild_ && position_at_build_.size() == sph.size() &&
-      steps > 0)
-    skin_ = std::clamp(closing(specimen) / steps * target_interval_, max_skin_ / 20, max_skin_);
+  if (adaptive_ && !force_rebuild_ && position_at_build_.size() == sph.size() && steps > 0)
+    skin_ = cheapest_skin(closing(specimen) / steps, n);
   const double max_radius = n > 0 ? *std::max_element(sph.radius.begin(), sph.radius.end()) : 0.0;
   const CellGrid grid(sph.position, 2.0 * max_radius + skin_);
 
@@ -156,28 +172,27 @@ void NeighborList::build(const Specimen& specimen) {
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       const Vec3 pi_ = sph.position[i];
+      const int end_of_clump = specimen.clumps.first_sphere[sph.clump[i] + 1];
       const auto c = grid.coord(pi_);
       const std::size_t row_begin = mine.size();
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const std::array<int, 3> nc{c[0] + dx, c[1] + dy, c[2] + dz};
-            if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.dims[0] ||
-                nc[1] >= grid.dims[1] || nc[2] >= grid.dims[2])
-              continue;
-            const int cell = grid.index(nc);
-            for (int m = grid.cell_start[cell]; m < grid.cell_start[cell + 1]; ++m) {
-              const int j = grid.members[m];
-              if (j <= i || sph.clump[j] == sph.clump[i])
-                continue; // no intra-clump contacts
-              const double contact = sph.radius[i] + sph.radius[j], cut = contact + skin_;
-              const double d2 = (sph.position[j] - pi_).squaredNorm();
-              if (d2 < cut * cut) {
-                mine.push_back(j);
-                cost[i] += d2 < contact * contact ? touching_cost : 1;
-              }
+      // The three cells along x of each (y, z) row are consecutive, and so are their members:
+      // nine ranges, not 27 cells.
+      const int x_lo = std::max(c[0] - 1, 0), x_hi = std::min(c[0] + 1, grid.dims[0] - 1);
+      for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, grid.dims[2] - 1); ++z)
+        for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, grid.dims[1] - 1); ++y) {
+          const int last = grid.cell_start[grid.index({x_hi, y, z}) + 1];
+          for (int m = grid.cell_start[grid.index({x_lo, y, z})]; m < last; ++m) {
+            const int j = grid.members[m];
+            if (j < end_of_clump)
+              continue; // j > i only, and no intra-clump contacts
+            const double contact = sph.radius[i] + sph.radius[j], cut = contact + skin_;
+            const double d2 = (sph.position[j] - pi_).squaredNorm();
+            if (d2 < cut * cut) {
+              mine.push_back(j);
+              cost[i] += d2 < contact * contact ? touching_cost : 1;
             }
           }
+        }
       std::sort(mine.begin() + row_begin, mine.end());
       count[i] = static_cast<int>(mine.size() - row_begin);
     }
@@ -188,6 +203,8 @@ void NeighborList::build(const Specimen& specimen) {
     new_start[i + 1] = new_start[i] + count[i];
     cost_prefix_[i + 1] = cost_prefix_[i] + cost[i];
   }
+  const std::int64_t touching = (cost_prefix_[n] - new_start[n]) / (touching_cost - 1);
+  listed_beyond_touching_ = static_cast<int>(new_start[n] - touching);
   std::vector<int> new_partner;
   new_partner.reserve(new_start[n]);
   for (const auto& block : local_partner)

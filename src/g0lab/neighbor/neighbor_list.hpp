@@ -14,13 +14,13 @@ class NeighborList {
 public:
   explicit NeighborList(double skin) : skin_(skin), max_skin_(skin) {}
 
-  // From the next build on, each build sets the skin so that the build after it falls due
-  // about `target_interval` steps later at the pace of the interval just ended (the fastest
-  // closing of two subspheres, or of a subsphere and a wall, per step), between 1/20 of the
-  // skin given at construction and that skin. A quasi-static packing then lists few pairs
-  // beyond the touching ones. Results do not depend on the skin: only touching pairs carry
-  // force or history, and the rebuild test keeps every pair that may touch listed.
-  void adapt_skin(int target_interval = 100) { target_interval_ = target_interval; }
+  // From the next build on, each build chooses the skin that makes a step cheapest at the
+  // pace of the interval just ended: a thicker skin lists more pairs beyond the touching ones
+  // (a distance test each, every step), a thinner one rebuilds sooner (see build()). The skin
+  // stays between 1/20 of the skin given at construction and that skin. Results do not depend
+  // on it: only touching pairs carry force or history, and the rebuild test keeps every pair
+  // that may touch listed.
+  void adapt_skin() { adaptive_ = true; }
   double skin() const { return skin_; }
   // True once a subsphere or wall may have moved far enough for a contact to be missed.
   bool needs_rebuild(const Specimen& specimen) const;
@@ -63,11 +63,14 @@ public:
 private:
   // The most two listed objects may have closed in on each other since the last build.
   double closing(const Specimen& specimen) const;
+  // The skin for the next list, from the fastest closing per step since the last build.
+  double cheapest_skin(double closing_per_step, int spheres) const;
 
   double skin_;
   double max_skin_;
-  int target_interval_ = 0; // 0: a fixed skin
+  bool adaptive_ = false;
   std::int64_t step_at_build_ = 0;
+  int listed_beyond_touching_ = 0; // at the last build
   int builds_ = 0;
   bool force_rebuild_ = true;
   std::vector<std::int64_t> cost_prefix_; // work of rows [0, i), see build()
