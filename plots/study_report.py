@@ -77,7 +77,38 @@ def g0_cell(row):
         marks.append("not small-strain")
     if row.get("slip_converged") is False:
         marks.append("sliding set not settled")
+    if row.get("probe_linear_gap"):
+        marks.append(row["probe_linear_gap"])
     return f"{value:.1f}" + "".join(f" ({m})" for m in marks)
+
+
+# The linear response must agree with the dynamic probe on the same specimen (DESIGN.md
+# section 3; the tests hold settled specimens to 2 % in G0 and 0.02 in nu0). Beyond 5 % or 0.05,
+# past what loose specimens' sliding sets have shown (2.6 %), the specimen is marked.
+GAP_G0, GAP_NU0 = 0.05, 0.05
+
+
+def with_probe_linear_gaps(rows):
+    """Rows, those of a specimen whose probe and linear answers disagree carrying the gap."""
+    by_specimen = {}
+    for r in rows:
+        by_specimen.setdefault(r.get("specimen"), {})[r.get("measurement")] = r
+    gaps = {}
+    for specimen, found in by_specimen.items():
+        probe, linear = found.get("probe"), found.get("linear")
+        if not (probe and linear):
+            continue
+        g_probe, g_linear = num(probe, "G0_MPa"), num(linear, "G0_MPa")
+        if not g_probe or g_linear is None:
+            continue
+        gap = g_linear / g_probe - 1.0
+        n_probe, n_linear = num(probe, "nu0"), num(linear, "nu0")
+        nu_gap = None if n_probe is None or n_linear is None else n_linear - n_probe
+        if abs(gap) > GAP_G0 or (nu_gap is not None and abs(nu_gap) > GAP_NU0):
+            gaps[specimen] = (f"linear and probe differ: G0 {100 * gap:+.1f} %"
+                              + ("" if nu_gap is None else f", nu0 {nu_gap:+.3f}"))
+    return [dict(r, probe_linear_gap=gaps[r.get("specimen")]) if r.get("specimen") in gaps
+            else r for r in rows]
 
 
 def text(key):
@@ -196,7 +227,7 @@ def html_table(header, rows):
 
 
 def markdown(results, figure_list):
-    study, rows = results.get("study", {}), results.get("rows", [])
+    study, rows = results.get("study", {}), with_probe_linear_gaps(results.get("rows", []))
     table = [[cell(row) for _, cell in ROW_COLUMNS] for row in rows]
     parts = [f"# g0lab study report: {study.get('name', 'unnamed study')}",
              "## Study inputs", md_table(("input", "value"), study_rows(study)),
@@ -227,7 +258,7 @@ figcaption { font-style: italic; }
 
 
 def html_report(results, figure_list):
-    study, rows = results.get("study", {}), results.get("rows", [])
+    study, rows = results.get("study", {}), with_probe_linear_gaps(results.get("rows", []))
     title = html.escape(f"g0lab study report: {study.get('name', 'unnamed study')}")
     table = [[cell(row) for _, cell in ROW_COLUMNS] for row in rows]
     fits = fit_rows(results.get("fits") or {})

@@ -82,6 +82,8 @@ def synthetic_rows():
     rows[0]["small_strain"] = False
     # A linear solve whose sliding set did not settle on a path increment.
     rows[-1]["slip_converged"] = False
+    # A specimen whose linear answer is far from its probe's (both rows get marked).
+    rows[-2]["G0_MPa"] *= 1.5
     return rows
 
 
@@ -185,6 +187,15 @@ class FullStudy(unittest.TestCase):
             f"| {last['specimen']} | {last['series']} | {last['measurement']} |"))
         for name in FIGURES:
             self.assertIn(f"(figures/{name}.png)", self.md)
+
+    def test_a_gap_between_linear_and_probe_marks_both_rows(self):
+        mark = "(linear and probe differ: G0 +53.0 %, nu0 +0.000)"
+        gapped = [line for line in self.md.splitlines() if mark in line]
+        self.assertEqual(len(gapped), 2)  # the 2 % of the other linear rows is no gap
+        for line, measurement in zip(gapped, ("probe", "linear")):
+            self.assertTrue(line.startswith(f"| p0-dense-p1000-ar1.5-None | p0_series | "
+                                            f"{measurement} |"), line)
+        self.assertEqual(self.html.count(mark), 2)
 
     def test_reports_show_inputs_fits_and_wall_time(self):
         for report in (self.md, self.html):
