@@ -122,7 +122,7 @@ TEST(FreeRotation, SymmetricTopPrecessesExactly) {
   const int steps = 10000; // ~ 8 precession periods
   Quat q = q0;
   for (int k = 0; k < steps; ++k)
-    rotate_symmetric_top(q, l_world, inverse[1], inverse[0], 1, dt);
+    rotate_symmetric_top(q, q.toRotationMatrix().col(1), l_world, inverse[1], inverse[0], 1, dt);
   const Quat reference = free_orientation_rk4(q0, l_world, inertia, steps * dt, 100000);
   // Exact motion: only rounding and the RK4 reference's O(h^4) error remain.
   EXPECT_LT(q.angularDistance(reference), 1e-9);

@@ -48,9 +48,8 @@ int symmetry_axis(const Vec3& inertia) {
   return -1;
 }
 
-void rotate_symmetric_top(Quat& orientation, const Vec3& l_world, double axial_inverse,
-                          double transverse_inverse, int k, double dt) {
-  const Vec3 axis = orientation.toRotationMatrix().col(k);
+void rotate_symmetric_top(Quat& orientation, const Vec3& axis, const Vec3& l_world,
+                          double axial_inverse, double transverse_inverse, int k, double dt) {
   // Precession about the fixed L at |L| / I_t, as rotate_isotropic about omega = L / I_t.
   const Vec3 half_precession = (0.5 * dt * transverse_inverse) * l_world;
   double sinc, c;
@@ -119,8 +118,8 @@ void advance_clumps(Specimen& specimen, double dt, const TeamShares& shares) {
               (w + (transverse_inverse / axial_inverse - 1.0) * w_axial * old_axis) /
                   transverse_inverse +
               torque * dt;
-          rotate_symmetric_top(c.orientation[k], l_world, axial_inverse, transverse_inverse, axis,
-                               dt);
+          rotate_symmetric_top(c.orientation[k], old_axis, l_world, axial_inverse,
+                               transverse_inverse, axis, dt);
           const Vec3 new_axis = c.orientation[k].toRotationMatrix().col(axis);
           c.angular_velocity[k] =
               transverse_inverse * l_world +

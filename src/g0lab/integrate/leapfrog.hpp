@@ -37,10 +37,11 @@ int symmetry_axis(const Vec3& inertia);
 
 // Exact free rotation over dt of an axisymmetric body with world angular momentum l_world
 // (fixed): the body precesses about L at |L| / I_t and spins about its axis k at
-// L_a (1/I_a - 1/I_t), so q <- exp(dt L / (2 I_t)) q exp(dt w_rel e_k / 2). Every elongated
-// protocol clump is such a body; the axial component L_a is conserved by construction.
-void rotate_symmetric_top(Quat& orientation, const Vec3& l_world, double axial_inverse,
-                          double transverse_inverse, int k, double dt);
+// L_a (1/I_a - 1/I_t), so q <- exp(dt L / (2 I_t)) q exp(dt w_rel e_k / 2). `axis` is body axis
+// k in the world frame before the step (column k of the rotation, which the caller has). Every
+// elongated protocol clump is such a body; L_a is conserved by construction.
+void rotate_symmetric_top(Quat& orientation, const Vec3& axis, const Vec3& l_world,
+                          double axial_inverse, double transverse_inverse, int k, double dt);
 
 // One leapfrog step for every clump, from the forces and torques already in `specimen.clumps`:
 // v(t+dt/2) = v(t-dt/2) + F_damped/m dt, x(t+dt) = x(t) + v dt; likewise for rotation unless
