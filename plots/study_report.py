@@ -125,6 +125,7 @@ ROW_COLUMNS = (
     ("AR", formatter("aspect_ratio", "g")),
     ("orientation", orientation),
     ("μ prep", formatter("friction_prep", "g")),
+    ("prepared by", text("preparation_method")),
     ("p0 (kPa)", formatter("p0_kPa", "g")),
     ("e0 (-)", formatter("e0", ".4f")),
     ("CN-particle", formatter("cn_particle", ".3f")),

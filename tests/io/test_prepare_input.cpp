@@ -31,6 +31,9 @@ TEST(PrepareInput, DefaultsAreTheProtocolAndUnitsResolveToSI) {
   EXPECT_DOUBLE_EQ(in.preparation.skin, 0.05e-3);
   EXPECT_DOUBLE_EQ(in.preparation.probe_friction, 0.5);
   EXPECT_FALSE(in.specimen.generation.deposition_angle.has_value());
+  EXPECT_EQ(in.preparation.method, PreparationMethod::servo); // the protocol's reference path
+  EXPECT_EQ(parse("[preparation]\nmethod = \"fire\"\n").preparation.method,
+            PreparationMethod::fire);
   const auto dep = parse("[specimen]\ndeposition_angle_deg = 45\n");
   EXPECT_NEAR(*dep.specimen.generation.deposition_angle, pi / 4, 1e-15);
 }
@@ -51,6 +54,7 @@ TEST(PrepareInput, BadValuesNameTheirKey) {
   EXPECT_EQ(rejected_key("[specimen]\ntemplate_spheres_mm = [[0, 0, 0]]\n"),
             "specimen.template_spheres_mm");
   EXPECT_EQ(rejected_key("specimen = 3\n"), "specimen");
+  EXPECT_EQ(rejected_key("[preparation]\nmethod = \"fast\"\n"), "preparation.method");
 }
 
 TEST(PrepareInput, MessagesSayHowToFixIt) {

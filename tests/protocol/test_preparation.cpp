@@ -128,32 +128,33 @@ std::string specimen_bytes(const Specimen& s) {
   return bytes;
 }
 
-// A preparation interrupted in its second stage and resumed from the checkpoint (through the
-// specimen file) ends with the same specimen file, byte for byte, as one never interrupted.
-TEST(Preparation, ResumedFromACheckpointEndsBitForBit) {
+// A preparation interrupted in stage `stage` (1 or 2) and resumed from the checkpoint (through
+// the specimen file) ends with the same specimen file, byte for byte, as one never interrupted.
+void expect_resumed_run_ends_bit_for_bit(int particles, double friction, std::size_t stage) {
   PreparationSettings p;
-  p.friction = 0.3;
+  p.method = PreparationMethod::fire;
+  p.friction = friction;
   p.confining_pressure = 200e3;
   p.rest_steps = 2000;
-  Specimen whole = generated_specimen(120, 1.5, 8);
+  Specimen whole = generated_specimen(particles, 1.5, 8);
   const PreparationResult uninterrupted = prepare_specimen(whole, p, nullptr);
+  EXPECT_EQ(uninterrupted.stages[0].fire, friction == 0.0);
 
   struct Interrupted {};
-  Specimen s = generated_specimen(120, 1.5, 8);
+  Specimen s = generated_specimen(particles, 1.5, 8);
   std::string saved_state;
   PreparationProgress saved;
   PreparationCheckpoints checkpoints;
   checkpoints.interval_s = 0.0; // before every rebuild
   checkpoints.save = [&](const Specimen& state, const PreparationProgress& progress) {
-    if (progress.finished.size() == 1 && progress.steps > 1000) {
+    if (progress.finished.size() == stage - 1 && progress.steps > 1000) {
       saved_state = specimen_bytes(state);
       saved = progress;
       throw Interrupted{};
     }
   };
   EXPECT_THROW(prepare_specimen(s, p, nullptr, checkpoints), Interrupted);
-  ASSERT_EQ(saved.finished.size(), 1u);
-  EXPECT_EQ(saved.finished[0].name, "compress-locked");
+  ASSERT_EQ(saved.finished.size(), stage - 1);
 
   const auto file = std::filesystem::temp_directory_path() / "g0lab_test_checkpoint";
   std::ofstream(file, std::ios::binary) << saved_state;
@@ -165,8 +166,19 @@ TEST(Preparation, ResumedFromACheckpointEndsBitForBit) {
   for (std::size_t k = 0; k < result.stages.size(); ++k) {
     EXPECT_EQ(result.stages[k].name, uninterrupted.stages[k].name);
     EXPECT_EQ(result.stages[k].steps, uninterrupted.stages[k].steps);
+    EXPECT_EQ(result.stages[k].fire, uninterrupted.stages[k].fire);
   }
   EXPECT_TRUE(specimen_bytes(resumed) == specimen_bytes(whole));
+}
+
+TEST(Preparation, ResumedFromACheckpointEndsBitForBit) {
+  expect_resumed_run_ends_bit_for_bit(120, 0.3, 2);
+}
+
+// Frictionless: the first stage relaxes by FIRE, whose step length and mixing the checkpoint
+// carries.
+TEST(Preparation, ResumedInTheMiddleOfAFireStageEndsBitForBit) {
+  expect_resumed_run_ends_bit_for_bit(60, 0.0, 1);
 }
 
 TEST(Preparation, SameSeedAndThreadsGiveTheSameRunBitForBit) {

@@ -10,6 +10,13 @@ WallDrives servo_all(double stress) {
   return d;
 }
 
+double servo_speed_cap(const WallBox& box, const Wall& wall, double target_force,
+                       const ServoSettings& servo) {
+  const bool approach = wall.force < servo.approach_stress_fraction * target_force;
+  const double rate = approach ? servo.approach_strain_rate : servo.max_strain_rate;
+  return 0.5 * rate * box.length(wall.axis);
+}
+
 void drive_walls(WallBox& box, const WallDrives& drives, const ServoSettings& servo, double dt) {
   for (int w = 0; w < 6; ++w) {
     Wall& wall = box.walls[w];
@@ -19,9 +26,7 @@ void drive_walls(WallBox& box, const WallDrives& drives, const ServoSettings& se
       inward = drive.inward_speed;
     } else if (drive.mode == WallMode::servo) {
       const double target = drive.target_stress * box.area(wall.axis);
-      const bool approach = wall.force < servo.approach_stress_fraction * target;
-      const double rate = approach ? servo.approach_strain_rate : servo.max_strain_rate;
-      const double max_speed = 0.5 * rate * box.length(wall.axis);
+      const double max_speed = servo_speed_cap(box, wall, target, servo);
       const double error = target - wall.force;
       inward = wall.stiffness > 0.0 ? servo.gain * error / (wall.stiffness * dt)
                                     : (error > 0.0 ? max_speed : -max_speed);

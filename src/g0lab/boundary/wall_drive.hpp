@@ -31,6 +31,11 @@ using WallDrives = std::array<WallDrive, 6>;
 
 WallDrives servo_all(double stress);
 
+// The largest inward or outward speed of a servo wall that carries wall.force against
+// target_force (N): the approach or the loaded cap of `servo`.
+double servo_speed_cap(const WallBox& box, const Wall& wall, double target_force,
+                       const ServoSettings& servo);
+
 // Sets each wall's velocity from its drive and moves it over dt.
 void drive_walls(WallBox& box, const WallDrives& drives, const ServoSettings& servo, double dt);
 

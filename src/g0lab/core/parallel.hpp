@@ -3,6 +3,8 @@
 // `reduction(+)` combines partials in an unspecified order).
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <utility>
@@ -113,6 +115,29 @@ struct TeamShares {
             static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team)};
   }
 };
+
+// Sums of the N components of term(i) (a std::array<double, N>) for i in [0, n), the same bits
+// on any thread count: fixed blocks of items, each summed in order, the blocks added in order.
+template <std::size_t N, class Term> std::array<double, N> blocked_sums(int n, Term&& term) {
+  constexpr int block = 512;
+  const int blocks = (n + block - 1) / block;
+  std::vector<std::array<double, N>> partial(blocks);
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < blocks; ++b) {
+    std::array<double, N> s{};
+    for (int i = b * block; i < std::min(n, (b + 1) * block); ++i) {
+      const std::array<double, N> t = term(i);
+      for (std::size_t k = 0; k < N; ++k)
+        s[k] += t[k];
+    }
+    partial[b] = s;
+  }
+  std::array<double, N> total{};
+  for (const auto& p : partial)
+    for (std::size_t k = 0; k < N; ++k)
+      total[k] += p[k];
+  return total;
+}
 
 // Sum of term(i) for i in [0, n), reproducible for a given thread count.
 template <class Term> double ordered_sum(int n, Term&& term) {

@@ -58,6 +58,8 @@ PrepareInput read_prepare_input(const toml::table& root) {
   {
     TableReader r(section(root, "preparation"), "preparation");
     auto& p = in.preparation;
+    p.method = r.choice("method", "servo", {"servo", "fire"}) == "fire" ? PreparationMethod::fire
+                                                                        : PreparationMethod::servo;
     p.friction = r.number("friction", 0.0, 0.0, 10.0);
     p.confining_pressure = 1e3 * r.number("confining_pressure_kPa", 500.0, 1e-3, 1e6, "kPa");
     p.rotation_lock_pressure = 1e3 * r.number("rotation_lock_pressure_kPa", 0.0, 0.0, 1e6, "kPa");
@@ -128,7 +130,8 @@ nlohmann::json to_json(const PrepareInput& in) {
             {"local_damping", m.local_damping},
             {"density_scaling", m.density_scaling}}},
           {"preparation",
-           {{"friction", p.friction},
+           {{"method", method_name(p.method)},
+            {"friction", p.friction},
             {"confining_pressure_kPa", p.confining_pressure / 1e3},
             {"rotation_lock_pressure_kPa", p.rotation_lock_pressure / 1e3},
             {"probe_friction", p.probe_friction},

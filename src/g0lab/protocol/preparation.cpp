@@ -40,10 +40,13 @@ public:
       return;
     }
     StageCheckpoint checkpoint;
-    if (index == resume_.finished.size()) {
+    const bool resumed = index == resume_.finished.size();
+    if (resumed) {
       checkpoint.steps_done = resume_.steps;
       checkpoint.wall_time = resume_.wall_time;
     }
+    if (settings_.method == PreparationMethod::fire && relaxes_by_fire(sim_.specimen()))
+      sim_.relaxer.emplace(settings_.fire, sim_.time_step(), resumed ? resume_.fire : FireState{});
     if (checkpoints_.save) {
       checkpoint.due = [this] {
         return std::chrono::duration<double>(clock::now() - last_save_).count() >=
@@ -51,11 +54,16 @@ public:
       };
       checkpoint.save = [this](std::int64_t steps, double wall_time) {
         sim_.store_history();
-        checkpoints_.save(sim_.specimen(), {result_.stages, steps, wall_time});
+        checkpoints_.save(sim_.specimen(), {result_.stages, steps, wall_time,
+                                            sim_.relaxer ? sim_.relaxer->state() : FireState{}});
         last_save_ = clock::now();
       };
     }
-    add(run_to_equilibrium(sim_, name, criteria, settings_.limits, sink_, min_steps, checkpoint));
+    StageResult stage =
+        run_to_equilibrium(sim_, name, criteria, settings_.limits, sink_, min_steps, checkpoint);
+    stage.fire = sim_.relaxer.has_value();
+    sim_.relaxer.reset();
+    add(stage);
   }
 
   // The rest at p0 that ends every preparation (see PreparationSettings::rest_steps).
@@ -89,6 +97,10 @@ private:
 };
 
 } // namespace
+
+const char* method_name(PreparationMethod method) {
+  return method == PreparationMethod::fire ? "fire" : "servo";
+}
 
 double preparation_time_step(const Specimen& specimen, const PreparationSettings& settings) {
   return settings.timestep_fraction * rayleigh_time_step(specimen);

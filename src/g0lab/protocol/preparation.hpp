@@ -3,13 +3,27 @@
 // friction switched to the probe value and the specimen re-equilibrated.
 #pragma once
 
+#include "g0lab/integrate/fire.hpp"
 #include "g0lab/protocol/stage.hpp"
 
 #include <vector>
 
 namespace g0lab {
 
+// How the frictionless rotation-locked stage reaches its equilibrium. Both end in the same
+// criteria; every other stage runs the damped servo dynamics. FIRE takes 2.2x fewer steps on
+// dense spheres and 1.4x on AR 2.5 clumps, but its specimens are denser than the reference's
+// (docs/modelling.md), so it is an option, not the default.
+enum class PreparationMethod {
+  servo, // damped leapfrog with servo walls: the reference path of the protocol
+  fire,  // FIRE relaxation of clumps and walls (integrate/fire.hpp)
+};
+
+const char* method_name(PreparationMethod method);
+
 struct PreparationSettings {
+  PreparationMethod method = PreparationMethod::servo;
+  FireSettings fire;
   double friction = 0.0;               // mu during compression (0 dense ... 0.5 loose)
   double confining_pressure = 500e3;   // p0, Pa
   double rotation_lock_pressure = 0.0; // Pa; 0 = p0
@@ -41,6 +55,7 @@ struct PreparationProgress {
   std::vector<StageResult> finished;
   std::int64_t steps = 0;
   double wall_time = 0.0;
+  FireState fire; // of the stage in hand, when it relaxes by FIRE
 };
 
 // Every interval_s of wall time a preparation stores its contact history in the specimen and

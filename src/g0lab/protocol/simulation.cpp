@@ -28,10 +28,15 @@ void Simulation::step(bool measure) {
       clump_shares_.bounds[t] =
           t < threads ? list_.thread_clumps(t, threads).first : specimen_.clumps.size();
   }
-  stats_ = forces_.compute(specimen_, list_, dt_, measure);
-  advance_clumps(specimen_, dt_, clump_shares_);
-  drive_walls(specimen_.box, drives, servo, dt_);
-  specimen_.time += dt_;
+  // The tangential history advances over the last move, made with the step length it had.
+  stats_ = forces_.compute(specimen_, list_, time_step(), measure);
+  if (relaxer) {
+    specimen_.time += relaxer->advance(specimen_, drives, servo, clump_shares_);
+  } else {
+    advance_clumps(specimen_, dt_, clump_shares_);
+    drive_walls(specimen_.box, drives, servo, dt_);
+    specimen_.time += dt_;
+  }
   ++specimen_.step;
 }
 

@@ -5,7 +5,10 @@
 #include "g0lab/boundary/wall_drive.hpp"
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/core/parallel.hpp"
+#include "g0lab/integrate/fire.hpp"
 #include "g0lab/neighbor/neighbor_list.hpp"
+
+#include <optional>
 
 namespace g0lab {
 
@@ -27,7 +30,8 @@ public:
   NeighborList& neighbors() { return list_; }
   const NeighborList& neighbors() const { return list_; }
   const ForceStats& stats() const { return stats_; }
-  double time_step() const { return dt_; }
+  // The step length of the next step: the relaxer's while one is set.
+  double time_step() const { return relaxer ? relaxer->time_step() : dt_; }
 
   // Mean unbalanced force on the clumps over the mean contact force (infinite without contacts)
   // after a measuring step; throws std::logic_error after one that did not measure.
@@ -37,6 +41,8 @@ public:
 
   WallDrives drives;
   ServoSettings servo;
+  // While set, steps relax by FIRE instead of damped leapfrog and servo (frictionless stages).
+  std::optional<FireRelaxer> relaxer;
 
 private:
   Specimen& specimen_;

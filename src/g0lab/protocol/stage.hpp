@@ -36,6 +36,7 @@ struct StageResult {
   std::int64_t steps = 0;
   double wall_time = 0.0;
   double unbalanced_ratio = 0.0;
+  bool fire = false; // relaxed by FIRE rather than damped dynamics
 };
 
 struct StageLimits {

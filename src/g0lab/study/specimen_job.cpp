@@ -70,12 +70,14 @@ nlohmann::json to_json(const StageResult& st) {
   return {{"name", st.name},
           {"steps", st.steps},
           {"wall_time_s", st.wall_time},
-          {"unbalanced_ratio", st.unbalanced_ratio}};
+          {"unbalanced_ratio", st.unbalanced_ratio},
+          {"method", st.fire ? "fire" : "servo"}};
 }
 
 StageResult stage_result_from(const nlohmann::json& j) {
   return {j.at("name").get<std::string>(), j.at("steps").get<std::int64_t>(),
-          j.at("wall_time_s").get<double>(), j.at("unbalanced_ratio").get<double>()};
+          j.at("wall_time_s").get<double>(), j.at("unbalanced_ratio").get<double>(),
+          j.at("method").get<std::string>() == "fire"};
 }
 
 // A preparation in progress, saved in DIR/checkpoint: the specimen in a state file named by its
@@ -110,6 +112,12 @@ void save_checkpoint(const fs::path& dir, const nlohmann::json& key, const Check
     j["finished_stages"].push_back(to_json(st));
   j["stage_steps"] = c.progress.steps;
   j["stage_wall_time_s"] = c.progress.wall_time;
+  const FireState& f = c.progress.fire;
+  j["stage_fire"] = {{"time_step_s", f.time_step},
+                     {"alpha", f.alpha},
+                     {"steps", f.steps},
+                     {"positive_steps", f.positive_steps},
+                     {"restarts", f.restarts}};
   j["elapsed_s"] = c.elapsed_s;
   j["resumes"] = c.resumes;
   j["history"] = nlohmann::json::array();
@@ -137,6 +145,9 @@ std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::j
     c.progress.finished.push_back(stage_result_from(st));
   c.progress.steps = j.at("stage_steps");
   c.progress.wall_time = j.at("stage_wall_time_s");
+  const nlohmann::json& f = j.at("stage_fire");
+  c.progress.fire = {f.at("time_step_s"), f.at("alpha"), f.at("steps"), f.at("positive_steps"),
+                     f.at("restarts")};
   c.elapsed_s = j.at("elapsed_s");
   c.resumes = j.at("resumes").get<int>() + 1;
   for (const auto& r : j.at("history"))
@@ -198,6 +209,7 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::pat
   nlohmann::json summary = specimen_summary(s, input);
   summary["steps"] = result.steps;
   summary["time_step_s"] = result.time_step;
+  summary["preparation_method"] = method_name(input.preparation.method);
   summary["wall_time_s"] = elapsed_before + elapsed();
   summary["unbalanced_ratio"] = result.stages.back().unbalanced_ratio;
   if (!continue_from.empty())

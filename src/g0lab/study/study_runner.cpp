@@ -106,6 +106,8 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
            {"e0", "cn_particle", "cn_sphere", "cn_particle_mech", "cn_sphere_mech",
             "orientation_anisotropy", "contact_normal_anisotropy", "steps"})
         common[key] = summary.at(key);
+      // Specimens prepared before the method was recorded were all prepared by the servo path.
+      common["preparation_method"] = summary.value("preparation_method", "servo");
       common["prepare_wall_time_s"] = summary.at("wall_time_s");
       if (summary.contains("continued_from"))
         common["continued_from"] = summary["continued_from"];
@@ -162,6 +164,7 @@ void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
                                             "orientation",
                                             "deposition_angle_deg",
                                             "friction_prep",
+                                            "preparation_method",
                                             "p0_kPa",
                                             "particles",
                                             "seed",
