@@ -117,5 +117,34 @@ TEST(Probe, CreepingSpecimenIsRefusedAfterMaxHolds) {
   }
 }
 
+// The drift over a window of holds against an analytical bound. The walls follow a creep at
+// rate r plus a jitter A sin(w t) (the servo's). The least-squares slope of any |y| <= A over a
+// window T errs by at most A sum|t - t_mean| / sum (t - t_mean)^2 = 3 A / T, so one hold may
+// read the jitter as a rate up to 3 A / T_hold, a window of four holds only a quarter of that.
+TEST(Probe, DriftOverAWindowOfHoldsSeesThroughTheServoJitter) {
+  const double hold = 3.5e-3, dt = 3.5e-7, jitter = 3e-9, omega = 2.0 * pi / 1.3e-3;
+  const double length0 = 0.04;
+  for (const double creep : {0.0, 1e-6}) {
+    WallBox box = WallBox::cube(Vec3::Zero(), Vec3::Constant(length0));
+    DriftRecord record(box, 4);
+    double one_hold = 0.0;
+    for (int h = 0; h < 6; ++h) {
+      record.start_hold();
+      for (int k = 0; k < 1000; ++k) {
+        const double t = (h * 1000 + k) * 10 * dt;
+        for (int a = 0; a < 3; ++a)
+          box.upper(a).position = length0 * (1.0 - creep * t - jitter * std::sin(omega * t + a));
+        record.add(t, box);
+      }
+      if (h == 0)
+        one_hold = record.rate();
+    }
+    EXPECT_LE(std::abs(record.rate() - creep), 3.0 * jitter / (4.0 * hold)) << "creep " << creep;
+    if (creep == 0.0) {
+      EXPECT_GT(one_hold, 1e-7) << "one hold reads the jitter as a rate";
+    }
+  }
+}
+
 } // namespace
 } // namespace g0lab

@@ -47,29 +47,50 @@ ProbePoint probe_point(const Simulation& sim, const std::array<double, 3>& lengt
   return p;
 }
 
-// Holds every wall at p0 for `steps` and returns the largest strain-rate magnitude over the
-// three axes, from a least-squares fit of strain against time (robust to servo jitter).
-double measure_drift(Simulation& sim, std::int64_t steps) {
-  std::array<double, 3> length0;
-  for (int a = 0; a < 3; ++a)
-    length0[a] = sim.specimen().box.length(a);
-  std::vector<double> t;
-  std::array<std::vector<double>, 3> eps;
+// Holds every wall at p0 for `steps`, sampling the strains into `record` every 10 steps.
+void hold(Simulation& sim, std::int64_t steps, DriftRecord& record) {
+  record.start_hold();
   for (std::int64_t k = 0; k < steps; ++k) {
     sim.step(k + 1 == steps); // the caller logs the ratio after the hold
-    if (k % 10)
-      continue;
-    t.push_back(sim.specimen().time);
-    for (int a = 0; a < 3; ++a)
-      eps[a].push_back((length0[a] - sim.specimen().box.length(a)) / length0[a]);
+    if (k % 10 == 0)
+      record.add(sim.specimen().time, sim.specimen().box);
   }
+}
+
+} // namespace
+
+DriftRecord::DriftRecord(const WallBox& box, int window) : window_(window) {
+  for (int a = 0; a < 3; ++a)
+    length0_[a] = box.length(a);
+}
+
+void DriftRecord::start_hold() {
+  holds_.emplace_back();
+  if (static_cast<int>(holds_.size()) > window_)
+    holds_.erase(holds_.begin());
+}
+
+void DriftRecord::add(double time, const WallBox& box) {
+  Sample sample{time, {}};
+  for (int a = 0; a < 3; ++a)
+    sample.strain[a] = (length0_[a] - box.length(a)) / length0_[a];
+  holds_.back().push_back(sample);
+}
+
+double DriftRecord::rate() const {
+  std::vector<double> t;
+  std::array<std::vector<double>, 3> eps;
+  for (const auto& samples : holds_)
+    for (const Sample& s : samples) {
+      t.push_back(s.time);
+      for (int a = 0; a < 3; ++a)
+        eps[a].push_back(s.strain[a]);
+    }
   double drift = 0.0;
   for (int a = 0; a < 3; ++a)
     drift = std::max(drift, std::abs(slope(t, eps[a])));
   return drift;
 }
-
-} // namespace
 
 LevelResult fit_probe(const std::vector<ProbePoint>& curve, int axis, double gamma_max) {
   const auto lat = lateral_axes(axis);
@@ -108,8 +129,10 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
 
   // Creep guard: hold at p0 until the drift is far below the probe's strain rate.
   const double allowed = settings.strain_rate / settings.creep_margin;
+  DriftRecord record(specimen.box, settings.drift_window_holds);
   for (;;) {
-    result.drift_rate = measure_drift(sim, settings.hold_steps);
+    hold(sim, settings.hold_steps, record);
+    result.drift_rate = record.rate();
     ++result.holds;
     if (sink) {
       HistoryRow row = history_row(sim, "probe-hold", sim.unbalanced_ratio());

@@ -21,6 +21,7 @@ struct ProbeSettings {
   double creep_margin = 100.0;     // probe rate / drift rate must exceed this
   std::int64_t hold_steps = 10000; // length of one drift measurement
   int max_holds = 10;              // extra equilibration allowed before failing
+  int drift_window_holds = 4;      // the drift is the strain rate over the last holds, up to this
   int record_interval = 10;        // steps between probe.csv rows
 };
 
@@ -43,13 +44,38 @@ struct LevelResult {
 struct ProbeResult {
   std::vector<ProbePoint> curve;
   std::vector<LevelResult> levels; // one per gamma level, ascending
-  double drift_rate = 0.0;         // max over axes of |d eps / dt| during the last hold, 1/s
+  double drift_rate = 0.0; // max over axes of |d eps / dt| over the last holds (a window), 1/s
   int holds = 0;
   double initial_sliding_fraction = 0.0;
   double max_sliding_fraction = 0.0;
   double residual_ratio = 0.0; // unbalanced ratio at the end of the probe
   std::int64_t steps = 0;
   double wall_time = 0.0;
+};
+
+// The strain record of the creep holds: the three axial strains (from the box at the first hold)
+// against time, of the last `window` holds.
+class DriftRecord {
+public:
+  DriftRecord(const WallBox& box, int window);
+  void start_hold();
+  void add(double time, const WallBox& box);
+  // The largest strain-rate magnitude over the three axes: the least-squares slope of strain
+  // against time over the window. One hold of 10,000 steps is about 3.5 ms; over so short a
+  // baseline the servo's jitter of the walls (a few 1e-9 in strain) reads as a rate of order
+  // 1e-7 to 1e-6 1/s whatever the specimen does, so the window takes up to `window` holds. Over
+  // a creep that slows down, the longer window averages the faster earlier rates: it errs on
+  // the side of the guard.
+  double rate() const;
+
+private:
+  struct Sample {
+    double time;
+    std::array<double, 3> strain;
+  };
+  int window_;
+  std::array<double, 3> length0_;
+  std::vector<std::vector<Sample>> holds_;
 };
 
 // Runs the hold and the probe on `specimen` (changed in place). Throws RunError when the drift
