@@ -1,15 +1,22 @@
 #include "g0lab/protocol/simulation.hpp"
 
+#include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace g0lab {
 
 Simulation::Simulation(Specimen& specimen, double skin, double time_step)
     : specimen_(specimen), list_(skin), dt_(time_step) {
+  for (const auto& t : specimen_.templates)
+    largest_size_ = std::max(largest_size_, t.bounding_radius);
   enable_flush_to_zero();
   specimen_.update_sphere_positions();
   list_.seed_history(specimen_.pair_history, specimen_.wall_history);
@@ -38,6 +45,87 @@ void Simulation::step(bool measure) {
     specimen_.time += dt_;
   }
   ++specimen_.step;
+  check_state();
+}
+
+namespace {
+
+const char* wall_name(int w) {
+  static const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  return names[w];
+}
+
+// How far clump k lies beyond the active walls (0 inside), m.
+double beyond_walls(const Specimen& s, int k) {
+  double beyond = 0.0;
+  for (const Wall& wall : s.box.walls)
+    if (wall.active)
+      beyond =
+          std::max(beyond, wall.inward_sign() * (wall.position - s.clumps.position[k][wall.axis]));
+  return beyond;
+}
+
+double size_of(const Specimen& s, int k) {
+  return s.templates[s.clumps.template_id[k]].bounding_radius;
+}
+
+// The first quantity that has blown up, named for the user (see Simulation::check_state), or "".
+std::string blow_up(const Specimen& s) {
+  const auto& c = s.clumps;
+  const std::pair<const char*, const std::vector<Vec3>*> vectors[] = {
+      {"position", &c.position},
+      {"velocity", &c.velocity},
+      {"angular velocity", &c.angular_velocity},
+      {"force", &c.force}};
+  for (std::size_t k = 0; k < c.size(); ++k)
+    for (const auto& [name, values] : vectors)
+      if (!(*values)[k].allFinite())
+        return fmt::format("clump {} has a non-finite {} ({}, {}, {})", k, name, (*values)[k][0],
+                           (*values)[k][1], (*values)[k][2]);
+  for (int w = 0; w < 6; ++w) {
+    const Wall& wall = s.box.walls[w];
+    if (!std::isfinite(wall.position) || !std::isfinite(wall.force))
+      return fmt::format("wall {} has a non-finite position or force ({} m, {} N)", wall_name(w),
+                         wall.position, wall.force);
+  }
+  for (int k = 0; k < static_cast<int>(c.size()); ++k)
+    if (const double beyond = beyond_walls(s, k) / size_of(s, k); beyond > 1.0)
+      return fmt::format("clump {} at ({:.4g}, {:.4g}, {:.4g}) mm lies {:.3g} times its size "
+                         "beyond the walls",
+                         k, 1e3 * c.position[k][0], 1e3 * c.position[k][1], 1e3 * c.position[k][2],
+                         beyond);
+  return {}; // nothing has: the sum overflowed, or a clump is within its own size of the walls
+}
+
+} // namespace
+
+void Simulation::check_state() const {
+  const auto& c = specimen_.clumps;
+  const WallBox& box = specimen_.box;
+  // One serial pass, no allocation: a sum of every value is finite only if each one is, and a
+  // clump beyond the box by more than the largest size is counted (the message measures each
+  // clump by its own size).
+  double sum = 0.0;
+  bool escaped = false;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    sum +=
+        c.position[k].sum() + c.velocity[k].sum() + c.angular_velocity[k].sum() + c.force[k].sum();
+    for (int a = 0; a < 3; ++a)
+      escaped |=
+          (box.lower(a).active && c.position[k][a] < box.lower(a).position - largest_size_) ||
+          (box.upper(a).active && c.position[k][a] > box.upper(a).position + largest_size_);
+  }
+  for (const Wall& wall : box.walls)
+    sum += wall.position + wall.force;
+  if (std::isfinite(sum) && !escaped)
+    return;
+  const std::string what = blow_up(specimen_);
+  if (what.empty()) // beyond the largest size but within its own
+    return;
+  throw RunError(fmt::format(
+      "step {}: {}; the run is stopped and nothing is written from this state (a time step too "
+      "large for the contacts, preparation.timestep_fraction, or a corrupted input file)",
+      specimen_.step, what));
 }
 
 double Simulation::unbalanced_ratio() const {

@@ -45,6 +45,12 @@ public:
   std::optional<FireRelaxer> relaxer;
 
 private:
+  // Throws RunError at the first step whose state has blown up: a non-finite position, velocity,
+  // angular velocity or force of a clump, a non-finite wall position or force, or a clump more
+  // than its size outside an active wall. A NaN spreads to every clump within a few steps, and
+  // nothing computed from such a state means anything, so the run stops where it appears.
+  void check_state() const;
+
   Specimen& specimen_;
   NeighborList list_;
   ContactForces forces_;
@@ -52,6 +58,7 @@ private:
   TeamShares clump_shares_; // of the list's current split and thread count
   int shares_version_ = -1;
   double dt_;
+  double largest_size_ = 0.0; // the largest bounding radius of the specimen's templates
 };
 
 } // namespace g0lab
