@@ -65,10 +65,6 @@ double beyond_walls(const Specimen& s, int k) {
   return beyond;
 }
 
-double size_of(const Specimen& s, int k) {
-  return s.templates[s.clumps.template_id[k]].bounding_radius;
-}
-
 // The first quantity that has blown up, named for the user (see Simulation::check_state), or "".
 std::string blow_up(const Specimen& s) {
   const auto& c = s.clumps;
@@ -89,7 +85,8 @@ std::string blow_up(const Specimen& s) {
                          wall.position, wall.force);
   }
   for (int k = 0; k < static_cast<int>(c.size()); ++k)
-    if (const double beyond = beyond_walls(s, k) / size_of(s, k); beyond > 1.0)
+    if (const double beyond = beyond_walls(s, k) / s.templates[c.template_id[k]].bounding_radius;
+        beyond > 1.0)
       return fmt::format("clump {} at ({:.4g}, {:.4g}, {:.4g}) mm lies {:.3g} times its size "
                          "beyond the walls",
                          k, 1e3 * c.position[k][0], 1e3 * c.position[k][1], 1e3 * c.position[k][2],
