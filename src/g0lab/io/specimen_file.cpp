@@ -3,11 +3,13 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/atomic_file.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <string_view>
 #include <type_traits>
 
 #include <fmt/format.h>
@@ -16,7 +18,20 @@ namespace g0lab::io {
 
 namespace {
 
-constexpr char magic[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
+// Version 2 ends in a checksum of everything before it; version 1 files (no checksum) still load.
+constexpr char magic_v1[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
+constexpr char magic[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
+
+// FNV-1a, 64 bits: any flipped bit changes it (a flipped bit in a coordinate otherwise loads as
+// a valid, wrong specimen).
+std::uint64_t checksum(std::string_view bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char b : bytes) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
 
 class Writer {
 public:
@@ -132,6 +147,7 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   w.vec(s.pair_history.shear);
   w.vec(s.wall_history.pair);
   w.vec(s.wall_history.shear);
+  w.pod(checksum(w.out));
   write_atomically(path, w.out);
 }
 
@@ -140,8 +156,21 @@ Specimen load_specimen(const std::filesystem::path& path) {
   if (!f)
     throw RunError(fmt::format("cannot open specimen file {}", path.string()));
   Reader r(std::string(std::istreambuf_iterator<char>(f), {}), path.string());
-  if (r.in.size() < sizeof(magic) || std::memcmp(r.in.data(), magic, sizeof(magic)) != 0)
-    throw RunError(fmt::format("{} is not a g0lab specimen file (version 1)", path.string()));
+  const auto starts_with = [&](const char* m) {
+    return r.in.size() >= sizeof(magic) && std::memcmp(r.in.data(), m, sizeof(magic)) == 0;
+  };
+  if (starts_with(magic)) {
+    std::uint64_t stored = 0;
+    if (r.in.size() >= sizeof(magic) + sizeof(stored))
+      std::memcpy(&stored, r.in.data() + r.in.size() - sizeof(stored), sizeof(stored));
+    r.in.resize(std::max(r.in.size(), sizeof(magic) + sizeof(stored)) - sizeof(stored));
+    if (checksum(r.in) != stored)
+      throw RunError(fmt::format("{}: the specimen file is corrupted (its checksum does not "
+                                 "match); prepare the specimen again",
+                                 path.string()));
+  } else if (!starts_with(magic_v1)) {
+    throw RunError(fmt::format("{} is not a g0lab specimen file", path.string()));
+  }
   r.at = sizeof(magic);
   Specimen s;
   s.material = r.pod<Material>();
@@ -164,7 +193,19 @@ Specimen load_specimen(const std::filesystem::path& path) {
   r.vec(saved.force);
   r.vec(saved.torque);
   r.vec(saved.template_id);
-  for (std::size_t k = 0; k < saved.position.size(); ++k) {
+  const std::size_t n = saved.position.size();
+  for (const std::size_t size :
+       {saved.orientation.size(), saved.velocity.size(), saved.angular_velocity.size(),
+        saved.force.size(), saved.torque.size(), saved.template_id.size()})
+    if (size != n)
+      throw RunError(fmt::format("{}: corrupt specimen file ({} clump positions, but {} entries "
+                                 "in another clump array)",
+                                 path.string(), n, size));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!saved.position[k].allFinite() || !saved.orientation[k].coeffs().allFinite() ||
+        !saved.velocity[k].allFinite() || !saved.angular_velocity[k].allFinite())
+      throw RunError(fmt::format("{}: clump {} has a non-finite position, orientation or velocity",
+                                 path.string(), k));
     if (saved.template_id[k] < 0 || saved.template_id[k] >= static_cast<int>(s.templates.size()))
       throw RunError(fmt::format("{}: corrupt specimen file (template id)", path.string()));
     s.add_clump(saved.template_id[k], saved.position[k], saved.orientation[k]);
@@ -185,6 +226,16 @@ Specimen load_specimen(const std::filesystem::path& path) {
   r.vec(s.pair_history.shear);
   r.vec(s.wall_history.pair);
   r.vec(s.wall_history.shear);
+  const int spheres = static_cast<int>(s.spheres.size());
+  for (const auto& [i, j] : s.pair_history.pair)
+    if (i < 0 || j >= spheres || i >= j)
+      throw RunError(fmt::format("{}: corrupt specimen file (contact history)", path.string()));
+  for (const auto& [i, w] : s.wall_history.pair)
+    if (i < 0 || i >= spheres || w < 0 || w >= 6)
+      throw RunError(fmt::format("{}: corrupt specimen file (wall history)", path.string()));
+  if (s.pair_history.pair.size() != s.pair_history.shear.size() ||
+      s.wall_history.pair.size() != s.wall_history.shear.size())
+    throw RunError(fmt::format("{}: corrupt specimen file (history counts)", path.string()));
   s.update_sphere_positions();
   return s;
 }
