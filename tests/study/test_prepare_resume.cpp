@@ -45,7 +45,17 @@ rest_steps = 2000
 )";
   const std::string prepare = std::string(G0LAB_BINARY) + " --threads 1 prepare " +
                               (dir / "specimen.toml").string() + " --checkpoint-interval 0 -o ";
+  // Results of another specimen in the folder do not outlive the new preparation; other files
+  // stay.
+  fs::create_directories(dir / "whole");
+  for (const char* stale : {"probe.json", "probe.csv", "probe_x.json", "analysis.json",
+                            "stiffness.json", "probe_start", "notes.txt"})
+    std::ofstream(dir / "whole" / stale) << "{}";
   ASSERT_EQ(std::system((prepare + (dir / "whole").string() + " >/dev/null").c_str()), 0);
+  for (const char* stale : {"probe.json", "probe.csv", "probe_x.json", "analysis.json",
+                            "stiffness.json", "probe_start"})
+    EXPECT_FALSE(fs::exists(dir / "whole" / stale)) << stale << " outlived a new preparation";
+  EXPECT_TRUE(fs::exists(dir / "whole" / "notes.txt"));
 
   // Killed once the first stage is finished and saved, in the middle of the second.
   const fs::path cut = dir / "cut";

@@ -160,6 +160,22 @@ std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::j
   return std::nullopt;
 }
 
+// The files that a preparation and the measurements of its specimen write into DIR (the
+// specimen file first: without it the folder counts as unfinished), and no others.
+void remove_results(const fs::path& dir) {
+  if (!fs::is_directory(dir))
+    return;
+  for (const char* name : {"specimen", "summary.json", "input.json", "history.csv", "specimen.vtu",
+                           "probe_start", "analysis.json"})
+    fs::remove(dir / name);
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if ((name.starts_with("probe") && (name.ends_with(".json") || name.ends_with(".csv"))) ||
+        name.starts_with("stiffness"))
+      fs::remove(entry.path());
+  }
+}
+
 } // namespace
 
 nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::path& dir,
@@ -177,7 +193,7 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::pat
     resumed = true;
   }
   const double elapsed_before = c.elapsed_s;
-  fs::remove(dir / "probe_start"); // the held state of whatever specimen was here before
+  remove_results(dir); // of whatever specimen was here before: none may outlive it
   const io::ProgressDisplay progress(label);
   const auto sink = [&](const HistoryRow& row) {
     c.rows.push_back(row);
