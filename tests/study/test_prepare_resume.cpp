@@ -56,6 +56,13 @@ rest_steps = 2000
                             "stiffness.json", "probe_start"})
     EXPECT_FALSE(fs::exists(dir / "whole" / stale)) << stale << " outlived a new preparation";
   EXPECT_TRUE(fs::exists(dir / "whole" / "notes.txt"));
+  // An output folder that cannot be made stops the command before it prepares anything.
+  EXPECT_NE(std::system((prepare + "/proc/g0lab-x 2>" + (dir / "err").string()).c_str()), 0);
+  {
+    std::ifstream err(dir / "err");
+    EXPECT_NE(std::string(std::istreambuf_iterator<char>(err), {}).find("cannot create the output"),
+              std::string::npos);
+  }
 
   // Killed once the first stage is finished and saved, in the middle of the second.
   const fs::path cut = dir / "cut";

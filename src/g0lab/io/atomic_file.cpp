@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fmt/format.h>
+#include <system_error>
 #include <unistd.h>
 
 namespace g0lab::io {
@@ -23,6 +24,28 @@ void write_atomically(const std::filesystem::path& path, std::string_view conten
     throw RunError(fmt::format("cannot write {} (disk full?)", path.string()));
   }
   std::filesystem::rename(tmp, path);
+}
+
+void prepare_output_folder(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  if (dir.empty())
+    throw RunError("the output folder is an empty name: give -o DIR");
+  std::error_code error;
+  if (fs::exists(dir, error) && !fs::is_directory(dir, error))
+    throw RunError(
+        fmt::format("the output folder {} is a file: give another -o DIR", dir.string()));
+  fs::create_directories(dir, error);
+  if (error)
+    throw RunError(fmt::format("cannot create the output folder {} ({}): give another -o DIR",
+                               dir.string(), error.message()));
+  const fs::path check = dir / ".g0lab-write-check";
+  try {
+    write_atomically(check, "");
+  } catch (const std::exception&) {
+    throw RunError(
+        fmt::format("cannot write into the output folder {}: give another -o DIR", dir.string()));
+  }
+  fs::remove(check, error);
 }
 
 } // namespace g0lab::io

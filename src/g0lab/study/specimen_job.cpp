@@ -2,6 +2,7 @@
 
 #include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/core/parallel.hpp"
+#include "g0lab/io/atomic_file.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/specimen_file.hpp"
 
@@ -185,6 +186,7 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::pat
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
+  io::prepare_output_folder(dir); // before any work, not at the first checkpoint
   const nlohmann::json key = checkpoint_key(input, continue_from);
   Checkpoint c;
   bool resumed = false;

@@ -239,6 +239,7 @@ int run_study(const std::string& study_file, const fs::path& out,
   const StudyPlan full = plan;
   if (!series.empty())
     select_series(plan, series, "--series");
+  io::prepare_output_folder(out);
   fs::create_directories(out / "specimens");
   io::write_json(plan.resolved, out / "study.json");
   io::ProgressDisplay::silence();
