@@ -148,4 +148,11 @@ void ProgressDisplay::done() const {
     std::fprintf(stderr, "\n");
 }
 
+std::string csv_field(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text)
+    out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 } // namespace g0lab::io

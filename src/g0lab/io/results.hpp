@@ -35,4 +35,8 @@ private:
   bool enabled_;
 };
 
+// A string as one CSV field (RFC 4180): quoted, with each quote doubled, so that commas,
+// quotes and line breaks in a series name keep the row's columns.
+std::string csv_field(const std::string& text);
+
 } // namespace g0lab::io

@@ -193,7 +193,7 @@ void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
       if (!row.contains(columns[c]) || row[columns[c]].is_null())
         continue;
       const auto& v = row[columns[c]];
-      out += v.is_string() ? "\"" + v.get<std::string>() + "\"" : v.dump();
+      out += v.is_string() ? io::csv_field(v.get<std::string>()) : v.dump();
     }
     out += "\n";
   }
