@@ -1,4 +1,6 @@
 // An output folder that cannot take the results is refused before any work, naming it.
+#include "../support/errors.hpp"
+
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/atomic_file.hpp"
 
@@ -13,12 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string refusal(const fs::path& dir) {
-  try {
-    prepare_output_folder(dir);
-  } catch (const RunError& e) {
-    return e.what();
-  }
-  return "";
+  return test::message_of<RunError>([&] { prepare_output_folder(dir); });
 }
 
 TEST(OutputFolder, UnusableFoldersAreRefusedByName) {

@@ -1,5 +1,6 @@
 // Specimen files are verified as they load: a flipped bit, a non-finite value or counts that do
 // not agree are refused with the file's name, never loaded as a valid, wrong specimen.
+#include "../support/errors.hpp"
 #include "../support/specimens.hpp"
 
 #include "g0lab/core/error.hpp"
@@ -28,12 +29,7 @@ void write_bytes(const fs::path& file, const std::string& bytes) {
 
 // The message of loading `file`, or "" when it loads.
 std::string load_error(const fs::path& file) {
-  try {
-    load_specimen(file);
-  } catch (const RunError& e) {
-    return e.what();
-  }
-  return "";
+  return test::message_of<RunError>([&] { load_specimen(file); });
 }
 
 TEST(SpecimenFile, AnyFlippedBitIsRefused) {

@@ -1,5 +1,6 @@
 // A state that blows up stops the run at the step where it appears, naming the body and the
 // quantity; a preparation that blows up writes no result.
+#include "../support/errors.hpp"
 #include "../support/specimens.hpp"
 
 #include "g0lab/core/error.hpp"
@@ -20,14 +21,10 @@ std::string error_after(const std::function<void(Specimen&)>& spoil, std::int64_
   sim.drives = servo_all(100e3);
   sim.run(50);
   spoil(s);
-  try {
-    sim.step();
-  } catch (const RunError& e) {
-    if (step)
-      *step = s.step;
-    return e.what();
-  }
-  return "";
+  const std::string what = test::message_of<RunError>([&] { sim.step(); });
+  if (step)
+    *step = s.step;
+  return what;
 }
 
 TEST(BlowUp, ANonFiniteVelocityStopsTheRunAtThatStepNamingTheClump) {
