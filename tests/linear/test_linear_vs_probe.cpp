@@ -50,10 +50,10 @@ TEST(LinearVersusProbe, DenseClumpSpecimenAgreesWithinTwoPercent) {
 }
 
 // A 250-clump loose specimen is a small sample: with the same protocol, realizations differ in
-// how the dynamic probe and the quasi-static path agree. Measured (2 threads, session 6): seeds
-// 5, 6, 7, 8 gave dynamic / path G0 of 1.026, 1.000, 1.013, 0.998. Seed 5 stays 2 % above at a
-// quarter of the probe rate (86.87, 86.48, 86.36 MPa at 5e-4, 2.5e-4, 1.25e-4 1/s, path 84.66),
-// so it is no rate effect of the probe. The 2 % target is held on the mean of three
+// how the dynamic probe and the quasi-static path agree. Measured (2 threads, forces then summed
+// per thread): seeds 5, 6, 7, 8 gave dynamic / path G0 of 1.026, 1.000, 1.013, 0.998. Seed 5 stays
+// 2 % above at a quarter of the probe rate (86.87, 86.48, 86.36 MPa at 5e-4, 2.5e-4, 1.25e-4 1/s,
+// path 84.66), so it is no rate effect of the probe. The 2 % target is held on the mean of three
 // realizations, and nu0 on each; the 4000-clump loose specimens of the paper study agree within
 // 0.5 % one by one (docs/studies.md).
 TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
@@ -65,8 +65,8 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
     const auto& z = c.linear["z"];
     EXPECT_GT(z["contacts_reaching_limit"].get<int>(), 0) << seed; // the case the path is for
     EXPECT_EQ(z["path_increments"], linear::StiffnessOptions{}.path_steps) << seed;
-    // Whether every increment's sliding set settled is reported, not assumed: since session 8
-    // (forces summed in one fixed order on any thread count) seed 7's last z increment keeps
+    // Whether every increment's sliding set settled is reported, not assumed: with forces summed
+    // in one fixed order on any thread count seed 7's last z increment keeps
     // changing by 1.5e-3 against the 1e-4 answer tolerance; seeds 5 and 6 settle.
     const bool settled = z["path_converged"].get<bool>();
     EXPECT_EQ(c.linear["slip_converged"].get<bool>(), settled) << seed;

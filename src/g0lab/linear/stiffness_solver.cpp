@@ -1683,7 +1683,7 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     return report[axis_name(a)].contains("path_increments");
   });
   report["prestress"] = options.prestress;
-  report["path_prestress"] = true; // files without it followed the path without (before session 4)
+  report["path_prestress"] = true; // files without it come from a version whose path lacked it
   report["path_slip_within_step"] = true; // without: contacts slid from the next increment only
   report["rotation_locked"] = specimen.rotation_locked;
   report["contacts"] = net.pair_contacts;

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A probe.json without the held state beside it (before session 4) reruns, so that the linear
+// A probe.json without the held state beside it (an older version's) reruns, so that the linear
 // solve can measure that state.
 bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
   if (!fs::exists(file) || !fs::exists(file.parent_path() / "probe_start"))
