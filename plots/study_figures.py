@@ -149,8 +149,13 @@ def values_text(rows, key, unit=""):
 
 
 def fit_label(fit, prefix=""):
-    kind = "R$^2$ (log)" if "exponent" in fit else "R$^2$"
-    return f"{prefix}{fit['equation']}, {kind} = {fit['r2']:.3f}"
+    """The equation and R^2, with the standard error of the exponent or slope where known."""
+    power = "exponent" in fit
+    kind = "R$^2$ (log)" if power else "R$^2$"
+    key, name = ("exponent", "n") if power else ("slope", "slope")
+    se = num(fit, key + "_se")
+    error = "" if se is None else f", {name} ± {se:.2g}"
+    return f"{prefix}{fit['equation']}{error}, {kind} = {fit['r2']:.3f}"
 
 
 def draw_fit(ax, fit, xs, measurement, colour, prefix=""):
@@ -179,22 +184,55 @@ def finish_axes(ax, xlabel, ylabel):
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
 
+def mean_and_std(values):
+    """Mean and sample standard deviation (0 for a single value: no scatter to draw)."""
+    mean = sum(values) / len(values)
+    if len(values) < 2:
+        return mean, 0.0
+    return mean, math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
+
+
+def by_value(points):
+    """[(x, [y, ...])] sorted by x: the realizations (seeds) of each condition."""
+    groups = {}
+    for x, y in points:
+        groups.setdefault(x, []).append(y)
+    return sorted(groups.items())
+
+
+def draw_means(ax, points, label, s, measurement, linestyle=None):
+    """The mean over realizations at each x with the seed standard deviation as error bars, the
+    realizations themselves as faint points."""
+    groups = by_value(points)
+    if not groups:
+        return
+    if any(len(ys) > 1 for _, ys in groups):
+        ax.plot([x for x, _ in points], [y for _, y in points], linestyle="none",
+                color=s["color"], marker=s["marker"], markersize=3, alpha=0.3)
+    stats = [mean_and_std(ys) for _, ys in groups]
+    ax.errorbar([x for x, _ in groups], [m for m, _ in stats], yerr=[sd for _, sd in stats],
+                label=label, capsize=3, linewidth=0.8,
+                linestyle=linestyle or FIT_LINE.get(measurement, "-"), **s)
+
+
 def plot_lines(ax, study, rows, x_key, y_of, by_measurement=True):
-    """Lines with markers per density (and measurement) against x_key; random-orientation rows
-    without x_key (those of a deposition series) as horizontal lines."""
+    """Means over seeds per density (and measurement) against x_key, with their scatter;
+    random-orientation rows without x_key (those of a deposition series) as a horizontal line
+    at their mean with a band of one standard deviation."""
     for density, measurement, group in grouped(rows, by_measurement):
         s = style(density, measurement)
         label = study.label(density, measurement) if by_measurement else density
-        points = sorted((num(r, x_key), y_of(r)) for r in group
-                        if num(r, x_key) is not None and y_of(r) is not None)
-        if points:
-            ax.plot([p[0] for p in points], [p[1] for p in points], label=label,
-                    linestyle=FIT_LINE.get(measurement, "-"), linewidth=0.8, **s)
+        draw_means(ax, [(num(r, x_key), y_of(r)) for r in group
+                        if num(r, x_key) is not None and y_of(r) is not None],
+                   label, s, measurement)
         randoms = [y_of(r) for r in group if r.get("orientation") == "random"
                    and num(r, x_key) is None and y_of(r) is not None]
         if randoms:
-            ax.axhline(sum(randoms) / len(randoms), color=s["color"], linewidth=1,
+            mean, std = mean_and_std(randoms)
+            ax.axhline(mean, color=s["color"], linewidth=1,
                        linestyle=RANDOM_LINE.get(measurement, "--"), label=f"{label}, random")
+            if std > 0:
+                ax.axhspan(mean - std, mean + std, color=s["color"], alpha=0.1)
 
 
 def g0_of(row):
@@ -207,8 +245,8 @@ def plot_g0_vs_p0(study):
     for density, measurement, group in grouped(rows):
         s = style(density, measurement)
         label = study.label(density, measurement)
-        ax.plot([num(r, "p0_kPa") for r in group], [g0_of(r) for r in group], linestyle="none",
-                label=label, **s)
+        draw_means(ax, [(num(r, "p0_kPa"), g0_of(r)) for r in group], label, s, measurement,
+                   linestyle="none")
         draw_fit(ax, study.fit(measurement, "G0_vs_p0", density),
                  [num(r, "p0_kPa") for r in group], measurement, s["color"], f"{label}: ")
     ax.set_xscale("log")
@@ -230,15 +268,24 @@ def plot_g0_vs_e0(study):
         series.setdefault((measurement_of(row), num(row, "p0_kPa")), []).append(row)
     for (measurement, p0), group in sorted(series.items(),
                                            key=lambda i: (i[0][0] != "probe", i[0])):
-        group.sort(key=lambda r: num(r, "e0"))
         s = style("intermediate", measurement)
         label = f"p0 = {p0:g} kPa" + (f", {measurement}" if study.several else "")
-        ax.plot([num(r, "e0") for r in group], [g0_of(r) for r in group], label=label,
-                linestyle=FIT_LINE.get(measurement, "-"), linewidth=0.8, **s)
-        for row in group:
-            friction = num(row, "friction_prep")
+        # One point per preparation friction: mean e0 and mean G0 over its seeds, with both
+        # scatters; the realizations faint behind.
+        conditions = by_value([(num(r, "friction_prep"), r) for r in group])
+        means = sorted((mean_and_std([num(r, "e0") for r in rs]),
+                        mean_and_std([g0_of(r) for r in rs]), friction)
+                       for friction, rs in conditions)
+        if any(len(rs) > 1 for _, rs in conditions):
+            ax.plot([num(r, "e0") for r in group], [g0_of(r) for r in group], linestyle="none",
+                    color=s["color"], marker=s["marker"], markersize=3, alpha=0.3)
+        ax.errorbar([e[0] for e, _, _ in means], [g[0] for _, g, _ in means],
+                    xerr=[e[1] for e, _, _ in means], yerr=[g[1] for _, g, _ in means],
+                    label=label, capsize=3, linestyle=FIT_LINE.get(measurement, "-"),
+                    linewidth=0.8, **s)
+        for e, g, friction in means:
             if friction is not None:
-                ax.annotate(rf"$\mu_{{prep}}$={friction:g}", (num(row, "e0"), g0_of(row)),
+                ax.annotate(rf"$\mu_{{prep}}$={friction:g}", (e[0], g[0]),
                             textcoords="offset points", xytext=(4, 4), fontsize=7)
     finish_axes(ax, E0_LABEL, G0_LABEL)
     return fig

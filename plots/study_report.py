@@ -138,8 +138,17 @@ ROW_COLUMNS = (
     ("measure (s)", formatter("measure_wall_time_s", ".1f")),
 )
 
-FIT_COLUMNS = ("fit", "measurement", "density", "equation", "R² (fitted)", "R² (linear space)",
-               "points", "skipped", "note")
+FIT_COLUMNS = ("fit", "measurement", "density", "equation", "parameters ± standard error",
+               "R² (fitted)", "R² (linear space)", "points", "skipped", "note")
+
+SUMMARY_QUANTITIES = (("e0", "e0", ".4f"), ("cn_particle", "CN-particle", ".3f"),
+                      ("cn_sphere", "CN-sphere", ".3f"), ("G0_MPa", "G0 (MPa)", ".1f"),
+                      ("nu0", "nu0", ".4f"))
+SUMMARY_COLUMNS = (("series", "density", "measurement", "value", "n", "failed")
+                   + tuple(f"{name} mean ± std" for _, name, _ in SUMMARY_QUANTITIES)
+                   + ("G0 standard error (MPa)",))
+CLAIM_COLUMNS = ("claim", "finding of the reference study", "measure", "value in this study",
+                 "verdict", "rule")
 
 
 def study_rows(study):
@@ -177,11 +186,58 @@ def fit_row(title, measurement, density, fit):
         v = num(fit, key)
         return MISSING if v is None else format(v, spec)
 
+    def with_error(key, name):
+        v, se = num(fit, key), num(fit, key + "_se")
+        if v is None:
+            return None
+        return f"{name} = {v:.4g}" + ("" if se is None else f" ± {se:.2g}")
+
     power = "exponent" in fit
     note = fit.get("error") or ("R² fitted in log space" if power else "")
-    return (title, measurement, density, fit.get("equation", MISSING), value("r2", ".4f"),
+    names = (("coefficient", "A"), ("exponent", "n")) if power else (("slope", "slope"),
+                                                                    ("intercept", "intercept"))
+    parameters = ", ".join(p for p in (with_error(k, n) for k, n in names) if p) or MISSING
+    return (title, measurement, density, fit.get("equation", MISSING), parameters,
+            value("r2", ".4f"),
             value("r2_linear", ".4f") if power else MISSING, value("points", "g"),
             value("skipped", "g"), note)
+
+
+def summary_rows(results):
+    """One table row per condition of results.json's "summary": means with the seed scatter."""
+    table = []
+    for c in results.get("summary") or []:
+        stats = c.get("statistics", {})
+
+        def spread(key, spec):
+            s = stats.get(key, {})
+            mean, std = num(s, "mean"), num(s, "std")
+            if mean is None:
+                return MISSING
+            return format(mean, spec) + ("" if std is None else " ± " + format(std, spec))
+
+        g0_sem = num(stats.get("G0_MPa", {}), "sem")
+        table.append([c.get("series", MISSING), c.get("density", MISSING),
+                      c.get("measurement", MISSING), c.get("label", MISSING),
+                      stats.get("G0_MPa", {}).get("n", 0), c.get("failed", 0)]
+                     + [spread(key, spec) for key, _, spec in SUMMARY_QUANTITIES]
+                     + [MISSING if g0_sem is None else f"{g0_sem:.1f}"])
+    return table
+
+
+def claim_rows(results):
+    return [[c.get("id", MISSING), c.get("claim", MISSING), c.get("measure", MISSING),
+             c.get("value", MISSING), c.get("verdict", MISSING), c.get("rule", MISSING)]
+            for c in results.get("claims") or []]
+
+
+SUMMARY_NOTE = ("Per condition, over its realizations (seeds): n counts the measured G0 values, "
+                "± is the sample standard deviation over the seeds; blank scatter means one "
+                "realization.")
+CLAIMS_NOTE = ("Each finding of the reference DEM study checked against this study's data. An "
+               "estimate decides a bound when the estimate ± 2 standard errors lies wholly on one "
+               "side of it; otherwise, or with a single realization, or when the series was not "
+               "run, the verdict is inconclusive. The rules are in docs/studies.md.")
 
 
 def wall_times(results):
@@ -234,6 +290,10 @@ def markdown(results, figure_list):
              "## Study inputs", md_table(("input", "value"), study_rows(study)),
              wall_times(results),
              f"## Results ({len(rows)} rows)", md_table([h for h, _ in ROW_COLUMNS], table),
+             "## Summary over seeds", SUMMARY_NOTE,
+             md_table(SUMMARY_COLUMNS, summary_rows(results)),
+             "## Claims of the reference study", CLAIMS_NOTE,
+             md_table(CLAIM_COLUMNS, claim_rows(results)),
              "## Fits"]
     fits = fit_rows(results.get("fits") or {})
     parts.append(md_table(FIT_COLUMNS, fits) if fits else "No fits in results.json.")
@@ -270,6 +330,10 @@ def html_report(results, figure_list):
              f"<p>{html.escape(wall_times(results))}</p>",
              f"<h2>Results ({len(rows)} rows)</h2>",
              html_table([h for h, _ in ROW_COLUMNS], table),
+             "<h2>Summary over seeds</h2>", f"<p>{html.escape(SUMMARY_NOTE)}</p>",
+             html_table(SUMMARY_COLUMNS, summary_rows(results)),
+             "<h2>Claims of the reference study</h2>", f"<p>{html.escape(CLAIMS_NOTE)}</p>",
+             html_table(CLAIM_COLUMNS, claim_rows(results)),
              "<h2>Fits</h2>",
              html_table(FIT_COLUMNS, fits) if fits else "<p>No fits in results.json.</p>",
              "<h2>Figures</h2>"]

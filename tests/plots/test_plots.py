@@ -265,5 +265,58 @@ class WithoutFigures(unittest.TestCase):
                 self.assertIn("no \"rows\" list", done.stderr, script)
 
 
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, os.path.join(PLOTS, name + ".py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@unittest.skipUnless(HAVE_MATPLOTLIB, f"{sys.executable} has no matplotlib")
+class Seeds(unittest.TestCase):
+    """Realizations of one condition are drawn as their mean with the seed standard deviation,
+    the realizations themselves as faint points; the report shows the summary and the claims."""
+
+    def test_means_with_standard_deviations_and_faint_seeds(self):
+        figures = load("study_figures")
+        rows = []
+        for seed, scale in ((1, 0.9), (2, 1.0), (3, 1.1)):
+            for ar in (1.0, 2.0):
+                r = row("aspect_ratio", "dense", ar=ar, name=f"ar{ar}-s{seed}")
+                r["seed"], r["G0_MPa"] = seed, 100.0 * ar * scale
+                rows.append(r)
+        fig = figures.plot_g0_vs_aspect_ratio(figures.Study({"rows": rows}))
+        ax = fig.axes[0]
+        bars = [c for c in ax.containers if type(c).__name__ == "ErrorbarContainer"]
+        self.assertEqual(len(bars), 1)
+        data_line, _, (bar_lines,) = bars[0].lines
+        self.assertEqual(list(data_line.get_xdata()), [1.0, 2.0])
+        self.assertEqual([round(y, 9) for y in data_line.get_ydata()], [100.0, 200.0])
+        # Sample standard deviations of (90, 100, 110) and (180, 200, 220): 10 and 20.
+        spans = [seg[1][1] - seg[0][1] for seg in bar_lines.get_segments()]
+        self.assertEqual([round(s, 9) for s in spans], [20.0, 40.0])
+        faint = [line for line in ax.lines if line.get_alpha() == 0.3]
+        self.assertEqual(len(faint), 1)
+        self.assertEqual(len(faint[0].get_xdata()), 6)
+
+    def test_report_has_the_summary_and_the_claims(self):
+        report = load("study_report")
+        results = {"study": {"name": "seeds"}, "rows": [],
+                   "summary": [{"series": "shape", "density": "dense", "measurement": "probe",
+                                "label": "1.5", "failed": 0,
+                                "statistics": {"G0_MPa": {"n": 3, "mean": 150.0, "std": 12.0,
+                                                          "sem": 6.9282}}}],
+                   "claims": [{"id": "4a", "claim": "dense: G0 levels off",
+                               "measure": "d1 against d2", "value": "d1 = 50 ± 8",
+                               "verdict": "contradicted", "rule": "the rule"}]}
+        md = report.markdown(results, [])
+        self.assertIn("## Summary over seeds", md)
+        self.assertIn("| shape | dense | probe | 1.5 | 3 | 0 | — | — | — | 150.0 ± 12.0 | — | 6.9 |",
+                      md)
+        self.assertIn("## Claims of the reference study", md)
+        self.assertIn("| 4a | dense: G0 levels off | d1 against d2 | d1 = 50 ± 8 | contradicted |",
+                      md)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -44,6 +44,17 @@ TEST(FitLinear, NoisyDataMatchesHandComputedR2) {
   EXPECT_NEAR(fit.intercept, 0, 1e-12);
   EXPECT_NEAR(fit.r2, 121.0 / 175, 1e-12);
   EXPECT_EQ(fit.points, 4);
+  // s^2 = 2.7 / 2 = 1.35: se(slope)^2 = s^2 / Sxx = 0.27, se(intercept)^2 = s^2 (1/4 + 2.5^2/5).
+  EXPECT_NEAR(fit.slope_se, std::sqrt(0.27), 1e-12);
+  EXPECT_NEAR(fit.intercept_se, std::sqrt(1.35 * 1.5), 1e-12);
+}
+
+TEST(FitLinear, StandardErrorsNeedAThirdPoint) {
+  const LinearFit two = fit_linear({1, 2}, {1, 3});
+  EXPECT_TRUE(std::isnan(two.slope_se));
+  EXPECT_TRUE(std::isnan(two.intercept_se));
+  const LinearFit exact = fit_linear({1, 2, 3}, {1, 3, 5});
+  EXPECT_NEAR(exact.slope_se, 0, 1e-12);
 }
 
 TEST(FitLinear, ConstantDataIsFittedExactly) {
@@ -94,6 +105,9 @@ TEST(FitPower, NoisyDataMatchesHandComputedR2InBothSpaces) {
   }
   EXPECT_NEAR(fit.r2_linear, 1 - ss_res / ss_tot, 1e-12);
   EXPECT_LT(fit.r2_linear, fit.r2); // the large y dominate in linear space
+  // The log-space errors of the noisy linear test; A = 1, so se(A) = se(ln A).
+  EXPECT_NEAR(fit.exponent_se, std::sqrt(0.27), 1e-12);
+  EXPECT_NEAR(fit.coefficient_se, std::sqrt(1.35 * 1.5), 1e-12);
 }
 
 TEST(FitPower, RejectsDataThatCannotBeFitted) {

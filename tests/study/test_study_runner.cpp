@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <set>
 
 namespace g0lab::study {
@@ -178,8 +179,117 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
             "stiffness.path_steps");
   EXPECT_EQ(rejected_key("[stiffness]\nprestress = \"yes\"\n[[series]]\nsweep = \"base\"\n"),
             "stiffness.prestress");
+  EXPECT_EQ(rejected_key("[study]\nseeds = [1, 1]\n[[series]]\nsweep = \"base\"\n"), "study.seeds");
+  EXPECT_EQ(rejected_key("[study]\nseeds = [1.5]\n[[series]]\nsweep = \"base\"\n"), "study.seeds");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"seed\"\nvalues = [1]\nseeds = [2]\n"),
+            "series[0].seeds");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"particles\"\nvalues = [50.9]\n"),
+            "series[0].values");
   EXPECT_EQ(rejected_key("[study\n"),
             (fs::temp_directory_path() / "g0lab_study_bad" / "study.toml").string());
+}
+
+TEST(StudyPlan, SeedsRepeatEverySpecimenAndEveryPressureChain) {
+  const fs::path dir = write_study("seeds", R"(
+[study]
+seeds = [4, 7]
+[base.specimen]
+particles = 50
+seed = 4
+[[series]]
+name = "pressure"
+sweep = "p0"
+values = [100, 200]
+[[series]]
+name = "shape"
+sweep = "aspect_ratio"
+values = [1.5]
+seeds = [7, 8, 9]
+[[series]]
+name = "scatter"
+sweep = "seed"
+values = [4, 5]
+)");
+  const StudyPlan plan = read_study((dir / "study.toml").string());
+  // pressure: seeds 4 and 7 at 100 and 200 kPa; shape: its own seeds 7, 8, 9 at 500 kPa; scatter:
+  // its values, seeds 4 and 5 (a seed sweep is not repeated over the study's seeds).
+  std::map<std::uint64_t, int> per_seed;
+  for (const auto& sp : plan.specimens)
+    ++per_seed[sp.input.specimen.generation.seed];
+  EXPECT_EQ(per_seed, (std::map<std::uint64_t, int>{{4, 3}, {5, 1}, {7, 3}, {8, 1}, {9, 1}}));
+  // One chain per seed of the pressure series, recompressing that seed's specimen.
+  int chains_of_two = 0;
+  for (const auto& chain : plan.chains)
+    if (chain.specimens.size() == 2) {
+      ++chains_of_two;
+      const auto& first = plan.specimens[chain.specimens[0]];
+      const auto& second = plan.specimens[chain.specimens[1]];
+      EXPECT_EQ(second.continues, first.id);
+      EXPECT_EQ(first.input.specimen.generation.seed, second.input.specimen.generation.seed);
+    }
+  EXPECT_EQ(chains_of_two, 2);
+  // With seeds = [4], the base seed, a study plans the folders of a study without seeds.
+  const fs::path one = write_study("seeds_one", "[study]\nseeds = [1]\n" +
+                                                    std::string("[[series]]\nsweep = \"base\"\n"));
+  const fs::path none = write_study("seeds_none", "[[series]]\nsweep = \"base\"\n");
+  EXPECT_EQ(read_study((one / "study.toml").string()).specimens[0].id,
+            read_study((none / "study.toml").string()).specimens[0].id);
+}
+
+// Two seeds end to end: a folder per realization, a row per realization, aggregates over the
+// seeds in summary.csv and results.json, and the report's summary and claims sections.
+TEST(StudyRunner, TwoSeedsGiveRowsSummaryAndClaims) {
+  const fs::path dir = write_study("two_seeds", R"(
+[study]
+measurements = ["linear"]
+seeds = [1, 2]
+[base.specimen]
+particles = 60
+aspect_ratio = 1.0
+[base.preparation]
+friction = 0.0
+[[series]]
+name = "pressure"
+sweep = "p0"
+values = [100, 200]
+)");
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  const auto results = io::read_json(out / "results.json");
+  ASSERT_EQ(results["rows"].size(), 4u);
+  std::map<double, std::set<int>> seeds_at;
+  for (const auto& row : results["rows"]) {
+    seeds_at[row["p0_kPa"].get<double>()].insert(row["seed"].get<int>());
+    EXPECT_TRUE(fs::exists(out / "specimens" / row["specimen"].get<std::string>() / "specimen"));
+  }
+  EXPECT_EQ(seeds_at, (std::map<double, std::set<int>>{{100, {1, 2}}, {200, {1, 2}}}));
+  const auto& summary = results["summary"];
+  ASSERT_EQ(summary.size(), 2u);
+  for (const auto& c : summary) {
+    EXPECT_EQ(c["realizations"], 2);
+    const auto& g0 = c["statistics"]["G0_MPa"];
+    EXPECT_EQ(g0["n"], 2);
+    double a = 0, b = 0;
+    for (const auto& row : results["rows"])
+      if (row["p0_kPa"] == c["value"])
+        (row["seed"] == 1 ? a : b) = row["G0_MPa"].get<double>();
+    EXPECT_NEAR(g0["mean"].get<double>(), (a + b) / 2, 1e-9 * a);
+    EXPECT_NEAR(g0["std"].get<double>(), std::abs(a - b) / std::sqrt(2.0), 1e-9 * a);
+  }
+  EXPECT_EQ(results["claims"].size(), 11u);
+  EXPECT_EQ(results["claims"][0]["id"], "1");
+  std::ifstream summary_csv(out / "summary.csv");
+  std::string header, line;
+  std::getline(summary_csv, header);
+  int lines = 0;
+  while (std::getline(summary_csv, line))
+    ++lines;
+  EXPECT_EQ(lines, 2);
+  std::ifstream report(out / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("## Summary over seeds"), std::string::npos);
+  EXPECT_NE(md.find("## Claims of the reference study"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 // 50-clump specimens: a shape series (AR 1.5 and 2.0) and a deposition series at 0 degrees that

@@ -99,6 +99,35 @@ std::vector<std::string> TableReader::strings(const std::string& key,
   return out;
 }
 
+std::vector<std::int64_t> TableReader::integers(const std::string& key,
+                                                const std::vector<std::int64_t>& fallback,
+                                                std::int64_t lo, std::int64_t hi) {
+  const toml::node* node = get(key);
+  if (!node)
+    return fallback;
+  std::vector<std::int64_t> out;
+  const auto take = [&](const toml::node& x) {
+    const auto v = x.value_exact<std::int64_t>();
+    if (!v)
+      throw InputError(dotted(key),
+                       "must be a list of whole numbers (no quotes, no decimal point)");
+    if (*v < lo || *v > hi)
+      throw InputError(dotted(key), fmt::format("values must be in [{}, {}], got {}", lo, hi, *v));
+    if (std::find(out.begin(), out.end(), *v) != out.end())
+      throw InputError(dotted(key), fmt::format("lists {} twice", *v));
+    out.push_back(*v);
+  };
+  if (const toml::array* arr = node->as_array()) {
+    for (const auto& x : *arr)
+      take(x);
+    if (out.empty())
+      throw InputError(dotted(key), "must not be empty");
+  } else {
+    take(*node);
+  }
+  return out;
+}
+
 std::vector<double> TableReader::numbers(const std::string& key,
                                          const std::vector<double>& fallback, double lo, double hi,
                                          const std::string& unit) {

@@ -35,6 +35,10 @@ public:
   // An array of numbers in [lo, hi] (a single number is taken as a list of one).
   std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback,
                               double lo, double hi, const std::string& unit = "");
+  // An array of distinct whole numbers in [lo, hi] (a single one is taken as a list of one).
+  std::vector<std::int64_t> integers(const std::string& key,
+                                     const std::vector<std::int64_t>& fallback, std::int64_t lo,
+                                     std::int64_t hi);
   bool flag(const std::string& key, bool fallback);
   // An array of arrays of numbers, each of `width` entries (e.g. sphere lists [x, y, z, r]).
   std::vector<std::vector<double>> rows(const std::string& key, std::size_t width);

@@ -68,6 +68,9 @@ LinearFit least_squares(const std::vector<double>& xs, const std::vector<double>
   }
   result.r2 = r_squared(ss_res, ss_tot);
   result.points = static_cast<int>(xs.size());
+  const double variance = n > 2 ? ss_res / (n - 2) : std::nan("");
+  result.slope_se = std::sqrt(variance / sxx);
+  result.intercept_se = std::sqrt(variance * (1 / n + x_mean * x_mean / sxx));
   return result;
 }
 
@@ -96,12 +99,6 @@ double cn_particle(const json& row) {
 }
 double cn_sphere(const json& row) {
   return field(row, "cn_sphere");
-}
-
-// G0 / p0^(1/3) in MPa / kPa^(1/3): the pressure-normalised stiffness of the protocol.
-double g0_norm(const json& row) {
-  const double p = p0(row);
-  return p > 0 ? g0(row) / std::cbrt(p) : std::nan("");
 }
 
 using Getter = double (*)(const json&);
@@ -146,13 +143,20 @@ Series collect(const std::vector<const json*>& rows, Getter x, Getter y, bool sk
   return series;
 }
 
+// A standard error that cannot be estimated (2 points) is written as null, not as NaN.
+json finite_or_null(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
 json linear_json(const Series& s, const std::string& name, const std::string& y_name,
                  const std::string& x_name, const std::string& units) {
   try {
     const LinearFit f = fit_linear(s.xs, s.ys);
     const std::string sign = f.intercept < 0 ? " - " : " + ";
     return {{"slope", f.slope},
+            {"slope_se", finite_or_null(f.slope_se)},
             {"intercept", f.intercept},
+            {"intercept_se", finite_or_null(f.intercept_se)},
             {"r2", f.r2},
             {"points", f.points},
             {"units", units},
@@ -169,7 +173,9 @@ json power_json(const Series& s, const std::string& name, const std::string& y_n
   try {
     const PowerFit f = fit_power(s.xs, s.ys);
     result = {{"coefficient", f.coefficient},
+              {"coefficient_se", finite_or_null(f.coefficient_se)},
               {"exponent", f.exponent},
+              {"exponent_se", finite_or_null(f.exponent_se)},
               {"r2", f.r2},
               {"r2_linear", f.r2_linear},
               {"points", f.points},
@@ -234,6 +240,31 @@ json fits_of(const std::vector<const json*>& all_rows) {
 
 } // namespace
 
+double g0_norm(const json& row) {
+  const double p = p0(row);
+  return p > 0 ? g0(row) / std::cbrt(p) : std::nan("");
+}
+
+std::vector<const json*> specimen_rows(const json& rows, const std::string& measurement) {
+  std::vector<const json*> of_measurement;
+  for (const json& row : rows)
+    if (text(row, "measurement", "probe") == measurement)
+      of_measurement.push_back(&row);
+  return one_per_specimen(of_measurement);
+}
+
+std::string primary_measurement(const json& rows) {
+  std::string first;
+  for (const json& row : rows) {
+    const std::string m = text(row, "measurement", "probe");
+    if (m == "probe")
+      return m;
+    if (first.empty())
+      first = m;
+  }
+  return first.empty() ? "probe" : first;
+}
+
 LinearFit fit_linear(const std::vector<double>& xs, const std::vector<double>& ys) {
   check_points(xs, ys, "linear fit");
   return least_squares(xs, ys, "linear fit");
@@ -254,6 +285,8 @@ PowerFit fit_power(const std::vector<double>& xs, const std::vector<double>& ys)
   PowerFit result{};
   result.coefficient = std::exp(log_fit.intercept);
   result.exponent = log_fit.slope;
+  result.coefficient_se = result.coefficient * log_fit.intercept_se;
+  result.exponent_se = log_fit.slope_se;
   result.r2 = log_fit.r2;
   result.points = log_fit.points;
   double y_mean = 0;

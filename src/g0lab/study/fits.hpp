@@ -4,12 +4,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <string>
 #include <vector>
 
 namespace g0lab::study {
 
 struct LinearFit {
   double slope, intercept, r2;
+  // Standard errors from the residual scatter, s^2 = SSres / (points - 2); NaN for 2 points.
+  double slope_se, intercept_se;
   int points;
 };
 
@@ -19,6 +22,8 @@ LinearFit fit_linear(const std::vector<double>& xs, const std::vector<double>& y
 
 struct PowerFit {
   double coefficient, exponent;
+  // From the log-space fit; the coefficient's by the delta method, A * se(ln A).
+  double coefficient_se, exponent_se;
   double r2;        // of log y against log x, the space the fit minimises in
   double r2_linear; // of y against A x^n in the original space
   int points;
@@ -27,6 +32,17 @@ struct PowerFit {
 // y = coefficient x^exponent by least squares on log y against log x. Throws RunError as
 // fit_linear does, and for any x or y that is not positive.
 PowerFit fit_power(const std::vector<double>& xs, const std::vector<double>& ys);
+
+// The rows of one measurement that the fits across a study use: one per specimen (the first),
+// since series that share a specimen list it once each.
+std::vector<const nlohmann::json*> specimen_rows(const nlohmann::json& rows,
+                                                 const std::string& measurement);
+
+// The measurement the top-level fits use: "probe" when the rows hold one, else the first named.
+std::string primary_measurement(const nlohmann::json& rows);
+
+// G0 / p0^(1/3) of a row in MPa / kPa^(1/3); NaN when G0 or p0 is missing.
+double g0_norm(const nlohmann::json& row);
 
 // The protocol's fits from result rows (the "rows" array of results.json). Returns an object with
 // "G0_vs_p0" (per density), "G0norm_vs_cn_particle", "G0norm_vs_cn_sphere", "nu0_vs_cn_particle"

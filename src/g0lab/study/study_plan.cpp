@@ -4,6 +4,7 @@
 #include "g0lab/io/toml_reader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <set>
@@ -90,6 +91,9 @@ StudyPlan read_study(const std::string& path) {
       study.strings("measurements", {"probe", "linear"}, measurement_names);
   const double dense_friction = study.number("dense_friction", 0.0, 0.0, 10.0);
   const double loose_friction = study.number("loose_friction", 0.5, 0.0, 10.0);
+  // Realizations: every specimen of every series is repeated over these seeds (none: the base
+  // specimen's seed alone, as the base file says).
+  const auto study_seeds = study.integers("seeds", {}, 0, INT64_MAX);
   study.finish();
   {
     io::TableReader probe(table_at(root, "probe"), "probe");
@@ -145,6 +149,17 @@ StudyPlan read_study(const std::string& path) {
         sweep == "base" ? std::vector<double>{0.0} : r.numbers("values", {}, -1e9, 1e9);
     if (values.empty())
       throw InputError(r.dotted("values"), "is required: the values the sweep takes");
+    if (sweep == "particles" || sweep == "seed")
+      for (double v : values)
+        if (v != std::floor(v) || v < 0)
+          throw InputError(r.dotted("values"),
+                           fmt::format("a {} sweep takes whole numbers, got {:g}", sweep, v));
+    if (sweep == "seed" && r.has("seeds"))
+      throw InputError(r.dotted("seeds"),
+                       "a seed sweep sets the seeds by its values; remove 'seeds' from it");
+    // A seed sweep's values are its realizations; any other series repeats over the seeds.
+    const auto seeds = sweep == "seed" ? std::vector<std::int64_t>{}
+                                       : r.integers("seeds", study_seeds, 0, INT64_MAX);
     const auto densities = r.strings("densities", {"dense"}, {"dense", "loose"});
     const auto measurements = r.strings("measurements", default_measurements, measurement_names);
     const bool include_random = r.flag("include_random", sweep == "deposition_angle");
@@ -161,23 +176,31 @@ StudyPlan read_study(const std::string& path) {
       if (sweep != "friction")
         dense_or_loose["preparation"].as_table()->insert_or_assign(
             "friction", density == "dense" ? dense_friction : loose_friction);
-      Chain chain;
-      std::string previous;
-      for (double v : values) {
-        const io::PrepareInput in = resolve(with_sweep(dense_or_loose, sweep, v), name);
-        RowSpec row{name, sweep, density};
-        if (sweep == "friction")
-          row.density =
-              v == dense_friction ? "dense" : (v == loose_friction ? "loose" : "intermediate");
-        const std::string continues = sweep == "p0" ? previous : "";
-        const int idx = add(in, continues, measurements, row);
-        if (sweep == "p0") {
-          previous = plan.specimens[idx].id;
-          chain.specimens.push_back(idx);
+      // One pass without a seed override when the study names no seeds; a pressure chain is
+      // repeated whole for each seed.
+      const std::size_t passes = seeds.empty() ? 1 : seeds.size();
+      for (std::size_t pass = 0; pass < passes; ++pass) {
+        const toml::table realization =
+            seeds.empty() ? dense_or_loose
+                          : with_sweep(dense_or_loose, "seed", static_cast<double>(seeds[pass]));
+        Chain chain;
+        std::string previous;
+        for (double v : values) {
+          const io::PrepareInput in = resolve(with_sweep(realization, sweep, v), name);
+          RowSpec row{name, sweep, density};
+          if (sweep == "friction")
+            row.density =
+                v == dense_friction ? "dense" : (v == loose_friction ? "loose" : "intermediate");
+          const std::string continues = sweep == "p0" ? previous : "";
+          const int idx = add(in, continues, measurements, row);
+          if (sweep == "p0") {
+            previous = plan.specimens[idx].id;
+            chain.specimens.push_back(idx);
+          }
         }
+        if (!chain.specimens.empty())
+          plan.chains.push_back(chain);
       }
-      if (!chain.specimens.empty())
-        plan.chains.push_back(chain);
     }
   }
   // Every specimen not in a pressure chain runs alone.
@@ -193,6 +216,7 @@ StudyPlan read_study(const std::string& path) {
                    {"specimens", plan.specimens.size()},
                    {"dense_friction", dense_friction},
                    {"loose_friction", loose_friction},
+                   {"seeds", study_seeds},
                    {"probe_strain_rate_per_s", plan.probe.strain_rate},
                    {"probe_gamma", plan.probe.gamma_levels},
                    {"stiffness_strain", plan.stiffness.strain},

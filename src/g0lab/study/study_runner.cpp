@@ -5,9 +5,11 @@
 #include "g0lab/io/atomic_file.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
+#include "g0lab/study/claims.hpp"
 #include "g0lab/study/fits.hpp"
 #include "g0lab/study/specimen_job.hpp"
 #include "g0lab/study/study_plan.hpp"
+#include "g0lab/study/summary.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -221,7 +223,15 @@ std::string shell_quote(const std::string& s) {
 
 void build_report(const fs::path& out) {
   auto results = io::read_json(out / "results.json");
-  results["fits"] = study_fits(results.at("rows"));
+  if (!results.is_object() || !results.contains("rows"))
+    throw RunError(fmt::format("{} has no \"rows\": it is not the results.json of a study",
+                               (out / "results.json").string()));
+  const nlohmann::json& rows = results["rows"];
+  results["fits"] = study_fits(rows);
+  const std::vector<Condition> conditions = summarise(rows);
+  results["summary"] = summary_json(conditions);
+  results["claims"] = claims_json(check_claims(rows, conditions));
+  io::write_atomically(out / "summary.csv", summary_csv(conditions));
   io::write_json(results, out / "results.json");
   for (const char* script : {"study_figures.py", "study_report.py"}) {
     const std::string cmd =
@@ -331,7 +341,6 @@ int run_study(const std::string& study_file, const fs::path& out,
     return !error_of.count(sp.id) && !fs::exists(out / "specimens" / sp.id / "summary.json");
   });
   results["rows"] = result_rows(reported, out, error_of);
-  results["fits"] = study_fits(results["rows"]);
   io::write_json(results, out / "results.json");
   write_results_csv(results["rows"], out / "results.csv");
   build_report(out);
