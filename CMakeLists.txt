@@ -54,6 +54,10 @@ if(G0LAB_TESTS)
   add_dependencies(g0lab_tests g0lab)
   include(GoogleTest)
   gtest_discover_tests(g0lab_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+  # `g0lab submit` against a real one-node Slurm that the test starts (root, slurm-wlm, munge).
+  add_test(NAME slurm_cluster COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cluster/test_slurm.py
+                                      $<TARGET_FILE:g0lab>)
+  set_tests_properties(slurm_cluster PROPERTIES TIMEOUT 900)
 endif()
 
 if(G0LAB_BENCHMARKS)

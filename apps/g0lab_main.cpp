@@ -7,14 +7,17 @@
 #include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/protocol/pour_benchmark.hpp"
 #include "g0lab/study/measure_jobs.hpp"
+#include "g0lab/study/slurm_submit.hpp"
 #include "g0lab/study/specimen_job.hpp"
 #include "g0lab/study/study_runner.hpp"
+#include "g0lab/study/study_status.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fmt/format.h>
 #include <malloc.h>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 namespace {
 
@@ -111,6 +114,54 @@ int main(int argc, char** argv) {
                    "run only these series (by name; the rest can follow later in the same folder)")
       ->delimiter(',');
 
+  std::optional<int> study_chain;
+  study->add_option("--chain", study_chain,
+                    "run only chain K of the plan (numbered as in DIR/plan.json), with every "
+                    "thread, and write no results: one task of a cluster job array");
+  bool study_collect = false;
+  study->add_flag("--collect", study_collect,
+                  "run nothing: results, fits, figures and report from the specimen folders");
+
+  g0lab::study::SubmitOptions submit_options;
+  std::string submit_file, submit_dir;
+  auto* submit = app.add_subcommand(
+      "submit", "Submit a study to Slurm: a job array of its chains, then a job that collects");
+  submit->add_option("STUDY", submit_file, "study TOML file")->required()->check(CLI::ExistingFile);
+  submit->add_option("-o,--output", submit_dir, "result folder on a file system the nodes share")
+      ->required();
+  submit->add_option("--series", submit_options.series, "submit only these series")->delimiter(',');
+  submit->add_option("--partition", submit_options.partition, "sbatch --partition");
+  submit->add_option("--time", submit_options.time,
+                     "sbatch --time of each task, e.g. 2:00:00 (a task that reaches it resumes "
+                     "from its checkpoint when resubmitted)");
+  submit->add_option("--account", submit_options.account, "sbatch --account");
+  submit
+      ->add_option("--cpus-per-task", submit_options.cpus_per_task,
+                   "threads of each task (default 1)")
+      ->check(CLI::Range(1, 1024));
+  submit
+      ->add_option("--max-parallel", submit_options.max_parallel,
+                   "at most this many tasks at once (the array's %; default: no limit)")
+      ->check(CLI::Range(0, 100000));
+  submit->add_option("--sbatch-arg", submit_options.sbatch_args,
+                     "a further sbatch option for both jobs, e.g. --sbatch-arg=--mem=4G "
+                     "(repeatable)");
+  submit
+      ->add_option("--checkpoint-interval", submit_options.checkpoint_interval_s,
+                   "seconds between checkpoints of a preparation (default 300)")
+      ->check(CLI::NonNegativeNumber);
+  submit->add_flag("--dry-run", submit_options.dry_run,
+                   "write DIR/slurm/chains.sbatch and collect.sbatch, submit nothing");
+
+  std::string status_dir;
+  bool status_as_json = false;
+  auto* status = app.add_subcommand(
+      "status", "How far a study is: finished, checkpointed, failed, not started");
+  status->add_option("DIR", status_dir, "study result folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  status->add_flag("--json", status_as_json, "print it as JSON");
+
   std::string report_dir;
   auto* report = app.add_subcommand("report", "Rebuild fits, figures and report from results.json");
   report->add_option("DIR", report_dir, "study result folder")
@@ -202,9 +253,29 @@ int main(int argc, char** argv) {
       }
       g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
     } else if (*study) {
-      return g0lab::study::run_study(study_file, study_dir, study_series, checkpoint_interval) == 0
-                 ? 0
-                 : 3;
+      if (study_chain && study_collect)
+        throw g0lab::InputError("--collect", "runs nothing; it cannot be given with --chain");
+      const g0lab::study::StudyRunOptions options{study_series, checkpoint_interval, study_chain,
+                                                  study_collect};
+      return g0lab::study::run_study(study_file, study_dir, options) == 0 ? 0 : 3;
+    } else if (*submit) {
+      const auto s = g0lab::study::submit_study(submit_file, submit_dir, submit_options);
+      if (submit_options.dry_run) {
+        fmt::print("wrote {} ({} tasks) and {}; submit with\n  sbatch {}\n  sbatch "
+                   "--dependency=afterany:<array job id> {}\n",
+                   s.chains_script.string(), s.tasks, s.collect_script.string(),
+                   s.chains_script.string(), s.collect_script.string());
+      } else {
+        fmt::print("submitted job array {} ({} tasks) and job {} (collects the results once they "
+                   "have run); `g0lab status {}` shows progress\n",
+                   s.array_job, s.tasks, s.collect_job, submit_dir);
+      }
+    } else if (*status) {
+      const auto st = g0lab::study::study_status(status_dir);
+      if (status_as_json)
+        fmt::print("{}\n", g0lab::study::status_json(st).dump(2));
+      else
+        fmt::print("{}", g0lab::study::status_text(st));
     } else if (*report) {
       g0lab::study::build_report(report_dir);
     } else if (*bench) {

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs g0lab's build and plotting dependencies from Debian packages (when missing) and
-# builds it into build/. Used by both quick-start commands.
+# builds it into build/. Used by both quick-start commands; G0LAB_EXTRA_PACKAGES names more
+# (the tests' Slurm).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 packages=(build-essential cmake libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
           libfmt-dev libgtest-dev libbenchmark-dev libomp-dev libsuitesparse-dev libopenblas0-pthread
-          python3-matplotlib)
+          python3-matplotlib ${G0LAB_EXTRA_PACKAGES:-})
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

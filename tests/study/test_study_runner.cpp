@@ -1,10 +1,12 @@
 // The study runner end to end on a two-specimen study: results, fits and figures consistent with
 // the per-specimen JSON; a kill -9 in the middle loses nothing and recomputes nothing finished;
 // malformed study files stop with the key.
+#include "../support/errors.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/study/study_plan.hpp"
 #include "g0lab/study/study_runner.hpp"
+#include "g0lab/study/study_status.hpp"
 
 #include <gtest/gtest.h>
 
@@ -145,9 +147,9 @@ values = [2]
 )");
   const fs::path out = dir / "out";
   const std::string study = (dir / "study.toml").string();
-  ASSERT_EQ(run_study(study, out, {"one"}), 0);
+  ASSERT_EQ(run_study(study, out, {.series = {"one"}}), 0);
   EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 1u);
-  ASSERT_EQ(run_study(study, out, {"two"}), 0);
+  ASSERT_EQ(run_study(study, out, {.series = {"two"}}), 0);
   const auto rows = io::read_json(out / "results.json")["rows"];
   ASSERT_EQ(rows.size(), 2u);
   std::set<std::string> series;
@@ -290,6 +292,77 @@ values = [100, 200]
   EXPECT_NE(md.find("## Summary over seeds"), std::string::npos);
   EXPECT_NE(md.find("## Claims of the reference study"), std::string::npos);
   fs::remove_all(dir);
+}
+
+// A failed specimen leaves its message in its folder: `g0lab status` and the collected results
+// show it, a chain run alone (a cluster task) writes no results, and a collection runs nothing.
+TEST(StudyRunner, FailuresChainsAndCollectionThroughTheFolders) {
+  const fs::path dir = write_study("status", R"(
+[study]
+measurements = ["linear"]
+[base.specimen]
+particles = 60
+aspect_ratio = 1.0
+[base.preparation]
+friction = 0.0
+[[series]]
+name = "ok"
+sweep = "seed"
+values = [1]
+[[series]]
+name = "loose"
+sweep = "friction"
+values = [0.5]
+)");
+  const std::string study = (dir / "study.toml").string();
+  const fs::path out = dir / "out";
+  EXPECT_EQ(test::message_of<InputError>([&] { run_study(study, out, {.chain = 2}); }),
+            "--chain: study 'study' has chains 0 to 1; got 2");
+  EXPECT_NE(test::message_of<RunError>([&] { study_status(out); }).find("plan.json does not exist"),
+            std::string::npos);
+  ASSERT_EQ(run_study(study, out, {.chain = 0}), 0);
+  EXPECT_FALSE(fs::exists(out / "results.json")); // a task collects nothing
+  // The collection of a half-run study: one specimen finished, one not started.
+  EXPECT_EQ(run_study(study, out, {.collect_only = true}), 1);
+  StudyStatus st = study_status(out);
+  EXPECT_EQ(st.count(SpecimenState::finished), 1);
+  EXPECT_EQ(st.count(SpecimenState::not_started), 1);
+  EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 1u);
+  // A failure record goes when a run takes the specimen up again.
+  const fs::path finished = out / "specimens" / st.specimens[0].id;
+  io::write_json({{"error", "an earlier failure"}}, finished / failed_file);
+  EXPECT_EQ(study_status(out).specimens[0].state, SpecimenState::failed);
+  ASSERT_EQ(run_study(study, out, {.chain = 0}), 0);
+  EXPECT_FALSE(fs::exists(finished / failed_file));
+  EXPECT_EQ(study_status(out).specimens[0].state, SpecimenState::finished);
+}
+
+TEST(StudyRunner, AFailedSpecimenKeepsItsMessageInItsFolder) {
+  const fs::path dir = write_study("failed", R"(
+[study]
+measurements = ["linear"]
+[base.specimen]
+particles = 60
+aspect_ratio = 1.0
+[base.preparation]
+friction = 0.0
+max_steps = 50
+[[series]]
+name = "starved"
+sweep = "base"
+)");
+  const std::string study = (dir / "study.toml").string();
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_study(study, out), 1);
+  const StudyStatus st = study_status(out);
+  ASSERT_EQ(st.specimens.size(), 1u);
+  EXPECT_EQ(st.specimens[0].state, SpecimenState::failed);
+  EXPECT_FALSE(st.specimens[0].detail.empty());
+  const auto rows = io::read_json(out / "results.json")["rows"];
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0]["error"], st.specimens[0].detail);
+  EXPECT_NE(status_text(st).find("failed"), std::string::npos);
+  EXPECT_EQ(status_json(st)["counts"]["failed"], 1);
 }
 
 // 50-clump specimens: a shape series (AR 1.5 and 2.0) and a deposition series at 0 degrees that

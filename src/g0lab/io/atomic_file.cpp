@@ -38,7 +38,10 @@ void prepare_output_folder(const std::filesystem::path& dir) {
   if (error)
     throw RunError(fmt::format("cannot create the output folder {} ({}): give another -o DIR",
                                dir.string(), error.message()));
-  const fs::path check = dir / ".g0lab-write-check";
+  // Named by host and process: cluster tasks check the same folder at once.
+  char host[256] = "host";
+  ::gethostname(host, sizeof host - 1);
+  const fs::path check = dir / fmt::format(".g0lab-write-check-{}-{}", host, ::getpid());
   try {
     write_atomically(check, "");
   } catch (const std::exception&) {

@@ -1,6 +1,7 @@
 #include "g0lab/study/study_plan.hpp"
 
 #include "g0lab/core/error.hpp"
+#include "g0lab/io/results.hpp"
 #include "g0lab/io/toml_reader.hpp"
 
 #include <algorithm>
@@ -271,6 +272,22 @@ void select_series(StudyPlan& plan, const std::vector<std::string>& names,
   plan.chains = std::move(chains);
   plan.resolved["specimens"] = plan.specimens.size();
   plan.resolved["series_selected"] = names;
+}
+
+nlohmann::json plan_json(const StudyPlan& plan) {
+  nlohmann::json chains = nlohmann::json::array();
+  for (const auto& chain : plan.chains) {
+    nlohmann::json specimens = nlohmann::json::array();
+    for (int i : chain.specimens)
+      specimens.push_back(
+          {{"id", plan.specimens[i].id}, {"measurements", plan.specimens[i].measurements}});
+    chains.push_back(specimens);
+  }
+  return {{"study", plan.name}, {"chains", chains}};
+}
+
+void write_plan(const StudyPlan& plan, const std::filesystem::path& file) {
+  io::write_json(plan_json(plan), file);
 }
 
 } // namespace g0lab::study

@@ -9,6 +9,8 @@
 #include "g0lab/study/measure_jobs.hpp"
 
 #include <nlohmann/json.hpp>
+
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -53,5 +55,10 @@ StudyPlan read_study(const std::string& path);
 // command-line option in errors.
 void select_series(StudyPlan& plan, const std::vector<std::string>& names,
                    const std::string& option);
+
+// plan.json of a result folder: the study's name and its chains in order, each specimen with
+// its measurements. `g0lab status` reads it; cluster tasks are numbered by its chains.
+nlohmann::json plan_json(const StudyPlan& plan);
+void write_plan(const StudyPlan& plan, const std::filesystem::path& file);
 
 } // namespace g0lab::study

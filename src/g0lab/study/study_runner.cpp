@@ -2,6 +2,7 @@
 
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
+#include "g0lab/core/shell.hpp"
 #include "g0lab/io/atomic_file.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
@@ -9,6 +10,7 @@
 #include "g0lab/study/fits.hpp"
 #include "g0lab/study/specimen_job.hpp"
 #include "g0lab/study/study_plan.hpp"
+#include "g0lab/study/study_status.hpp"
 #include "g0lab/study/summary.hpp"
 
 #include <atomic>
@@ -83,9 +85,7 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   }
 }
 
-// `errors`: by specimen id, for the specimens this run was to do.
-nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
-                           const std::map<std::string, std::string>& errors) {
+nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root) {
   nlohmann::json rows = nlohmann::json::array();
   for (const SpecimenPlan& sp : plan.specimens) {
     const fs::path dir = root / "specimens" / sp.id;
@@ -100,8 +100,8 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root,
         {"p0_kPa", sp.input.preparation.confining_pressure / 1e3},
         {"particles", g.particles},
         {"seed", g.seed}};
-    if (const auto e = errors.find(sp.id); e != errors.end() && !e->second.empty())
-      common["error"] = e->second;
+    if (fs::exists(dir / failed_file))
+      common["error"] = io::read_json(dir / failed_file).at("error");
     if (fs::exists(dir / "summary.json")) {
       const auto summary = io::read_json(dir / "summary.json");
       for (const char* key :
@@ -212,13 +212,6 @@ fs::path plots_dir() {
   return fs::path(G0LAB_SOURCE_DIR) / "plots";
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s)
-    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 } // namespace
 
 void build_report(const fs::path& out) {
@@ -242,30 +235,11 @@ void build_report(const fs::path& out) {
   }
 }
 
-int run_study(const std::string& study_file, const fs::path& out,
-              const std::vector<std::string>& series, double checkpoint_interval_s) {
-  const auto start = std::chrono::steady_clock::now();
-  StudyPlan plan = read_study(study_file);
-  const StudyPlan full = plan;
-  if (!series.empty())
-    select_series(plan, series, "--series");
-  io::prepare_output_folder(out);
-  fs::create_directories(out / "specimens");
-  io::write_json(plan.resolved, out / "study.json");
-  io::ProgressDisplay::silence();
+namespace {
 
-  // Several specimens at once, one thread each, beat two threads inside one specimen (the
-  // per-step parallel regions of a few thousand clumps scale below 2x on two cores). Counted on
-  // the whole study, so a specimen run with --series has the thread count (and so the bits) of a
-  // full run.
-  const int cores = thread_count();
-  const int workers = std::max(1, std::min<int>(cores, static_cast<int>(full.chains.size())));
-  const int threads_per_worker = std::max(1, cores / workers);
-  set_blas_thread_count(threads_per_worker); // process-wide: once, before the workers start
-  std::vector<int> order(plan.chains.size());
-  for (std::size_t k = 0; k < order.size(); ++k)
-    order[k] = static_cast<int>(k);
-  // Longest chains first (cost ~ subspheres), so the last worker does not start a long one alone.
+// The order in which workers take chains: longest first (cost ~ subspheres), so that the last
+// worker does not start a long one alone.
+std::vector<int> longest_first(const StudyPlan& plan) {
   std::vector<double> cost(plan.chains.size(), 0.0);
   for (std::size_t c = 0; c < cost.size(); ++c)
     for (int i : plan.chains[c].specimens) {
@@ -273,43 +247,59 @@ int run_study(const std::string& study_file, const fs::path& out,
       cost[c] +=
           static_cast<double>(specimen.generation.particles) * io::subspheres_per_clump(specimen);
     }
+  std::vector<int> order(plan.chains.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    order[k] = static_cast<int>(k);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cost[a] > cost[b]; });
-  std::vector<std::string> errors(plan.specimens.size());
+  return order;
+}
+
+// Runs the given chains, `workers` at a time with `threads` each, and records each specimen's
+// failure in its folder (failed.json) so that a later collection, and `g0lab status`, see it.
+// Returns the number of specimens that failed.
+int run_chains(const StudyPlan& plan, const std::vector<int>& chains, const fs::path& out,
+               int workers, int threads, double checkpoint_interval_s) {
+  const auto start = std::chrono::steady_clock::now();
   std::atomic<int> next{0};
   std::mutex print;
-  int done = 0;
-  const int total = static_cast<int>(plan.specimens.size());
-  fmt::print("study '{}': {} specimens in {} chains, {} worker(s) x {} thread(s) -> {}\n",
-             plan.name, total, plan.chains.size(), workers, threads_per_worker, out.string());
-  std::fflush(stdout);
+  int done = 0, failed = 0;
+  int total = 0;
+  for (int c : chains)
+    total += static_cast<int>(plan.chains[c].specimens.size());
   const auto work = [&] {
-    set_openmp_thread_count(threads_per_worker);
-    for (int k; (k = next++) < static_cast<int>(order.size());) {
+    set_openmp_thread_count(threads);
+    for (int k; (k = next++) < static_cast<int>(chains.size());) {
       bool chain_failed = false;
-      for (int i : plan.chains[order[k]].specimens) {
+      for (int i : plan.chains[chains[k]].specimens) {
+        const SpecimenPlan& sp = plan.specimens[i];
+        const fs::path dir = out / "specimens" / sp.id;
         const auto t0 = std::chrono::steady_clock::now();
         std::string error;
+        fs::remove(dir / failed_file);
         if (chain_failed) {
           error = "not run: an earlier specimen of its pressure chain failed";
         } else {
           try {
-            run_specimen(plan, plan.specimens[i], out, checkpoint_interval_s);
+            run_specimen(plan, sp, out, checkpoint_interval_s);
           } catch (const std::exception& e) {
             error = e.what();
             chain_failed = true;
           }
         }
+        if (!error.empty()) {
+          fs::create_directories(dir);
+          io::write_json({{"error", error}}, dir / failed_file);
+        }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::lock_guard lock(print);
-        errors[i] = error;
         ++done;
+        failed += !error.empty();
         const double elapsed =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const double eta = elapsed / done * (total - done);
         fmt::print("[{}/{}] {} {} in {:.1f} s (elapsed {:.0f} s, ETA {:.0f} s)\n", done, total,
-                   plan.specimens[i].id, error.empty() ? "done" : "FAILED: " + error, seconds,
-                   elapsed, eta);
+                   sp.id, error.empty() ? "done" : "FAILED: " + error, seconds, elapsed, eta);
         std::fflush(stdout);
       }
     }
@@ -319,38 +309,95 @@ int run_study(const std::string& study_file, const fs::path& out,
     pool.emplace_back(work);
   for (auto& t : pool)
     t.join();
+  return failed;
+}
 
+// results.json, results.csv and the report of every specimen of the study prepared in this
+// folder, by any run (so a study run series by series, or chain by chain on a cluster,
+// accumulates), with the errors of those that failed. Returns the number of the plan's
+// specimens that failed or are not finished.
+int collect_results(const StudyPlan& plan, const StudyPlan& full, const fs::path& out,
+                    double wall_time_s, int threads, int workers) {
   nlohmann::json results;
   results["study"] = plan.resolved;
-  results["study"]["wall_time_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  results["study"]["threads"] = cores;
+  results["study"]["wall_time_s"] = wall_time_s;
+  results["study"]["threads"] = threads;
   results["study"]["workers"] = workers;
   const std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   results["study"]["created"] = stamp;
-  // Rows of every specimen of the study prepared in this folder, by any run (so a study run series
-  // by series accumulates), and of those this run was to do (their errors show).
-  std::map<std::string, std::string> error_of;
-  for (std::size_t i = 0; i < plan.specimens.size(); ++i)
-    error_of[plan.specimens[i].id] = errors[i];
   StudyPlan reported = full;
   reported.chains.clear();
   std::erase_if(reported.specimens, [&](const SpecimenPlan& sp) {
-    return !error_of.count(sp.id) && !fs::exists(out / "specimens" / sp.id / "summary.json");
+    const fs::path dir = out / "specimens" / sp.id;
+    return !fs::exists(dir / "summary.json") && !fs::exists(dir / failed_file);
   });
-  results["rows"] = result_rows(reported, out, error_of);
+  results["rows"] = result_rows(reported, out);
   io::write_json(results, out / "results.json");
   write_results_csv(results["rows"], out / "results.csv");
   build_report(out);
+  int unfinished = 0;
+  for (const auto& sp : plan.specimens)
+    unfinished +=
+        specimen_state(out / "specimens" / sp.id, sp.measurements).state != SpecimenState::finished;
+  return unfinished;
+}
+
+} // namespace
+
+int run_study(const std::string& study_file, const fs::path& out, const StudyRunOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  StudyPlan plan = read_study(study_file);
+  const StudyPlan full = plan;
+  if (!options.series.empty())
+    select_series(plan, options.series, "--series");
+  if (options.chain &&
+      (*options.chain < 0 || *options.chain >= static_cast<int>(plan.chains.size())))
+    throw InputError("--chain", fmt::format("study '{}' has chains 0 to {}; got {}", plan.name,
+                                            plan.chains.size() - 1, *options.chain));
+  io::prepare_output_folder(out);
+  fs::create_directories(out / "specimens");
+  io::ProgressDisplay::silence();
+
+  if (options.chain) {
+    // One cluster task: its chain's folders only, so that tasks never write the same file.
+    const int threads = thread_count();
+    set_blas_thread_count(threads);
+    fmt::print("study '{}': chain {} of {} ({} specimens), {} thread(s) -> {}\n", plan.name,
+               *options.chain, plan.chains.size(), plan.chains[*options.chain].specimens.size(),
+               threads, out.string());
+    std::fflush(stdout);
+    return run_chains(plan, {*options.chain}, out, 1, threads, options.checkpoint_interval_s);
+  }
+  io::write_json(plan.resolved, out / "study.json");
+  write_plan(plan, out / "plan.json");
+  // Several specimens at once, one thread each, beat two threads inside one specimen (the
+  // per-step parallel regions of a few thousand clumps scale below 2x on two cores). Counted on
+  // the whole study, so a specimen run with --series has the thread count (and so the bits) of a
+  // full run.
+  const int cores = thread_count();
+  const int workers = std::max(1, std::min<int>(cores, static_cast<int>(full.chains.size())));
+  const int threads_per_worker = std::max(1, cores / workers);
   int failed = 0;
-  for (const auto& e : errors)
-    failed += !e.empty();
-  fmt::print("study '{}' finished in {:.0f} s: {} specimens, {} failed; report: {}\n", plan.name,
-             results["study"]["wall_time_s"].get<double>(), total, failed,
+  if (!options.collect_only) {
+    set_blas_thread_count(threads_per_worker); // process-wide: once, before the workers start
+    fmt::print("study '{}': {} specimens in {} chains, {} worker(s) x {} thread(s) -> {}\n",
+               plan.name, plan.specimens.size(), plan.chains.size(), workers, threads_per_worker,
+               out.string());
+    std::fflush(stdout);
+    failed = run_chains(plan, longest_first(plan), out, workers, threads_per_worker,
+                        options.checkpoint_interval_s);
+  }
+  const double wall_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const int unfinished = collect_results(plan, full, out, wall_time, cores, workers);
+  const int reported = options.collect_only ? unfinished : failed;
+  fmt::print("study '{}' {} in {:.0f} s: {} specimens, {} {}; report: {}\n", plan.name,
+             options.collect_only ? "collected" : "finished", wall_time, plan.specimens.size(),
+             reported, options.collect_only ? "failed or not finished" : "failed",
              (out / "report.html").string());
-  return failed;
+  return reported;
 }
 
 } // namespace g0lab::study
