@@ -21,6 +21,12 @@
 
 namespace {
 
+// Exit codes (README, "Exit codes"): 0 done, 2 bad input or usage, 3 a run that failed (a
+// study with failed specimens among them), 4 a file that cannot be read, written or trusted.
+constexpr int exit_bad_input = 2;
+constexpr int exit_run_failed = 3;
+constexpr int exit_file_error = 4;
+
 int axis_index(const std::string& name) {
   return name == "x" ? 0 : (name == "y" ? 1 : 2);
 }
@@ -43,7 +49,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   app.add_option("--threads", threads,
                  "threads (OpenMP, and OpenBLAS in the linear solve; default: all cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 4096));
 
   std::string prepare_file, prepare_dir;
   auto* prepare = app.add_subcommand("prepare", "Generate and isotropically compress one specimen");
@@ -61,18 +67,21 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingDirectory);
   probe->add_option("--axis", axis_name, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
-  probe->add_option("--strain-rate", probe_options.strain_rate,
-                    "axial strain rate, 1/s (default 5e-4)");
+  probe
+      ->add_option("--strain-rate", probe_options.strain_rate,
+                   "axial strain rate, 1/s (default 5e-4)")
+      ->check(CLI::Range(1e-9, 1.0));
   probe
       ->add_option("--gamma", probe_options.gamma_levels,
                    "shear strain level(s) to reach (default 1e-6)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(CLI::Range(1e-9, 1e-2));
   probe->add_flag("--check-rate", probe_options.check_rate,
                   "repeat at half the rate and compare G0");
   probe
       ->add_option("--max-holds", probe_options.max_holds,
                    "creep holds of 10000 steps allowed before giving up (default 10)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 10000));
 
   std::string analyse_dir;
   auto* analyse =
@@ -91,11 +100,14 @@ int main(int argc, char** argv) {
   stiffness->add_flag("--prestress", stiffness_options.prestress,
                       "add the geometric stiffness of the contact forces to the tangents (the "
                       "followed path always has it) and report how much it changes G0");
-  stiffness->add_option("--strain", stiffness_options.strain,
-                        "axial strain of the solve (default 1e-6)");
-  stiffness->add_option("--path-steps", stiffness_options.path_steps,
-                        "increments in which the triaxial probe is followed (default 5; 0: the "
-                        "tangent at vanishing strain only)");
+  stiffness
+      ->add_option("--strain", stiffness_options.strain, "axial strain of the solve (default 1e-6)")
+      ->check(CLI::Range(1e-12, 1e-3));
+  stiffness
+      ->add_option("--path-steps", stiffness_options.path_steps,
+                   "increments in which the triaxial probe is followed (default 5; 0: the "
+                   "tangent at vanishing strain only)")
+      ->check(CLI::Range(0, 1000));
   std::vector<std::string> stiffness_axes;
   stiffness
       ->add_option("--axes", stiffness_axes,
@@ -149,7 +161,7 @@ int main(int argc, char** argv) {
   submit
       ->add_option("--checkpoint-interval", submit_options.checkpoint_interval_s,
                    "seconds between checkpoints of a preparation (default 300)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 1e9));
   submit->add_flag("--dry-run", submit_options.dry_run,
                    "write DIR/slurm/chains.sbatch and collect.sbatch, submit nothing");
 
@@ -196,13 +208,18 @@ int main(int argc, char** argv) {
     sub->add_option("--checkpoint-interval", checkpoint_interval,
                     "seconds between checkpoints of a preparation; a killed run resumes from "
                     "the last one (default 300)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::Range(0.0, 1e9));
   for (auto* sub : {prepare, probe, analyse, stiffness, study, bench})
     sub->add_option("--threads", threads,
                     "threads (OpenMP, and OpenBLAS in the linear solve; default: all cores)")
-        ->check(CLI::PositiveNumber);
+        ->check(CLI::Range(1, 4096));
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints the message (or the help); a usage error exits 2 like any bad input.
+    return app.exit(e) == 0 ? 0 : exit_bad_input;
+  }
   set_threads(threads);
   try {
     if (*prepare) {
@@ -257,7 +274,7 @@ int main(int argc, char** argv) {
         throw g0lab::InputError("--collect", "runs nothing; it cannot be given with --chain");
       const g0lab::study::StudyRunOptions options{study_series, checkpoint_interval, study_chain,
                                                   study_collect};
-      return g0lab::study::run_study(study_file, study_dir, options) == 0 ? 0 : 3;
+      return g0lab::study::run_study(study_file, study_dir, options) == 0 ? 0 : exit_run_failed;
     } else if (*submit) {
       const auto s = g0lab::study::submit_study(submit_file, submit_dir, submit_options);
       if (submit_options.dry_run) {
@@ -306,10 +323,16 @@ int main(int argc, char** argv) {
     }
   } catch (const g0lab::InputError& e) {
     std::fprintf(stderr, "g0lab: input error: %s\n", e.what());
-    return 2;
+    return exit_bad_input;
+  } catch (const g0lab::FileError& e) {
+    std::fprintf(stderr, "g0lab: file error: %s\n", e.what());
+    return exit_file_error;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "g0lab: file error: %s\n", e.what());
+    return exit_file_error;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "g0lab: error: %s\n", e.what());
-    return 1;
+    return exit_run_failed;
   }
   return 0;
 }

@@ -23,4 +23,11 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// A file that cannot be read, written or trusted (missing, unwritable, corrupt, failing its
+// checksum). The message names the file.
+class FileError : public RunError {
+public:
+  using RunError::RunError;
+};
+
 } // namespace g0lab

@@ -15,13 +15,13 @@ void write_atomically(const std::filesystem::path& path, std::string_view conten
   const auto tmp = path.string() + fmt::format(".tmp{}", ::getpid());
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f)
-    throw RunError(fmt::format("cannot write {}", tmp));
+    throw FileError(fmt::format("cannot write {}", tmp));
   const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&
                   std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
   std::fclose(f);
   if (!ok) {
     std::filesystem::remove(tmp);
-    throw RunError(fmt::format("cannot write {} (disk full?)", path.string()));
+    throw FileError(fmt::format("cannot write {} (disk full?)", path.string()));
   }
   std::filesystem::rename(tmp, path);
 }
@@ -29,15 +29,15 @@ void write_atomically(const std::filesystem::path& path, std::string_view conten
 void prepare_output_folder(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   if (dir.empty())
-    throw RunError("the output folder is an empty name: give -o DIR");
+    throw FileError("the output folder is an empty name: give -o DIR");
   std::error_code error;
   if (fs::exists(dir, error) && !fs::is_directory(dir, error))
-    throw RunError(
+    throw FileError(
         fmt::format("the output folder {} is a file: give another -o DIR", dir.string()));
   fs::create_directories(dir, error);
   if (error)
-    throw RunError(fmt::format("cannot create the output folder {} ({}): give another -o DIR",
-                               dir.string(), error.message()));
+    throw FileError(fmt::format("cannot create the output folder {} ({}): give another -o DIR",
+                                dir.string(), error.message()));
   // Named by host and process: cluster tasks check the same folder at once.
   char host[256] = "host";
   ::gethostname(host, sizeof host - 1);
@@ -45,7 +45,7 @@ void prepare_output_folder(const std::filesystem::path& dir) {
   try {
     write_atomically(check, "");
   } catch (const std::exception&) {
-    throw RunError(
+    throw FileError(
         fmt::format("cannot write into the output folder {}: give another -o DIR", dir.string()));
   }
   fs::remove(check, error);

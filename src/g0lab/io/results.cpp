@@ -113,11 +113,11 @@ void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
 nlohmann::json read_json(const std::filesystem::path& path) {
   std::ifstream f(path);
   if (!f)
-    throw RunError(fmt::format("cannot read {}", path.string()));
+    throw FileError(fmt::format("cannot read {}", path.string()));
   try {
     return nlohmann::json::parse(f);
   } catch (const nlohmann::json::exception& e) {
-    throw RunError(fmt::format("{}: not valid JSON ({})", path.string(), e.what()));
+    throw FileError(fmt::format("{}: not valid JSON ({})", path.string(), e.what()));
   }
 }
 

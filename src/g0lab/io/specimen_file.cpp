@@ -77,7 +77,7 @@ public:
   Reader(std::string data, std::string name) : in(std::move(data)), file(std::move(name)) {}
   template <class T> T pod() {
     if (at + sizeof(T) > in.size())
-      throw RunError(fmt::format("{}: truncated specimen file", file));
+      throw FileError(fmt::format("{}: truncated specimen file", file));
     T v;
     std::memcpy(&v, in.data() + at, sizeof(T));
     at += sizeof(T);
@@ -86,7 +86,7 @@ public:
   template <class T> void vec(std::vector<T>& v) {
     const auto n = pod<std::uint64_t>();
     if (n > in.size())
-      throw RunError(fmt::format("{}: corrupt specimen file", file));
+      throw FileError(fmt::format("{}: corrupt specimen file", file));
     v.resize(n);
     for (auto& x : v)
       item(x);
@@ -103,7 +103,7 @@ public:
   std::string str() {
     const auto n = pod<std::uint64_t>();
     if (at + n > in.size())
-      throw RunError(fmt::format("{}: truncated specimen file", file));
+      throw FileError(fmt::format("{}: truncated specimen file", file));
     std::string s = in.substr(at, n);
     at += n;
     return s;
@@ -154,7 +154,7 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
 Specimen load_specimen(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f)
-    throw RunError(fmt::format("cannot open specimen file {}", path.string()));
+    throw FileError(fmt::format("cannot open specimen file {}", path.string()));
   Reader r(std::string(std::istreambuf_iterator<char>(f), {}), path.string());
   const auto starts_with = [&](const char* m) {
     return r.in.size() >= sizeof(magic) && std::memcmp(r.in.data(), m, sizeof(magic)) == 0;
@@ -165,11 +165,11 @@ Specimen load_specimen(const std::filesystem::path& path) {
       std::memcpy(&stored, r.in.data() + r.in.size() - sizeof(stored), sizeof(stored));
     r.in.resize(std::max(r.in.size(), sizeof(magic) + sizeof(stored)) - sizeof(stored));
     if (checksum(r.in) != stored)
-      throw RunError(fmt::format("{}: the specimen file is corrupted (its checksum does not "
-                                 "match); prepare the specimen again",
-                                 path.string()));
+      throw FileError(fmt::format("{}: the specimen file is corrupted (its checksum does not "
+                                  "match); prepare the specimen again",
+                                  path.string()));
   } else if (!starts_with(magic_v1)) {
-    throw RunError(fmt::format("{} is not a g0lab specimen file", path.string()));
+    throw FileError(fmt::format("{} is not a g0lab specimen file", path.string()));
   }
   r.at = sizeof(magic);
   Specimen s;
@@ -198,16 +198,16 @@ Specimen load_specimen(const std::filesystem::path& path) {
        {saved.orientation.size(), saved.velocity.size(), saved.angular_velocity.size(),
         saved.force.size(), saved.torque.size(), saved.template_id.size()})
     if (size != n)
-      throw RunError(fmt::format("{}: corrupt specimen file ({} clump positions, but {} entries "
-                                 "in another clump array)",
-                                 path.string(), n, size));
+      throw FileError(fmt::format("{}: corrupt specimen file ({} clump positions, but {} entries "
+                                  "in another clump array)",
+                                  path.string(), n, size));
   for (std::size_t k = 0; k < n; ++k) {
     if (!saved.position[k].allFinite() || !saved.orientation[k].coeffs().allFinite() ||
         !saved.velocity[k].allFinite() || !saved.angular_velocity[k].allFinite())
-      throw RunError(fmt::format("{}: clump {} has a non-finite position, orientation or velocity",
-                                 path.string(), k));
+      throw FileError(fmt::format("{}: clump {} has a non-finite position, orientation or velocity",
+                                  path.string(), k));
     if (saved.template_id[k] < 0 || saved.template_id[k] >= static_cast<int>(s.templates.size()))
-      throw RunError(fmt::format("{}: corrupt specimen file (template id)", path.string()));
+      throw FileError(fmt::format("{}: corrupt specimen file (template id)", path.string()));
     s.add_clump(saved.template_id[k], saved.position[k], saved.orientation[k]);
   }
   // add_clump normalises the quaternion; keep the stored bits.
@@ -229,13 +229,13 @@ Specimen load_specimen(const std::filesystem::path& path) {
   const int spheres = static_cast<int>(s.spheres.size());
   for (const auto& [i, j] : s.pair_history.pair)
     if (i < 0 || j >= spheres || i >= j)
-      throw RunError(fmt::format("{}: corrupt specimen file (contact history)", path.string()));
+      throw FileError(fmt::format("{}: corrupt specimen file (contact history)", path.string()));
   for (const auto& [i, w] : s.wall_history.pair)
     if (i < 0 || i >= spheres || w < 0 || w >= 6)
-      throw RunError(fmt::format("{}: corrupt specimen file (wall history)", path.string()));
+      throw FileError(fmt::format("{}: corrupt specimen file (wall history)", path.string()));
   if (s.pair_history.pair.size() != s.pair_history.shear.size() ||
       s.wall_history.pair.size() != s.wall_history.shear.size())
-    throw RunError(fmt::format("{}: corrupt specimen file (history counts)", path.string()));
+    throw FileError(fmt::format("{}: corrupt specimen file (history counts)", path.string()));
   s.update_sphere_positions();
   return s;
 }

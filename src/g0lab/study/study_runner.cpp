@@ -277,13 +277,15 @@ int run_chains(const StudyPlan& plan, const std::vector<int>& chains, const fs::
         std::string error;
         fs::remove(dir / failed_file);
         if (chain_failed) {
-          error = "not run: an earlier specimen of its pressure chain failed";
+          error = "not run: an earlier specimen of its pressure chain could not be prepared";
         } else {
           try {
             run_specimen(plan, sp, out, checkpoint_interval_s);
           } catch (const std::exception& e) {
             error = e.what();
-            chain_failed = true;
+            // The next pressure recompresses this specimen: a failed measurement of it (a probe
+            // that still creeps) does not stop the chain, a failed preparation does.
+            chain_failed = !fs::exists(dir / "specimen");
           }
         }
         if (!error.empty()) {
