@@ -13,8 +13,10 @@
 #include "g0lab/study/study_status.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <malloc.h>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -214,6 +216,25 @@ int main(int argc, char** argv) {
                     "threads (OpenMP, and OpenBLAS in the linear solve; default: all cores)")
         ->check(CLI::Range(1, 4096));
 
+  // CLI11 answers an unknown command with "A subcommand is required"; name it instead.
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--threads") {
+      ++i; // its value
+      continue;
+    }
+    if (word.starts_with("-"))
+      continue;
+    std::vector<std::string> names;
+    for (const auto* sub : app.get_subcommands({}))
+      names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), word) == names.end()) {
+      std::fprintf(stderr, "g0lab: unknown command '%s' (commands: %s); see g0lab --help\n",
+                   word.c_str(), fmt::format("{}", fmt::join(names, ", ")).c_str());
+      return exit_bad_input;
+    }
+    break;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -223,9 +244,7 @@ int main(int argc, char** argv) {
   set_threads(threads);
   try {
     if (*prepare) {
-      const toml::table root = g0lab::io::parse_toml_file(prepare_file);
-      g0lab::io::check_sections(root, {"specimen", "material", "preparation"}, prepare_file);
-      const auto input = g0lab::io::read_prepare_input(root);
+      const auto input = g0lab::io::read_specimen_file(prepare_file);
       const auto summary = g0lab::study::prepare_to_directory(input, prepare_dir, "prepare", {},
                                                               checkpoint_interval);
       fmt::print(

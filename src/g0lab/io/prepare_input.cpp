@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 namespace g0lab::io {
 
 namespace {
@@ -16,6 +18,16 @@ const toml::table* section(const toml::table& root, const char* name) {
 }
 
 } // namespace
+
+PrepareInput read_specimen_file(const std::string& path) {
+  const toml::table root = parse_toml_file(path);
+  check_sections(root, {"specimen", "material", "preparation"}, path);
+  if (!root.contains("specimen"))
+    throw InputError("specimen", fmt::format("{} has no [specimen] table; a specimen file needs "
+                                             "one (particles, aspect_ratio, seed, ...)",
+                                             path));
+  return read_prepare_input(root);
+}
 
 PrepareInput read_prepare_input(const toml::table& root) {
   PrepareInput in;

@@ -26,6 +26,10 @@ struct PrepareInput {
 
 // Reads the three sections of `root` (other top-level sections are the caller's business).
 PrepareInput read_prepare_input(const toml::table& root);
+
+// A specimen file (`g0lab prepare`): only the three sections, and [specimen] is required, so
+// that an empty or mistyped file is refused rather than read as the defaults.
+PrepareInput read_specimen_file(const std::string& path);
 // The clump template the specimen section asks for.
 shape::ClumpTemplate make_template(const SpecimenInput& specimen);
 // Its number of subspheres, without building it (a user sphere list would run the union

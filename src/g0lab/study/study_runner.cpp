@@ -217,8 +217,8 @@ fs::path plots_dir() {
 void build_report(const fs::path& out) {
   auto results = io::read_json(out / "results.json");
   if (!results.is_object() || !results.contains("rows"))
-    throw RunError(fmt::format("{} has no \"rows\": it is not the results.json of a study",
-                               (out / "results.json").string()));
+    throw FileError(fmt::format("{} has no \"rows\": it is not the results.json of a study",
+                                (out / "results.json").string()));
   const nlohmann::json& rows = results["rows"];
   results["fits"] = study_fits(rows);
   const std::vector<Condition> conditions = summarise(rows);
@@ -322,7 +322,8 @@ int collect_results(const StudyPlan& plan, const StudyPlan& full, const fs::path
                     double wall_time_s, int threads, int workers) {
   nlohmann::json results;
   results["study"] = plan.resolved;
-  results["study"]["wall_time_s"] = wall_time_s;
+  // A collection alone ran no specimen: its own seconds are not the study's.
+  results["study"]["wall_time_s"] = wall_time_s > 0 ? nlohmann::json(wall_time_s) : nullptr;
   results["study"]["threads"] = threads;
   results["study"]["workers"] = workers;
   const std::time_t now = std::time(nullptr);
@@ -393,7 +394,8 @@ int run_study(const std::string& study_file, const fs::path& out, const StudyRun
   }
   const double wall_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const int unfinished = collect_results(plan, full, out, wall_time, cores, workers);
+  const int unfinished =
+      collect_results(plan, full, out, options.collect_only ? 0.0 : wall_time, cores, workers);
   const int reported = options.collect_only ? unfinished : failed;
   fmt::print("study '{}' {} in {:.0f} s: {} specimens, {} {}; report: {}\n", plan.name,
              options.collect_only ? "collected" : "finished", wall_time, plan.specimens.size(),

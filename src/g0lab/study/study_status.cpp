@@ -89,8 +89,8 @@ int StudyStatus::count(SpecimenState state) const {
 StudyStatus study_status(const fs::path& out) {
   const fs::path file = out / "plan.json";
   if (!fs::exists(file))
-    throw RunError(fmt::format("{} does not exist: no study was run or submitted into {}",
-                               file.string(), out.string()));
+    throw FileError(fmt::format("{} does not exist: no study was run or submitted into {}",
+                                file.string(), out.string()));
   const json plan = io::read_json(file);
   StudyStatus status;
   try {
@@ -105,7 +105,7 @@ StudyStatus study_status(const fs::path& out) {
         status.specimens.push_back(s);
       }
   } catch (const json::exception& e) {
-    throw RunError(fmt::format("{} is not a g0lab plan: {}", file.string(), e.what()));
+    throw FileError(fmt::format("{} is not a g0lab plan: {}", file.string(), e.what()));
   }
   return status;
 }

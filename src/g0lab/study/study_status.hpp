@@ -41,7 +41,7 @@ struct StudyStatus {
   int count(SpecimenState state) const;
 };
 
-// Throws RunError naming the file when DIR has no plan.json (no study was run or submitted
+// Throws FileError naming the file when DIR has no plan.json (no study was run or submitted
 // there).
 StudyStatus study_status(const std::filesystem::path& out);
 
