@@ -17,6 +17,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(ZLIB REQUIRED) # CRC-32 of the specimen files
 # SuiteSparse (Debian libsuitesparse-dev) for the linear-response solve, through Eigen: CHOLMOD
 # for the symmetric part, UMFPACK for the non-symmetric tangent of many sliding contacts.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -27,8 +28,8 @@ file(GLOB_RECURSE G0LAB_SOURCES CONFIGURE_DEPENDS src/g0lab/*.cpp)
 add_library(g0lab_core STATIC ${G0LAB_SOURCES})
 target_include_directories(g0lab_core PUBLIC src ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(g0lab_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                                        nlohmann_json::nlohmann_json fmt::fmt ${CHOLMOD_LIBRARY}
-                                        ${UMFPACK_LIBRARY})
+                                        nlohmann_json::nlohmann_json fmt::fmt ZLIB::ZLIB
+                                        ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY})
 # No errno from sqrt and friends (nothing reads it): a square root is then one instruction, and
 # loops over contacts can run it in SIMD lanes.
 target_compile_options(g0lab_core PUBLIC -Wall -Wextra -fno-math-errno)

@@ -3,4 +3,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-build/g0lab study studies/quick.toml -o runs/quick
+# Exit 3: the study ran and its report is written, but some specimens failed (listed there).
+status=0
+build/g0lab study studies/quick.toml -o runs/quick || status=$?
+if ((status == 3)); then
+  echo "quickstart: the report lists the specimens that failed: runs/quick/report.html"
+elif ((status != 0)); then
+  exit "$status"
+fi

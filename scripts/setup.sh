@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 packages=(build-essential cmake libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-          libfmt-dev libgtest-dev libbenchmark-dev libomp-dev libsuitesparse-dev libopenblas0-pthread
+          libfmt-dev zlib1g-dev libgtest-dev libbenchmark-dev libomp-dev libsuitesparse-dev libopenblas0-pthread
           python3-matplotlib ${G0LAB_EXTRA_PACKAGES:-})
 missing=()
 for p in "${packages[@]}"; do

@@ -94,6 +94,8 @@ const std::vector<Case> input_cases = {
     {"negative_seed", "prepare {in} -o {out}", "[specimen]\nseed = -1\n", 2, "specimen.seed"},
     {"too_many_subspheres", "prepare {in} -o {out}", "[specimen]\nsubspheres = 100000000\n", 2,
      "specimen.subspheres"},
+    {"more_than_memory", "prepare {in} -o {out}",
+     "[specimen]\nparticles = 2000000\nsubspheres = 100\n", 2, "GB of memory"},
     {"short_sphere_row", "prepare {in} -o {out}", "[specimen]\ntemplate_spheres_mm = [[0, 0, 0]]\n",
      2, "specimen.template_spheres_mm"},
     {"unknown_section", "prepare {in} -o {out}", "[specimen]\n[specimens]\n", 2, "specimens"},

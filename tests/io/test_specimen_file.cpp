@@ -7,6 +7,9 @@
 #include "g0lab/io/specimen_file.hpp"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cstring>
 
 #include <filesystem>
 #include <fstream>
@@ -63,17 +66,37 @@ TEST(SpecimenFile, ANonFiniteCoordinateIsRefusedNamingTheClump) {
   fs::remove(file);
 }
 
-// Files of version 1 (no checksum) still load, to the same state.
-TEST(SpecimenFile, VersionOneFilesStillLoad) {
+// The checksum is zlib's CRC-32 of the payload (the standard check value of "123456789" is
+// 0xCBF43926), stored in the last 4 bytes.
+TEST(SpecimenFile, EndsInTheCrc32OfItsPayload) {
+  const fs::path file = fs::temp_directory_path() / "g0lab_test_crc";
+  save_specimen(test::generated_specimen(40, 1.5, 3), file);
+  const std::string bytes = bytes_of(file);
+  EXPECT_EQ(bytes.substr(0, 8), "G0LABSP3");
+  std::uint32_t stored = 0;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 4, 4);
+  const auto payload = reinterpret_cast<const Bytef*>(bytes.data());
+  EXPECT_EQ(stored, crc32(crc32(0L, Z_NULL, 0), payload, static_cast<uInt>(bytes.size() - 4)));
+  const char* check = "123456789";
+  EXPECT_EQ(crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(check), 9), 0xCBF43926u);
+  fs::remove(file);
+}
+
+// Files of versions 1 (no checksum) and 2 (an 8-byte checksum of an earlier hash) still load, to
+// the same state.
+TEST(SpecimenFile, VersionOneAndTwoFilesStillLoad) {
   const fs::path file = fs::temp_directory_path() / "g0lab_test_v1";
   const Specimen s = test::generated_specimen(40, 1.5, 3);
   save_specimen(s, file);
-  std::string v1 = bytes_of(file);
+  std::string payload = bytes_of(file);
+  payload.resize(payload.size() - 4);
+  std::string v1 = payload, v2 = payload + "12345678";
   v1[7] = '1';
-  v1.resize(v1.size() - 8);
-  write_bytes(file, v1);
-  const Specimen loaded = load_specimen(file);
-  EXPECT_EQ(loaded.clumps.position, s.clumps.position);
+  v2[7] = '2';
+  for (const std::string& old : {v1, v2}) {
+    write_bytes(file, old);
+    EXPECT_EQ(load_specimen(file).clumps.position, s.clumps.position);
+  }
   fs::remove(file);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 namespace g0lab::io {
 
@@ -15,6 +16,28 @@ const toml::table* section(const toml::table& root, const char* name) {
   if (node && !node->is_table())
     throw InputError(name, "must be a [section]");
   return node ? node->as_table() : nullptr;
+}
+
+} // namespace
+
+namespace {
+
+// A specimen that cannot fit is refused before anything is allocated. Per subsphere: its arrays
+// (about 100 B) and its share of the neighbour list with contact history (up to some 20 listed
+// pairs of about 40 B in a loose packing with the largest skin); per clump its state (about
+// 400 B). Within a factor of two: the aim is a clear message instead of std::bad_alloc.
+void check_memory_fits(const SpecimenInput& s) {
+  const double clumps = s.generation.particles;
+  const double spheres = clumps * static_cast<double>(subspheres_per_clump(s));
+  const double bytes = spheres * 1000.0 + clumps * 400.0;
+  const double physical =
+      static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (physical > 0 && bytes > 0.8 * physical)
+    throw InputError("specimen.particles",
+                     fmt::format("{:g} clumps of {} subspheres need about {:.0f} GB, more than "
+                                 "this machine's {:.0f} GB of memory holds; use fewer particles "
+                                 "or subspheres",
+                                 clumps, subspheres_per_clump(s), bytes / 1e9, physical / 1e9));
 }
 
 } // namespace
@@ -55,6 +78,7 @@ PrepareInput read_prepare_input(const toml::table& root) {
     s.equivalent_radius = 1e-3 * r.number("equivalent_radius_mm", 1.0, 1e-3, 1e3, "mm");
     r.finish();
     make_template(s); // shape errors surface now, before anything runs
+    check_memory_fits(s);
   }
   {
     TableReader r(section(root, "material"), "material");

@@ -13,24 +13,28 @@
 #include <type_traits>
 
 #include <fmt/format.h>
+#include <zlib.h>
 
 namespace g0lab::io {
 
 namespace {
 
-// Version 2 ends in a checksum of everything before it; version 1 files (no checksum) still load.
+// Version 3 ends in zlib's CRC-32 of everything before it, so that a flipped bit (which in a
+// coordinate would otherwise load as a valid, wrong specimen) is found. Versions 1 (no checksum)
+// and 2 (a checksum of an earlier release's own hash, 8 bytes) still load, unverified.
 constexpr char magic_v1[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
-constexpr char magic[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
+constexpr char magic_v2[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
+constexpr char magic[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '3'};
 
-// FNV-1a, 64 bits: any flipped bit changes it (a flipped bit in a coordinate otherwise loads as
-// a valid, wrong specimen).
-std::uint64_t checksum(std::string_view bytes) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const unsigned char b : bytes) {
-    h ^= b;
-    h *= 1099511628211ull;
+std::uint32_t checksum(std::string_view bytes) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  // zlib takes a uInt length: feed it in chunks below 4 GiB.
+  for (std::size_t at = 0; at < bytes.size();) {
+    const auto n = static_cast<uInt>(std::min<std::size_t>(bytes.size() - at, 1u << 30));
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(bytes.data() + at), n);
+    at += n;
   }
-  return h;
+  return static_cast<std::uint32_t>(crc);
 }
 
 class Writer {
@@ -160,14 +164,17 @@ Specimen load_specimen(const std::filesystem::path& path) {
     return r.in.size() >= sizeof(magic) && std::memcmp(r.in.data(), m, sizeof(magic)) == 0;
   };
   if (starts_with(magic)) {
-    std::uint64_t stored = 0;
+    std::uint32_t stored = 0;
     if (r.in.size() >= sizeof(magic) + sizeof(stored))
       std::memcpy(&stored, r.in.data() + r.in.size() - sizeof(stored), sizeof(stored));
     r.in.resize(std::max(r.in.size(), sizeof(magic) + sizeof(stored)) - sizeof(stored));
     if (checksum(r.in) != stored)
-      throw FileError(fmt::format("{}: the specimen file is corrupted (its checksum does not "
-                                  "match); prepare the specimen again",
+      throw FileError(fmt::format("{}: the specimen file is corrupted (its CRC-32 checksum does "
+                                  "not match); prepare the specimen again",
                                   path.string()));
+  } else if (starts_with(magic_v2)) {
+    r.in.resize(std::max(r.in.size(), sizeof(magic) + sizeof(std::uint64_t)) -
+                sizeof(std::uint64_t));
   } else if (!starts_with(magic_v1)) {
     throw FileError(fmt::format("{} is not a g0lab specimen file", path.string()));
   }
