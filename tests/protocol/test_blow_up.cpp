@@ -1,5 +1,5 @@
-// A state that blows up stops the run at the step where it appears, naming the body and the
-// quantity; a preparation that blows up writes no result.
+// A state that blows up stops the run by the next check (every 32 steps, and on measuring
+// steps), naming the body and the quantity; a preparation that blows up writes no result.
 #include "../support/errors.hpp"
 #include "../support/specimens.hpp"
 
@@ -14,27 +14,37 @@
 namespace g0lab {
 namespace {
 
-// The error of the first step after `spoil` changed the state, or "" if none came.
-std::string error_after(const std::function<void(Specimen&)>& spoil, std::int64_t* step = nullptr) {
+// The error after `spoil` changed the state, or "" if none came: of the next step when it
+// measures (every measuring step is checked), else within one check interval.
+std::string error_after(const std::function<void(Specimen&)>& spoil, std::int64_t* step = nullptr,
+                        bool measuring = true) {
   Specimen s = test::generated_specimen(60, 1.5, 2);
   Simulation sim(s, 0.1e-3, 2e-7);
   sim.drives = servo_all(100e3);
   sim.run(50);
   spoil(s);
-  const std::string what = test::message_of<RunError>([&] { sim.step(); });
+  std::string what;
+  for (std::int64_t k = 0; k < (measuring ? 1 : Simulation::check_interval_steps) && what.empty();
+       ++k)
+    what = test::message_of<RunError>([&] { sim.step(measuring); });
   if (step)
     *step = s.step;
   return what;
 }
 
-TEST(BlowUp, ANonFiniteVelocityStopsTheRunAtThatStepNamingTheClump) {
+TEST(BlowUp, ANonFiniteVelocityStopsTheRunAtTheNextCheckNamingTheClump) {
+  const auto nan_velocity = [](Specimen& s) {
+    s.clumps.velocity[17][1] = std::numeric_limits<double>::quiet_NaN();
+  };
   std::int64_t step = 0;
-  const std::string what = error_after(
-      [](Specimen& s) { s.clumps.velocity[17][1] = std::numeric_limits<double>::quiet_NaN(); },
-      &step);
-  EXPECT_EQ(step, 51);
-  EXPECT_NE(what.find("step 51: clump 17 has a non-finite position"), std::string::npos) << what;
+  const std::string what = error_after(nan_velocity, &step);
+  EXPECT_EQ(step, 51); // a measuring step is checked
+  EXPECT_NE(what.find("by step 51: clump 17 has a non-finite position"), std::string::npos) << what;
   EXPECT_NE(what.find("nothing is written"), std::string::npos) << what;
+  // Between measuring steps, the next check in the interval finds it.
+  EXPECT_NE(error_after(nan_velocity, &step, false).find("by step 64: clump 17"),
+            std::string::npos);
+  EXPECT_EQ(step, 64);
 }
 
 TEST(BlowUp, AnInfinitePositionAndANonFiniteWallAreNamed) {

@@ -1,6 +1,6 @@
 // `g0lab prepare` killed with kill -9 in the middle of its compression and run again resumes
 // from its checkpoint and ends with the specimen file of a run never interrupted, byte for byte;
-// an unreadable checkpoint is passed over.
+// a corrupted checkpoint is set aside.
 #include "g0lab/io/results.hpp"
 
 #include <gtest/gtest.h>
@@ -86,19 +86,27 @@ rest_steps = 2000
   EXPECT_FALSE(whole.contains("resumed_from_checkpoint"));
   EXPECT_EQ(history_states(cut / "history.csv"), history_states(dir / "whole" / "history.csv"));
 
-  // A checkpoint of this input whose state file is gone is ignored: the run starts again.
+  // A checkpoint of this input with one character changed on disk fails its CRC-32: it is set
+  // aside with a warning and the run starts again.
   const fs::path broken = dir / "broken";
   fs::create_directories(broken / "checkpoint");
-  nlohmann::json progress_json = {{"input", io::read_json(dir / "whole" / "input.json")},
-                                  {"continued_from", ""},
-                                  {"state", "state-123"}};
-  std::ofstream(broken / "checkpoint" / "progress.json") << progress_json.dump();
+  const nlohmann::json progress_json = {{"input", io::read_json(dir / "whole" / "input.json")},
+                                        {"continued_from", ""},
+                                        {"state", "state-123"}};
+  io::write_checked_json(progress_json, broken / "checkpoint" / "progress.json");
+  {
+    std::string text = file_bytes(broken / "checkpoint" / "progress.json");
+    text.replace(text.find("state-123"), 9, "state-124");
+    std::ofstream(broken / "checkpoint" / "progress.json", std::ios::binary) << text;
+  }
   ASSERT_EQ(
       std::system((prepare + broken.string() + " >/dev/null 2>" + (dir / "err").string()).c_str()),
       0);
   std::ifstream err(dir / "err");
-  EXPECT_NE(std::string(std::istreambuf_iterator<char>(err), {}).find("ignoring the checkpoint"),
-            std::string::npos);
+  const std::string warning(std::istreambuf_iterator<char>(err), {});
+  EXPECT_NE(warning.find("CRC-32"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("set aside"), std::string::npos) << warning;
+  EXPECT_TRUE(fs::exists(broken / "checkpoint.corrupt" / "progress.json"));
   EXPECT_TRUE(file_bytes(broken / "specimen") == file_bytes(dir / "whole" / "specimen"));
   EXPECT_FALSE(io::read_json(broken / "summary.json").contains("resumed_from_checkpoint"));
   fs::remove_all(dir);

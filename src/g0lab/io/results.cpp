@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <zlib.h>
 
 namespace g0lab::io {
 
@@ -119,6 +120,34 @@ nlohmann::json read_json(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {
     throw FileError(fmt::format("{}: not valid JSON ({})", path.string(), e.what()));
   }
+}
+
+namespace {
+
+std::uint32_t crc32_of(const std::string& text) {
+  const uLong start = crc32(0L, Z_NULL, 0);
+  return static_cast<std::uint32_t>(
+      crc32(start, reinterpret_cast<const Bytef*>(text.data()), static_cast<uInt>(text.size())));
+}
+
+} // namespace
+
+void write_checked_json(nlohmann::json j, const std::filesystem::path& path) {
+  j.erase("crc32");
+  j["crc32"] = crc32_of(j.dump());
+  write_json(j, path);
+}
+
+nlohmann::json read_checked_json(const std::filesystem::path& path) {
+  nlohmann::json j = read_json(path);
+  if (!j.is_object() || !j.contains("crc32") || !j["crc32"].is_number_unsigned())
+    throw FileError(fmt::format("{}: no checksum (\"crc32\")", path.string()));
+  const auto stored = j["crc32"].get<std::uint32_t>();
+  j.erase("crc32");
+  if (crc32_of(j.dump()) != stored)
+    throw FileError(
+        fmt::format("{}: corrupted (its CRC-32 checksum does not match)", path.string()));
+  return j;
 }
 
 namespace {

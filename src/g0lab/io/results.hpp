@@ -20,6 +20,11 @@ nlohmann::json to_json(const Mat3& m);
 nlohmann::json to_json(const LevelResult& fit);
 void write_json(const nlohmann::json& j, const std::filesystem::path& path);
 nlohmann::json read_json(const std::filesystem::path& path);
+// An object written with zlib's CRC-32 of its compact text under "crc32", for files that a run
+// resumes from (a checkpoint's progress.json); the reader checks and removes it, and throws
+// FileError naming the file when it is missing or does not match.
+void write_checked_json(nlohmann::json j, const std::filesystem::path& path);
+nlohmann::json read_checked_json(const std::filesystem::path& path);
 
 // Terminal progress line (stage, pressure, ratio, steps/s), silent when stderr is not a terminal.
 class ProgressDisplay {

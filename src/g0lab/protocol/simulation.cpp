@@ -45,7 +45,11 @@ void Simulation::step(bool measure) {
     specimen_.time += dt_;
   }
   ++specimen_.step;
-  check_state();
+  // A blown-up value stays non-finite and a runaway clump stays out, so a check every 32 steps
+  // (and on every measuring step, before anything is logged or saved from it) catches either
+  // within 31 steps at a 32nd of the cost of a check per step.
+  if (measure || specimen_.step % check_interval_steps == 0)
+    check_state();
 }
 
 namespace {
@@ -120,7 +124,7 @@ void Simulation::check_state() const {
   if (what.empty()) // beyond the largest size but within its own
     return;
   throw RunError(fmt::format(
-      "step {}: {}; the run is stopped and nothing is written from this state (a time step too "
+      "by step {}: {}; the run is stopped and nothing is written from this state (a time step too "
       "large for the contacts, preparation.timestep_fraction, or a corrupted input file)",
       specimen_.step, what));
 }

@@ -39,16 +39,20 @@ public:
   // Copies the live contact history into the specimen (before saving it).
   void store_history();
 
+  // step() checks the state for a blow-up this often, and on every measuring step.
+  static constexpr std::int64_t check_interval_steps = 32;
+
   WallDrives drives;
   ServoSettings servo;
   // While set, steps relax by FIRE instead of damped leapfrog and servo (frictionless stages).
   std::optional<FireRelaxer> relaxer;
 
 private:
-  // Throws RunError at the first step whose state has blown up: a non-finite position, velocity,
-  // angular velocity or force of a clump, a non-finite wall position or force, or a clump more
-  // than its size outside an active wall. A NaN spreads to every clump within a few steps, and
-  // nothing computed from such a state means anything, so the run stops where it appears.
+  // Throws RunError when the state has blown up: a non-finite position, velocity, angular
+  // velocity or force of a clump, a non-finite wall position or force, or a clump more than its
+  // size outside an active wall. A NaN spreads to every clump within a few steps, and nothing
+  // computed from such a state means anything, so the run stops where it is found (step() checks
+  // every check_interval_steps and on every measuring step).
   void check_state() const;
 
   Specimen& specimen_;

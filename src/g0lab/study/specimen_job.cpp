@@ -124,19 +124,20 @@ void save_checkpoint(const fs::path& dir, const nlohmann::json& key, const Check
   j["history"] = nlohmann::json::array();
   for (const auto& r : c.rows)
     j["history"].push_back(to_json(r));
-  io::write_json(j, folder / "progress.json");
+  io::write_checked_json(j, folder / "progress.json");
   for (const auto& entry : fs::directory_iterator(folder))
     if (entry.path().filename().string().starts_with("state-") && entry.path().filename() != state)
       fs::remove(entry.path());
 }
 
-// A checkpoint that cannot be read (a file removed by hand, another version's) is reported and
-// the preparation starts again: it costs time, never a wrong answer.
+// A checkpoint that cannot be read or fails its checksum (a bit flipped on disk, a file removed
+// by hand, another version's) is set aside as DIR/checkpoint.corrupt, for a look, with a warning,
+// and the preparation starts again: it costs time, never a wrong answer.
 std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::json& key) try {
   const fs::path file = checkpoint_folder(dir) / "progress.json";
   if (!fs::exists(file))
     return std::nullopt;
-  const nlohmann::json j = io::read_json(file);
+  const nlohmann::json j = io::read_checked_json(file);
   if (j.value("input", nlohmann::json{}) != key["input"] ||
       j.value("continued_from", std::string{}) != key["continued_from"])
     return std::nullopt;
@@ -155,9 +156,14 @@ std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::j
     c.rows.push_back(history_row_from(r));
   return c;
 } catch (const std::exception& e) {
+  const fs::path aside = dir / "checkpoint.corrupt";
+  std::error_code ignored;
+  fs::remove_all(aside, ignored);
+  fs::rename(checkpoint_folder(dir), aside, ignored);
   std::fprintf(stderr,
-               "g0lab: warning: ignoring the checkpoint in %s (%s); preparing from the start\n",
-               checkpoint_folder(dir).string().c_str(), e.what());
+               "g0lab: warning: the checkpoint in %s cannot be used (%s); it is set aside as %s "
+               "and the preparation starts from the beginning\n",
+               checkpoint_folder(dir).string().c_str(), e.what(), aside.string().c_str());
   return std::nullopt;
 }
 
