@@ -39,6 +39,12 @@ public:
   // Copies the live contact history into the specimen (before saving it).
   void store_history();
 
+  // Throws RunError when the state has blown up: a non-finite position, velocity, angular
+  // velocity or force of a clump, a non-finite wall position or force, or a clump more than its
+  // size outside an active wall. A NaN spreads to every clump within a few steps, and nothing
+  // computed from such a state means anything, so the run stops where it is found (step() checks
+  // every check_interval_steps and on every measuring step).
+  void check_state() const;
   // step() checks the state for a blow-up this often, and on every measuring step.
   static constexpr std::int64_t check_interval_steps = 32;
 
@@ -48,12 +54,6 @@ public:
   std::optional<FireRelaxer> relaxer;
 
 private:
-  // Throws RunError when the state has blown up: a non-finite position, velocity, angular
-  // velocity or force of a clump, a non-finite wall position or force, or a clump more than its
-  // size outside an active wall. A NaN spreads to every clump within a few steps, and nothing
-  // computed from such a state means anything, so the run stops where it is found (step() checks
-  // every check_interval_steps and on every measuring step).
-  void check_state() const;
 
   Specimen& specimen_;
   NeighborList list_;

@@ -51,6 +51,7 @@ StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
   StageResult result{name};
   for (std::int64_t k = checkpoint.steps_done + 1;; ++k) {
     if (save_due && sim.neighbors().needs_rebuild(sim.specimen())) {
+      sim.check_state(); // a checkpoint is never saved from a blown-up state
       checkpoint.save(k - 1, wall_time());
       save_due = false;
     }
