@@ -99,33 +99,45 @@ std::vector<std::string> TableReader::strings(const std::string& key,
   return out;
 }
 
+namespace {
+
+// The values of a list key, each converted (and checked) by `take`; a single value is a list of
+// one, an empty list is refused.
+template <class T, class Take>
+std::vector<T> list_values(const toml::node& node, const std::string& dotted_key, Take take) {
+  std::vector<T> out;
+  if (const toml::array* arr = node.as_array()) {
+    for (const auto& x : *arr)
+      out.push_back(take(x, out));
+    if (out.empty())
+      throw InputError(dotted_key, "must not be empty");
+  } else {
+    out.push_back(take(node, out));
+  }
+  return out;
+}
+
+} // namespace
+
 std::vector<std::int64_t> TableReader::integers(const std::string& key,
                                                 const std::vector<std::int64_t>& fallback,
                                                 std::int64_t lo, std::int64_t hi) {
   const toml::node* node = get(key);
   if (!node)
     return fallback;
-  std::vector<std::int64_t> out;
-  const auto take = [&](const toml::node& x) {
-    const auto v = x.value_exact<std::int64_t>();
-    if (!v)
-      throw InputError(dotted(key),
-                       "must be a list of whole numbers (no quotes, no decimal point)");
-    if (*v < lo || *v > hi)
-      throw InputError(dotted(key), fmt::format("values must be in [{}, {}], got {}", lo, hi, *v));
-    if (std::find(out.begin(), out.end(), *v) != out.end())
-      throw InputError(dotted(key), fmt::format("lists {} twice", *v));
-    out.push_back(*v);
-  };
-  if (const toml::array* arr = node->as_array()) {
-    for (const auto& x : *arr)
-      take(x);
-    if (out.empty())
-      throw InputError(dotted(key), "must not be empty");
-  } else {
-    take(*node);
-  }
-  return out;
+  return list_values<std::int64_t>(
+      *node, dotted(key), [&](const toml::node& x, const std::vector<std::int64_t>& seen) {
+        const auto v = x.value_exact<std::int64_t>();
+        if (!v)
+          throw InputError(dotted(key),
+                           "must be a list of whole numbers (no quotes, no decimal point)");
+        if (*v < lo || *v > hi)
+          throw InputError(dotted(key),
+                           fmt::format("values must be in [{}, {}], got {}", lo, hi, *v));
+        if (std::find(seen.begin(), seen.end(), *v) != seen.end())
+          throw InputError(dotted(key), fmt::format("lists {} twice", *v));
+        return *v;
+      });
 }
 
 std::vector<double> TableReader::numbers(const std::string& key,
@@ -135,25 +147,16 @@ std::vector<double> TableReader::numbers(const std::string& key,
   if (!node)
     return fallback;
   const std::string in_unit = unit.empty() ? "" : " in " + unit;
-  std::vector<double> out;
-  const auto take = [&](const toml::node& x) {
-    const auto v = x.value<double>();
-    if (!x.is_number() || !v)
-      throw InputError(dotted(key), "must be a list of numbers" + in_unit);
-    if (!std::isfinite(*v) || *v < lo || *v > hi)
-      throw InputError(dotted(key),
-                       fmt::format("values must be in [{}, {}]{}, got {}", lo, hi, in_unit, *v));
-    out.push_back(*v);
-  };
-  if (const toml::array* arr = node->as_array()) {
-    for (const auto& x : *arr)
-      take(x);
-    if (out.empty())
-      throw InputError(dotted(key), "must not be empty");
-  } else {
-    take(*node);
-  }
-  return out;
+  return list_values<double>(
+      *node, dotted(key), [&](const toml::node& x, const std::vector<double>&) {
+        const auto v = x.value<double>();
+        if (!x.is_number() || !v)
+          throw InputError(dotted(key), "must be a list of numbers" + in_unit);
+        if (!std::isfinite(*v) || *v < lo || *v > hi)
+          throw InputError(dotted(key), fmt::format("values must be in [{}, {}]{}, got {}", lo, hi,
+                                                    in_unit, *v));
+        return *v;
+      });
 }
 
 bool TableReader::flag(const std::string& key, bool fallback) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
@@ -130,6 +131,34 @@ int distinct(std::vector<double> xs) {
   return static_cast<int>(std::unique(xs.begin(), xs.end()) - xs.begin());
 }
 
+Claim new_claim(std::string id, std::string statement, std::string measure) {
+  return {std::move(id), std::move(statement), std::move(measure), "", Verdict::inconclusive, "",
+          json::object()};
+}
+
+std::string missing_series(const std::string& sweep) {
+  static const std::map<std::string, std::string> name = {{"p0", "pressure"},
+                                                          {"friction", "density"},
+                                                          {"deposition_angle", "deposition"},
+                                                          {"aspect_ratio", "shape"}};
+  return fmt::format("no {} series (sweep = \"{}\") in the study", name.at(sweep), sweep);
+}
+
+// The parts of a claim made once per density: a verdict and a value each.
+struct Parts {
+  std::vector<Verdict> verdicts;
+  std::vector<std::string> values;
+
+  void add(Verdict v, std::string value) {
+    verdicts.push_back(v);
+    values.push_back(std::move(value));
+  }
+  void decide(Claim& claim) const {
+    claim.verdict = all_of(verdicts);
+    claim.value = fmt::format("{}", fmt::join(values, "; "));
+  }
+};
+
 Claim not_run(Claim claim, const std::string& what) {
   claim.verdict = Verdict::inconclusive;
   claim.value = "n/a";
@@ -139,62 +168,49 @@ Claim not_run(Claim claim, const std::string& what) {
 
 // 1. G0 = A p0^n, dense and loose.
 Claim power_law_in_p0(const Data& d) {
-  Claim claim{"1",
-              "G0 = A p0^n holds for dense and for loose specimens",
-              "power-law fit of G0 against p0 over the pressure series, every realization: A, n "
-              "and R^2 (log space) per density",
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim =
+      new_claim("1", "G0 = A p0^n holds for dense and for loose specimens",
+                "power-law fit of G0 against p0 over the pressure series, every realization: A, n "
+                "and R^2 (log space) per density");
   const std::string series = d.series_of("p0");
   if (series.empty())
-    return not_run(claim, "no pressure series (sweep = \"p0\") in the study");
-  std::vector<Verdict> parts;
-  std::vector<std::string> values, reasons;
+    return not_run(claim, missing_series("p0"));
+  Parts parts;
   for (const std::string density : {"dense", "loose"}) {
     const auto [xs, ys] = d.points(series, density, "p0_kPa", "G0_MPa");
     if (distinct(xs) < 3) {
-      parts.push_back(Verdict::inconclusive);
-      reasons.push_back(fmt::format("{}: fewer than 3 pressures measured", density));
+      parts.add(Verdict::inconclusive, density + ": fewer than 3 pressures measured");
       continue;
     }
     const PowerFit f = fit_power(xs, ys);
-    const Verdict v = f.r2 < power_law_r2_fails
-                          ? Verdict::contradicted
-                          : (f.r2 >= power_law_r2 ? exceeds({f.exponent, f.exponent_se}, 0)
-                                                  : Verdict::inconclusive);
-    parts.push_back(v);
-    values.push_back(fmt::format("{}: A = {}, n = {}, R^2 = {:.3f} ({} points)", density,
-                                 show({f.coefficient, f.coefficient_se}),
-                                 show({f.exponent, f.exponent_se}), f.r2, f.points));
-    reasons.push_back(fmt::format("{}: {}", density, verdict_name(v)));
+    parts.add(f.r2 < power_law_r2_fails
+                  ? Verdict::contradicted
+                  : (f.r2 >= power_law_r2 ? exceeds({f.exponent, f.exponent_se}, 0)
+                                          : Verdict::inconclusive),
+              fmt::format("{}: A = {}, n = {}, R^2 = {:.3f} ({} points)", density,
+                          show({f.coefficient, f.coefficient_se}),
+                          show({f.exponent, f.exponent_se}), f.r2, f.points));
     claim.numbers[density] = {{"A", estimate_json({f.coefficient, f.coefficient_se})},
                               {"n", estimate_json({f.exponent, f.exponent_se})},
                               {"r2", f.r2},
                               {"points", f.points}};
   }
-  claim.verdict = all_of(parts);
-  claim.value = fmt::format("{}", fmt::join(values, "; "));
+  parts.decide(claim);
   claim.reason = fmt::format("supported when R^2 >= {} and n > 0 for both densities, "
-                             "contradicted when R^2 < {} for either ({})",
-                             power_law_r2, power_law_r2_fails, fmt::join(reasons, "; "));
+                             "contradicted when R^2 < {} for either",
+                             power_law_r2, power_law_r2_fails);
   return claim;
 }
 
 // 2. G0 falls linearly as e0 rises over the density series.
 Claim linear_in_e0(const Data& d) {
-  Claim claim{"2",
-              "at 500 kPa, G0 falls linearly as e0 rises over the density series",
-              "linear fit of G0 against e0 over the density series (sweep = \"friction\"), every "
-              "realization: slope and R^2",
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim =
+      new_claim("2", "at 500 kPa, G0 falls linearly as e0 rises over the density series",
+                "linear fit of G0 against e0 over the density series (sweep = \"friction\"), every "
+                "realization: slope and R^2");
   const std::string series = d.series_of("friction");
   if (series.empty())
-    return not_run(claim, "no density series (sweep = \"friction\") in the study");
+    return not_run(claim, missing_series("friction"));
   const auto [xs, ys] = d.points(series, "", "e0", "G0_MPa");
   if (xs.size() < 3 || distinct(xs) < 2)
     return not_run(claim, "fewer than 3 measured specimens in the density series");
@@ -240,26 +256,21 @@ Spread spread_of(const std::vector<const Condition*>& conditions, const std::str
 // specimen lies within the angles' range).
 Claim angle_independence(const Data& d, const std::string& id, const std::string& quantity,
                          const std::string& name, double max_ratio, bool check_random) {
-  Claim claim{id,
-              check_random ? name + " hardly changes with the deposition angle, and the random "
-                                    "specimen lies within the angles' range"
-                           : name + " hardly changes with the deposition angle",
-              fmt::format("max/min of the mean {} over the angles, dense and loose{}", name,
-                          check_random ? "; the random specimen's mean against that range" : ""),
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim =
+      new_claim(id,
+                check_random ? name + " hardly changes with the deposition angle, and the random "
+                                      "specimen lies within the angles' range"
+                             : name + " hardly changes with the deposition angle",
+                fmt::format("max/min of the mean {} over the angles, dense and loose{}", name,
+                            check_random ? "; the random specimen's mean against that range" : ""));
   const std::string series = d.series_of("deposition_angle");
   if (series.empty())
-    return not_run(claim, "no deposition series (sweep = \"deposition_angle\") in the study");
-  std::vector<Verdict> parts;
-  std::vector<std::string> values;
+    return not_run(claim, missing_series("deposition_angle"));
+  Parts parts;
   for (const std::string density : {"dense", "loose"}) {
     const Spread s = spread_of(d.swept(series, density), quantity);
     if (s.conditions < 2) {
-      parts.push_back(Verdict::inconclusive);
-      values.push_back(density + ": fewer than 2 angles measured");
+      parts.add(Verdict::inconclusive, density + ": fewer than 2 angles measured");
       continue;
     }
     std::vector<Verdict> of_density = {falls_below(s.ratio, max_ratio)};
@@ -291,11 +302,9 @@ Claim angle_independence(const Data& d, const std::string& id, const std::string
         claim.numbers[density]["random"] = estimate_json(r);
       }
     }
-    parts.push_back(all_of(of_density));
-    values.push_back(value);
+    parts.add(all_of(of_density), value);
   }
-  claim.verdict = all_of(parts);
-  claim.value = fmt::format("{}", fmt::join(values, "; "));
+  parts.decide(claim);
   claim.reason = fmt::format(
       "supported when max/min is below {} by 2 standard errors{}, for both densities; "
       "contradicted when it is above {} by 2 standard errors{}",
@@ -307,18 +316,15 @@ Claim angle_independence(const Data& d, const std::string& id, const std::string
 // 4. G0 against AR: dense rises then levels off from 1.5; loose keeps rising to 2.5.
 Claim g0_against_ar(const Data& d, const std::string& density) {
   const bool dense = density == "dense";
-  Claim claim{dense ? "4a" : "4b",
-              dense ? "dense: G0 rises with AR, then levels off for AR >= 1.5"
-                    : "loose: G0 keeps rising from AR 1.0 to 2.5",
-              "mean G0 at AR 1.0, 1.5 and 2.5 of the shape series: the change d1 from 1.0 to 1.5 "
-              "against the change d2 from 1.5 to 2.5",
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim =
+      new_claim(dense ? "4a" : "4b",
+                dense ? "dense: G0 rises with AR, then levels off for AR >= 1.5"
+                      : "loose: G0 keeps rising from AR 1.0 to 2.5",
+                "mean G0 at AR 1.0, 1.5 and 2.5 of the shape series: the change d1 from 1.0 to 1.5 "
+                "against the change d2 from 1.5 to 2.5");
   const std::string series = d.series_of("aspect_ratio");
   if (series.empty())
-    return not_run(claim, "no shape series (sweep = \"aspect_ratio\") in the study");
+    return not_run(claim, missing_series("aspect_ratio"));
   const Condition* c10 = d.at(series, density, 1.0);
   const Condition* c15 = d.at(series, density, 1.5);
   const Condition* c25 = d.at(series, density, 2.5);
@@ -354,17 +360,13 @@ Claim g0_against_ar(const Data& d, const std::string& density) {
 
 // 5b. Dense CN-particle is flat from AR 1.75.
 Claim flat_cn_from_ar(const Data& d) {
-  Claim claim{"5b",
-              "dense: CN-particle is flat against AR from AR 1.75",
-              "linear fit of CN-particle against AR over the dense shape series with AR >= 1.75, "
-              "every realization: the change across that range relative to the mean CN-particle",
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim =
+      new_claim("5b", "dense: CN-particle is flat against AR from AR 1.75",
+                "linear fit of CN-particle against AR over the dense shape series with AR >= 1.75, "
+                "every realization: the change across that range relative to the mean CN-particle");
   const std::string series = d.series_of("aspect_ratio");
   if (series.empty())
-    return not_run(claim, "no shape series (sweep = \"aspect_ratio\") in the study");
+    return not_run(claim, missing_series("aspect_ratio"));
   const auto [xs, ys] = d.points(series, "dense", "aspect_ratio", "cn_particle", 1.75);
   if (distinct(xs) < 2 || xs.size() < 3)
     return not_run(claim, "dense specimens at 2 or more AR >= 1.75 (3 or more realizations) are "
@@ -388,37 +390,30 @@ Claim flat_cn_from_ar(const Data& d) {
 
 // 5c. CN-sphere rises faster with AR than CN-particle.
 Claim cn_sphere_rises_faster(const Data& d) {
-  Claim claim{"5c",
-              "against AR, CN-sphere rises faster than CN-particle",
-              "slope of (CN-sphere - CN-particle) against AR over the shape series, every "
-              "realization, per density: the difference of the two slopes",
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim =
+      new_claim("5c", "against AR, CN-sphere rises faster than CN-particle",
+                "slope of (CN-sphere - CN-particle) against AR over the shape series, every "
+                "realization, per density: the difference of the two slopes");
   const std::string series = d.series_of("aspect_ratio");
   if (series.empty())
-    return not_run(claim, "no shape series (sweep = \"aspect_ratio\") in the study");
-  std::vector<Verdict> parts;
-  std::vector<std::string> values;
+    return not_run(claim, missing_series("aspect_ratio"));
+  Parts parts;
   for (const std::string density : {"dense", "loose"}) {
     auto [xs, sphere] = d.points(series, density, "aspect_ratio", "cn_sphere");
     const auto [xp, particle] = d.points(series, density, "aspect_ratio", "cn_particle");
     if (distinct(xs) < 2 || xs.size() < 3 || xp != xs) {
-      parts.push_back(Verdict::inconclusive);
-      values.push_back(density + ": fewer than 3 specimens over 2 AR");
+      parts.add(Verdict::inconclusive, density + ": fewer than 3 specimens over 2 AR");
       continue;
     }
     for (std::size_t i = 0; i < sphere.size(); ++i)
       sphere[i] -= particle[i];
     const LinearFit f = fit_linear(xs, sphere);
-    parts.push_back(exceeds({f.slope, f.slope_se}, 0));
-    values.push_back(fmt::format("{}: {} per unit AR", density, show({f.slope, f.slope_se})));
+    parts.add(exceeds({f.slope, f.slope_se}, 0),
+              fmt::format("{}: {} per unit AR", density, show({f.slope, f.slope_se})));
     claim.numbers[density] = {{"slope_difference", estimate_json({f.slope, f.slope_se})},
                               {"points", f.points}};
   }
-  claim.verdict = all_of(parts);
-  claim.value = fmt::format("{}", fmt::join(values, "; "));
+  parts.decide(claim);
   claim.reason = "supported when the slope difference is above 0 by 2 standard errors for both "
                  "densities; contradicted when it is below 0 by 2 standard errors for either";
   return claim;
@@ -428,15 +423,12 @@ Claim cn_sphere_rises_faster(const Data& d) {
 // uncertainty of the R^2 difference is a bootstrap over specimens (fixed generator seed, so the
 // verdict is reproducible).
 Claim g0norm_linear_in_cn(const Data& d) {
-  Claim claim{"6",
-              "G0/p0^(1/3) is linear in CN-particle, with a higher R^2 than against "
-              "CN-sphere",
-              "R^2 of the linear fits of G0/p0^(1/3) against CN-particle and against CN-sphere "
-              "over every specimen; their difference, with a bootstrap standard error",
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim =
+      new_claim("6",
+                "G0/p0^(1/3) is linear in CN-particle, with a higher R^2 than against "
+                "CN-sphere",
+                "R^2 of the linear fits of G0/p0^(1/3) against CN-particle and against CN-sphere "
+                "over every specimen; their difference, with a bootstrap standard error");
   std::vector<double> cp, cs, g;
   for (const json* row : specimen_rows(d.rows, d.measurement)) {
     const double p = number_at(*row, "cn_particle"), s = number_at(*row, "cn_sphere"),
@@ -484,17 +476,13 @@ Claim g0norm_linear_in_cn(const Data& d) {
 
 // 7a and 7b: power laws of nu0 over every specimen.
 Claim nu0_power_law(const Data& d, bool against_g0norm) {
-  Claim claim{against_g0norm ? "7b" : "7a",
-              against_g0norm ? "nu0 against G0/p0^(1/3) is a power law with an exponent near -1"
-                             : "nu0 falls with CN-particle as a power law",
-              against_g0norm
-                  ? "exponent of the power fit of nu0 against G0/p0^(1/3) over every specimen"
-                  : "exponent and R^2 of the power fit of nu0 against CN-particle over every "
-                    "specimen",
-              "",
-              Verdict::inconclusive,
-              "",
-              json::object()};
+  Claim claim = new_claim(
+      against_g0norm ? "7b" : "7a",
+      against_g0norm ? "nu0 against G0/p0^(1/3) is a power law with an exponent near -1"
+                     : "nu0 falls with CN-particle as a power law",
+      against_g0norm ? "exponent of the power fit of nu0 against G0/p0^(1/3) over every specimen"
+                     : "exponent and R^2 of the power fit of nu0 against CN-particle over every "
+                       "specimen");
   std::vector<double> xs, ys;
   for (const json* row : specimen_rows(d.rows, d.measurement)) {
     const double x = against_g0norm ? g0_norm(*row) : number_at(*row, "cn_particle");
