@@ -45,6 +45,16 @@ fs::path write_study(const std::string& name, const std::string& text) {
   return dir;
 }
 
+// A study of 60-clump frictionless sphere specimens measured by the linear solve alone (about a
+// second each): its series, and extra lines for [study] and [base.preparation].
+std::string linear_study(const std::string& series, const std::string& study_lines = "",
+                         const std::string& preparation_lines = "") {
+  return "[study]\nmeasurements = [\"linear\"]\n" + study_lines +
+         "[base.specimen]\nparticles = 60\naspect_ratio = 1.0\n[base.preparation]\nfriction = "
+         "0.0\n" +
+         preparation_lines + series;
+}
+
 std::map<std::string, fs::file_time_type> finished_files(const fs::path& out) {
   std::map<std::string, fs::file_time_type> times;
   for (const auto& e : fs::recursive_directory_iterator(out / "specimens"))
@@ -128,14 +138,7 @@ std::string rejected_key(const std::string& text) {
 // A study run series by series: each run measures only its series, and the results of the
 // folder accumulate (the second run's results still hold the first run's row).
 TEST(StudyRunner, SeriesRunOneByOneAccumulateInOneFolder) {
-  const fs::path dir = write_study("by_series", R"(
-[study]
-measurements = ["linear"]
-[base.specimen]
-particles = 60
-aspect_ratio = 1.0
-[base.preparation]
-friction = 0.0
+  const fs::path dir = write_study("by_series", linear_study(R"(
 [[series]]
 name = "one"
 sweep = "seed"
@@ -144,7 +147,7 @@ values = [1]
 name = "two"
 sweep = "seed"
 values = [2]
-)");
+)"));
   const fs::path out = dir / "out";
   const std::string study = (dir / "study.toml").string();
   ASSERT_EQ(run_study(study, out, {.series = {"one"}}), 0);
@@ -241,20 +244,13 @@ values = [4, 5]
 // Two seeds end to end: a folder per realization, a row per realization, aggregates over the
 // seeds in summary.csv and results.json, and the report's summary and claims sections.
 TEST(StudyRunner, TwoSeedsGiveRowsSummaryAndClaims) {
-  const fs::path dir = write_study("two_seeds", R"(
-[study]
-measurements = ["linear"]
-seeds = [1, 2]
-[base.specimen]
-particles = 60
-aspect_ratio = 1.0
-[base.preparation]
-friction = 0.0
+  const fs::path dir = write_study("two_seeds", linear_study(R"(
 [[series]]
 name = "pressure"
 sweep = "p0"
 values = [100, 200]
-)");
+)",
+                                                             "seeds = [1, 2]\n"));
   const fs::path out = dir / "out";
   ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
   const auto results = io::read_json(out / "results.json");
@@ -297,14 +293,7 @@ values = [100, 200]
 // A failed specimen leaves its message in its folder: `g0lab status` and the collected results
 // show it, a chain run alone (a cluster task) writes no results, and a collection runs nothing.
 TEST(StudyRunner, FailuresChainsAndCollectionThroughTheFolders) {
-  const fs::path dir = write_study("status", R"(
-[study]
-measurements = ["linear"]
-[base.specimen]
-particles = 60
-aspect_ratio = 1.0
-[base.preparation]
-friction = 0.0
+  const fs::path dir = write_study("status", linear_study(R"(
 [[series]]
 name = "ok"
 sweep = "seed"
@@ -313,7 +302,7 @@ values = [1]
 name = "loose"
 sweep = "friction"
 values = [0.5]
-)");
+)"));
   const std::string study = (dir / "study.toml").string();
   const fs::path out = dir / "out";
   EXPECT_EQ(test::message_of<InputError>([&] { run_study(study, out, {.chain = 2}); }),
@@ -338,19 +327,12 @@ values = [0.5]
 }
 
 TEST(StudyRunner, AFailedSpecimenKeepsItsMessageInItsFolder) {
-  const fs::path dir = write_study("failed", R"(
-[study]
-measurements = ["linear"]
-[base.specimen]
-particles = 60
-aspect_ratio = 1.0
-[base.preparation]
-friction = 0.0
-max_steps = 50
+  const fs::path dir = write_study("failed", linear_study(R"(
 [[series]]
 name = "starved"
 sweep = "base"
-)");
+)",
+                                                          "", "max_steps = 50\n"));
   const std::string study = (dir / "study.toml").string();
   const fs::path out = dir / "out";
   ASSERT_EQ(run_study(study, out), 1);

@@ -144,20 +144,33 @@ std::string missing_series(const std::string& sweep) {
   return fmt::format("no {} series (sweep = \"{}\") in the study", name.at(sweep), sweep);
 }
 
-// The parts of a claim made once per density: a verdict and a value each.
-struct Parts {
+// One density's part of a claim: its verdict and its value.
+struct Part {
+  Verdict verdict;
+  std::string value;
+};
+
+Claim not_run(Claim claim, const std::string& what);
+
+// A claim made for dense and for loose specimens on the first series of `sweep`: `part` gives
+// each density's verdict and value (and may add to the claim's numbers); the claim is supported
+// when both parts are, contradicted when either is. Not run without such a series.
+template <class PartOf>
+Claim per_density(const Data& d, Claim claim, const std::string& sweep, PartOf part) {
+  const std::string series = d.series_of(sweep);
+  if (series.empty())
+    return not_run(claim, missing_series(sweep));
   std::vector<Verdict> verdicts;
   std::vector<std::string> values;
-
-  void add(Verdict v, std::string value) {
-    verdicts.push_back(v);
-    values.push_back(std::move(value));
+  for (const std::string density : {"dense", "loose"}) {
+    Part p = part(series, density, claim.numbers);
+    verdicts.push_back(p.verdict);
+    values.push_back(std::move(p.value));
   }
-  void decide(Claim& claim) const {
-    claim.verdict = all_of(verdicts);
-    claim.value = fmt::format("{}", fmt::join(values, "; "));
-  }
-};
+  claim.verdict = all_of(verdicts);
+  claim.value = fmt::format("{}", fmt::join(values, "; "));
+  return claim;
+}
 
 Claim not_run(Claim claim, const std::string& what) {
   claim.verdict = Verdict::inconclusive;
@@ -172,34 +185,28 @@ Claim power_law_in_p0(const Data& d) {
       new_claim("1", "G0 = A p0^n holds for dense and for loose specimens",
                 "power-law fit of G0 against p0 over the pressure series, every realization: A, n "
                 "and R^2 (log space) per density");
-  const std::string series = d.series_of("p0");
-  if (series.empty())
-    return not_run(claim, missing_series("p0"));
-  Parts parts;
-  for (const std::string density : {"dense", "loose"}) {
-    const auto [xs, ys] = d.points(series, density, "p0_kPa", "G0_MPa");
-    if (distinct(xs) < 3) {
-      parts.add(Verdict::inconclusive, density + ": fewer than 3 pressures measured");
-      continue;
-    }
-    const PowerFit f = fit_power(xs, ys);
-    parts.add(f.r2 < power_law_r2_fails
-                  ? Verdict::contradicted
-                  : (f.r2 >= power_law_r2 ? exceeds({f.exponent, f.exponent_se}, 0)
-                                          : Verdict::inconclusive),
-              fmt::format("{}: A = {}, n = {}, R^2 = {:.3f} ({} points)", density,
-                          show({f.coefficient, f.coefficient_se}),
-                          show({f.exponent, f.exponent_se}), f.r2, f.points));
-    claim.numbers[density] = {{"A", estimate_json({f.coefficient, f.coefficient_se})},
-                              {"n", estimate_json({f.exponent, f.exponent_se})},
-                              {"r2", f.r2},
-                              {"points", f.points}};
-  }
-  parts.decide(claim);
   claim.reason = fmt::format("supported when R^2 >= {} and n > 0 for both densities, "
                              "contradicted when R^2 < {} for either",
                              power_law_r2, power_law_r2_fails);
-  return claim;
+  return per_density(
+      d, claim, "p0",
+      [&](const std::string& series, const std::string& density, json& numbers) -> Part {
+        const auto [xs, ys] = d.points(series, density, "p0_kPa", "G0_MPa");
+        if (distinct(xs) < 3)
+          return {Verdict::inconclusive, density + ": fewer than 3 pressures measured"};
+        const PowerFit f = fit_power(xs, ys);
+        numbers[density] = {{"A", estimate_json({f.coefficient, f.coefficient_se})},
+                            {"n", estimate_json({f.exponent, f.exponent_se})},
+                            {"r2", f.r2},
+                            {"points", f.points}};
+        return {f.r2 < power_law_r2_fails
+                    ? Verdict::contradicted
+                    : (f.r2 >= power_law_r2 ? exceeds({f.exponent, f.exponent_se}, 0)
+                                            : Verdict::inconclusive),
+                fmt::format("{}: A = {}, n = {}, R^2 = {:.3f} ({} points)", density,
+                            show({f.coefficient, f.coefficient_se}),
+                            show({f.exponent, f.exponent_se}), f.r2, f.points)};
+      });
 }
 
 // 2. G0 falls linearly as e0 rises over the density series.
@@ -263,54 +270,50 @@ Claim angle_independence(const Data& d, const std::string& id, const std::string
                              : name + " hardly changes with the deposition angle",
                 fmt::format("max/min of the mean {} over the angles, dense and loose{}", name,
                             check_random ? "; the random specimen's mean against that range" : ""));
-  const std::string series = d.series_of("deposition_angle");
-  if (series.empty())
-    return not_run(claim, missing_series("deposition_angle"));
-  Parts parts;
-  for (const std::string density : {"dense", "loose"}) {
-    const Spread s = spread_of(d.swept(series, density), quantity);
-    if (s.conditions < 2) {
-      parts.add(Verdict::inconclusive, density + ": fewer than 2 angles measured");
-      continue;
-    }
-    std::vector<Verdict> of_density = {falls_below(s.ratio, max_ratio)};
-    std::string value =
-        fmt::format("{}: max/min {} ({} at {} deg, {} at {} deg)", density, show(s.ratio),
-                    show(mean_of(*s.highest, quantity)), s.highest->label,
-                    show(mean_of(*s.lowest, quantity)), s.lowest->label);
-    claim.numbers[density] = {{"max_over_min", estimate_json(s.ratio)},
-                              {"highest_angle", *s.highest->value},
-                              {"lowest_angle", *s.lowest->value}};
-    if (check_random) {
-      const Condition* random = d.at(series, density, std::nullopt);
-      if (!random || !std::isfinite(random->statistics.at(quantity).mean)) {
-        of_density.push_back(Verdict::inconclusive);
-        value += ", random not measured";
-      } else {
-        const Estimate r = mean_of(*random, quantity);
-        const Estimate lo = mean_of(*s.lowest, quantity), hi = mean_of(*s.highest, quantity);
-        // Inside the range supports; outside by more than 2 standard errors contradicts.
-        Verdict v = Verdict::supported;
-        if (r.value < lo.value)
-          v = exceeds(combine({{1, lo}, {-1, r}}), 0) == Verdict::supported ? Verdict::contradicted
-                                                                            : Verdict::inconclusive;
-        if (r.value > hi.value)
-          v = exceeds(combine({{1, r}, {-1, hi}}), 0) == Verdict::supported ? Verdict::contradicted
-                                                                            : Verdict::inconclusive;
-        of_density.push_back(v);
-        value += fmt::format(", random {}", show(r));
-        claim.numbers[density]["random"] = estimate_json(r);
-      }
-    }
-    parts.add(all_of(of_density), value);
-  }
-  parts.decide(claim);
   claim.reason = fmt::format(
       "supported when max/min is below {} by 2 standard errors{}, for both densities; "
       "contradicted when it is above {} by 2 standard errors{}",
       max_ratio, check_random ? " and the random mean lies inside [min, max]" : "", max_ratio,
       check_random ? ", or the random mean lies outside by 2 standard errors" : "");
-  return claim;
+  return per_density(
+      d, claim, "deposition_angle",
+      [&](const std::string& series, const std::string& density, json& numbers) -> Part {
+        const Spread s = spread_of(d.swept(series, density), quantity);
+        if (s.conditions < 2)
+          return {Verdict::inconclusive, density + ": fewer than 2 angles measured"};
+        std::vector<Verdict> of_density = {falls_below(s.ratio, max_ratio)};
+        std::string value =
+            fmt::format("{}: max/min {} ({} at {} deg, {} at {} deg)", density, show(s.ratio),
+                        show(mean_of(*s.highest, quantity)), s.highest->label,
+                        show(mean_of(*s.lowest, quantity)), s.lowest->label);
+        numbers[density] = {{"max_over_min", estimate_json(s.ratio)},
+                            {"highest_angle", *s.highest->value},
+                            {"lowest_angle", *s.lowest->value}};
+        if (check_random) {
+          const Condition* random = d.at(series, density, std::nullopt);
+          if (!random || !std::isfinite(random->statistics.at(quantity).mean)) {
+            of_density.push_back(Verdict::inconclusive);
+            value += ", random not measured";
+          } else {
+            const Estimate r = mean_of(*random, quantity);
+            const Estimate lo = mean_of(*s.lowest, quantity), hi = mean_of(*s.highest, quantity);
+            // Inside the range supports; outside by more than 2 standard errors contradicts.
+            Verdict v = Verdict::supported;
+            if (r.value < lo.value)
+              v = exceeds(combine({{1, lo}, {-1, r}}), 0) == Verdict::supported
+                      ? Verdict::contradicted
+                      : Verdict::inconclusive;
+            if (r.value > hi.value)
+              v = exceeds(combine({{1, r}, {-1, hi}}), 0) == Verdict::supported
+                      ? Verdict::contradicted
+                      : Verdict::inconclusive;
+            of_density.push_back(v);
+            value += fmt::format(", random {}", show(r));
+            numbers[density]["random"] = estimate_json(r);
+          }
+        }
+        return {all_of(of_density), value};
+      });
 }
 
 // 4. G0 against AR: dense rises then levels off from 1.5; loose keeps rising to 2.5.
@@ -394,29 +397,23 @@ Claim cn_sphere_rises_faster(const Data& d) {
       new_claim("5c", "against AR, CN-sphere rises faster than CN-particle",
                 "slope of (CN-sphere - CN-particle) against AR over the shape series, every "
                 "realization, per density: the difference of the two slopes");
-  const std::string series = d.series_of("aspect_ratio");
-  if (series.empty())
-    return not_run(claim, missing_series("aspect_ratio"));
-  Parts parts;
-  for (const std::string density : {"dense", "loose"}) {
-    auto [xs, sphere] = d.points(series, density, "aspect_ratio", "cn_sphere");
-    const auto [xp, particle] = d.points(series, density, "aspect_ratio", "cn_particle");
-    if (distinct(xs) < 2 || xs.size() < 3 || xp != xs) {
-      parts.add(Verdict::inconclusive, density + ": fewer than 3 specimens over 2 AR");
-      continue;
-    }
-    for (std::size_t i = 0; i < sphere.size(); ++i)
-      sphere[i] -= particle[i];
-    const LinearFit f = fit_linear(xs, sphere);
-    parts.add(exceeds({f.slope, f.slope_se}, 0),
-              fmt::format("{}: {} per unit AR", density, show({f.slope, f.slope_se})));
-    claim.numbers[density] = {{"slope_difference", estimate_json({f.slope, f.slope_se})},
-                              {"points", f.points}};
-  }
-  parts.decide(claim);
   claim.reason = "supported when the slope difference is above 0 by 2 standard errors for both "
                  "densities; contradicted when it is below 0 by 2 standard errors for either";
-  return claim;
+  return per_density(
+      d, claim, "aspect_ratio",
+      [&](const std::string& series, const std::string& density, json& numbers) -> Part {
+        auto [xs, sphere] = d.points(series, density, "aspect_ratio", "cn_sphere");
+        const auto [xp, particle] = d.points(series, density, "aspect_ratio", "cn_particle");
+        if (distinct(xs) < 2 || xs.size() < 3 || xp != xs)
+          return {Verdict::inconclusive, density + ": fewer than 3 specimens over 2 AR"};
+        for (std::size_t i = 0; i < sphere.size(); ++i)
+          sphere[i] -= particle[i];
+        const LinearFit f = fit_linear(xs, sphere);
+        numbers[density] = {{"slope_difference", estimate_json({f.slope, f.slope_se})},
+                            {"points", f.points}};
+        return {exceeds({f.slope, f.slope_se}, 0),
+                fmt::format("{}: {} per unit AR", density, show({f.slope, f.slope_se}))};
+      });
 }
 
 // 6. G0/p0^(1/3) is linear in CN-particle, with a higher R^2 than against CN-sphere. The
