@@ -84,6 +84,20 @@ int main(int argc, char** argv) {
       ->add_option("--max-holds", probe_options.max_holds,
                    "creep holds of 10000 steps allowed before giving up (default 10)")
       ->check(CLI::Range(1, 10000));
+  probe
+      ->add_option("--unload-reload", probe_options.conditioning.unload_fraction,
+                   "before the holds, unload isotropically to (1 - F) p0 and reload (default 0: "
+                   "none)")
+      ->check(CLI::Range(0.0, 0.49));
+  probe
+      ->add_option("--rest-friction", probe_options.conditioning.rest_friction,
+                   "before the holds, rest at p0 with this friction, then the probe's (default "
+                   "0: none)")
+      ->check(CLI::Range(0.0, 10.0));
+  probe
+      ->add_option("--conditioning-steps", probe_options.conditioning.steps,
+                   "steps of each conditioning phase (default 20000)")
+      ->check(CLI::Range(1, 100000000));
 
   std::string analyse_dir;
   auto* analyse =
@@ -266,6 +280,13 @@ int main(int argc, char** argv) {
           j["nu0"].get<double>(), j["gamma_final"].get<double>(),
           j["sliding_fraction"].get<double>(), j["drift_rate"].get<double>(),
           j["steps"].get<long>(), j["wall_time_s"].get<double>());
+      if (j.contains("mobilised_friction_start")) {
+        const auto& m = j["mobilised_friction_start"];
+        fmt::print("at the probe's start {:.1f} % of the contacts were within 1 % of the Coulomb "
+                   "limit ({:.1f} % of their kt)\n",
+                   100 * m["near_limit_1pct"].get<double>(),
+                   100 * m["near_limit_kt_1pct"].get<double>());
+      }
       if (j.contains("rate_check"))
         fmt::print("rate check: G0 at half rate {:.2f} MPa, change {:.3f} %\n",
                    j["rate_check"]["G0_half_rate_MPa"].get<double>(),
@@ -278,6 +299,11 @@ int main(int argc, char** argv) {
                  j["cn_sphere"].get<double>(), j["cn_sphere_mech"].get<double>(),
                  j["orientation_anisotropy"].get<double>(), j["love_weber_p_kPa"].get<double>(),
                  j["p_mean_kPa"].get<double>());
+      if (j.contains("mobilised_friction"))
+        fmt::print("{:.1f} % of the clump-clump contacts within 1 % of the Coulomb limit, mean "
+                   "|Ft|/(mu Fn) {:.3f}\n",
+                   100 * j["mobilised_friction"]["near_limit_1pct"].get<double>(),
+                   j["mobilised_friction"]["mean"].get<double>());
     } else if (*stiffness) {
       const auto summary =
           g0lab::io::read_json(std::filesystem::path(stiffness_dir) / "input.json");

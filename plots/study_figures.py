@@ -7,8 +7,9 @@ Writes RESULTS_DIR/figures/NAME.png (150 dpi) and NAME.svg for every figure that
 support and prints what it wrote. A figure whose series is missing is skipped with a note, and
 an earlier copy of it is removed so that the folder always matches results.json.
 
-Rows of several measurements (dynamic "probe" and "linear" response) are drawn together,
-probe with filled markers and linear with open ones, unless --measurement picks one.
+Rows of several measurements (dynamic "probe", "linear" response and its "elastic" answer with
+no Coulomb limit) are drawn together, probe with filled markers, linear with open ones and
+elastic with crosses, unless --measurement picks one.
 """
 
 import argparse
@@ -20,6 +21,7 @@ import tempfile
 
 try:
     import matplotlib
+    import matplotlib.colors
     from matplotlib.figure import Figure
 except ImportError:
     # A pyenv or virtualenv python3 may lack the system's matplotlib.
@@ -35,8 +37,8 @@ DENSITY_STYLE = {"dense": ("tab:blue", "o"),
                  "intermediate": ("tab:green", "^"),
                  "loose": ("tab:red", "s")}
 OTHER_STYLE = ("tab:gray", "D")
-FIT_LINE = {"linear": "--"}      # probe fits are solid
-RANDOM_LINE = {"linear": "-."}   # probe random-orientation values are dashed
+FIT_LINE = {"linear": "--", "elastic": ":"}      # probe fits are solid
+RANDOM_LINE = {"linear": "-.", "elastic": ":"}   # probe random-orientation values are dashed
 
 G0_LABEL = r"$G_0$ (MPa)"
 P0_LABEL = r"$p_0$ (kPa)"
@@ -73,6 +75,8 @@ def measurement_of(row):
 
 def style(density, measurement):
     colour, marker = DENSITY_STYLE.get(density, OTHER_STYLE)
+    if measurement == "elastic":  # the linear solve with no Coulomb limit
+        return {"color": colour, "marker": "x", "markeredgecolor": colour}
     face = "none" if measurement == "linear" else colour
     return {"color": colour, "marker": marker, "markerfacecolor": face,
             "markeredgecolor": colour}
@@ -440,6 +444,57 @@ def plot_orientation_density(study):
     return fig
 
 
+def limit_histogram(row):
+    """(bin edges, fraction of contacts per bin) of |Ft|/(mu Fn), or None."""
+    edges, counts = row.get("mobilised_friction_bin_edges"), row.get("mobilised_friction_histogram")
+    if not edges or not counts or len(edges) != len(counts) + 1 or sum(counts) <= 0:
+        return None
+    return edges, [c / sum(counts) for c in counts]
+
+
+def plot_mobilised_friction(study):
+    """Per density, the mean over its specimens of the share of contacts per bin of m."""
+    rows = [r for r in study.specimens if limit_histogram(r) is not None]
+    if not rows:
+        raise Skip("no rows with a mobilised_friction_histogram")
+    fig, (ax,) = new_figure(title="Mobilised friction at the start of the measurements")
+    for density, _, group in grouped(rows, by_measurement=False):
+        histograms = [limit_histogram(r) for r in group]
+        edges = histograms[0][0]
+        shares = [sum(h[1][k] for h in histograms) / len(histograms)
+                  for k in range(len(edges) - 1)]
+        colour = style(density, "probe")["color"]
+        within = [num(r, "near_limit_1pct") for r in group if num(r, "near_limit_1pct") is not None]
+        at_limit = f", {100 * sum(within) / len(within):.1f} % within 1 % of it" if within else ""
+        ax.stairs(shares, edges, color=colour, linewidth=1.4,
+                  label=f"{density} ({len(group)} specimens{at_limit})")
+    ax.set_yscale("log")
+    finish_axes(ax, r"$|F_t| / (\mu F_n)$ (-)", "share of the clump-clump contacts (-)")
+    return fig
+
+
+def plot_g0norm_vs_cn_by_limit(study):
+    """The probe's G0/p0^(1/3) against CN-particle, coloured by the share of contacts at the
+    Coulomb limit where the probe starts."""
+    rows = [r for r in study.measured if measurement_of(r) == "probe"
+            and num(r, "cn_particle") is not None and g0_norm(r) is not None
+            and num(r, "near_limit_1pct") is not None]
+    if not rows:
+        raise Skip("no probe rows with near_limit_1pct")
+    fig, (ax,) = new_figure(title="Normalised G0 versus CN-particle, by contacts at the limit")
+    top = max(num(r, "near_limit_1pct") for r in rows)
+    norm = matplotlib.colors.Normalize(vmin=0.0, vmax=max(top, 1e-3))
+    for density, _, group in grouped(rows, by_measurement=False):
+        marker = style(density, "probe")["marker"]
+        points = ax.scatter([num(r, "cn_particle") for r in group], [g0_norm(r) for r in group],
+                            c=[num(r, "near_limit_1pct") for r in group], cmap="viridis",
+                            norm=norm, marker=marker, edgecolors="black", linewidths=0.5,
+                            label=density)
+    fig.colorbar(points, ax=ax, label="share of contacts within 1 % of the limit (-)")
+    finish_axes(ax, CN_LABELS["cn_particle"], NORM_LABEL)
+    return fig
+
+
 FIGURES = (
     ("g0_vs_p0", plot_g0_vs_p0),
     ("g0_vs_e0", plot_g0_vs_e0),
@@ -452,6 +507,8 @@ FIGURES = (
     ("nu0_vs_cn_particle", plot_nu0_vs_cn_particle),
     ("nu0_vs_g0norm", plot_nu0_vs_g0norm),
     ("orientation_density", plot_orientation_density),
+    ("mobilised_friction", plot_mobilised_friction),
+    ("g0norm_vs_cn_particle_by_limit", plot_g0norm_vs_cn_by_limit),
 )
 
 

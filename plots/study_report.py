@@ -29,6 +29,9 @@ FIGURE_CAPTIONS = (
     ("nu0_vs_cn_particle", "nu0 versus CN-particle, power fit"),
     ("nu0_vs_g0norm", "nu0 versus G0/p0^(1/3), power fit"),
     ("orientation_density", "Orientation density of long axes per deposition angle"),
+    ("mobilised_friction", "Mobilised friction |Ft|/(mu Fn) of the contacts, per density"),
+    ("g0norm_vs_cn_particle_by_limit",
+     "Probe G0/p0^(1/3) versus CN-particle, coloured by the share of contacts at the limit"),
 )
 
 FIT_TITLES = (
@@ -56,6 +59,13 @@ def formatter(key, spec):
     def cell(row):
         value = num(row, key)
         return MISSING if value is None else format(value, spec)
+    return cell
+
+
+def percent(key):
+    def cell(row):
+        value = num(row, key)
+        return MISSING if value is None else f"{100 * value:.1f} %"
     return cell
 
 
@@ -107,7 +117,8 @@ def with_probe_linear_gaps(rows):
         if abs(gap) > GAP_G0 or (nu_gap is not None and abs(nu_gap) > GAP_NU0):
             gaps[specimen] = (f"linear and probe differ: G0 {100 * gap:+.1f} %"
                               + ("" if nu_gap is None else f", nu0 {nu_gap:+.3f}"))
-    return [dict(r, probe_linear_gap=gaps[r.get("specimen")]) if r.get("specimen") in gaps
+    return [dict(r, probe_linear_gap=gaps[r.get("specimen")])
+            if r.get("specimen") in gaps and r.get("measurement") in ("probe", "linear")
             else r for r in rows]
 
 
@@ -134,6 +145,8 @@ ROW_COLUMNS = (
     ("CN-sphere mech", formatter("cn_sphere_mech", ".3f")),
     ("G0 (MPa)", g0_cell),
     ("nu0 (-)", formatter("nu0", ".4f")),
+    ("at limit (1 %)", percent("near_limit_1pct")),
+    ("sliding at end", percent("sliding_fraction")),
     ("prepare (s)", formatter("prepare_wall_time_s", ".1f")),
     ("measure (s)", formatter("measure_wall_time_s", ".1f")),
 )
@@ -143,7 +156,7 @@ FIT_COLUMNS = ("fit", "measurement", "density", "equation", "parameters ± stand
 
 SUMMARY_QUANTITIES = (("e0", "e0", ".4f"), ("cn_particle", "CN-particle", ".3f"),
                       ("cn_sphere", "CN-sphere", ".3f"), ("G0_MPa", "G0 (MPa)", ".1f"),
-                      ("nu0", "nu0", ".4f"))
+                      ("nu0", "nu0", ".4f"), ("near_limit_1pct", "at limit (1 %)", ".3f"))
 SUMMARY_COLUMNS = (("series", "density", "measurement", "value", "n", "failed")
                    + tuple(f"{name} mean ± std" for _, name, _ in SUMMARY_QUANTITIES)
                    + ("G0 standard error (MPa)",))
@@ -240,6 +253,47 @@ CLAIMS_NOTE = ("Each finding of the reference DEM study checked against this stu
                "run, the verdict is inconclusive. The rules are in docs/studies.md.")
 
 
+LIMIT_COLUMNS = ("specimen", "density", "AR", "p0 (kPa)",
+                 "contacts within 0.1 % / 1 % / 5 % of the limit",
+                 "kt within 1 %", "sliding at the probe's end", "G0 probe (MPa)",
+                 "G0 Coulomb path (MPa)", "G0 elastic (MPa)", "elastic / probe")
+LIMIT_NOTE = ("Contacts at the Coulomb limit, where the measurements start (the probe's held "
+              "state): the share of clump-clump contacts with |Ft| within 0.1 %, 1 % and 5 % of "
+              "mu Fn, and of their tangential stiffness kt within 1 %. The elastic G0 is the "
+              "linear response with every contact sticking; the probe and the Coulomb path let "
+              "contacts at the limit slide. docs/modelling.md says which one a laboratory G0 "
+              "corresponds to.")
+
+
+def limit_rows(rows):
+    """One row per specimen with a mobilised-friction measure: its shares near the limit and
+    its G0 by probe, Coulomb path and elastic solve."""
+    by_specimen = {}
+    for r in rows:
+        by_specimen.setdefault(r.get("specimen"), {})[r.get("measurement") or "probe"] = r
+
+    def g0(found, measurement, spec=".1f"):
+        value = num(found.get(measurement, {}), "G0_MPa")
+        return MISSING if value is None else format(value, spec)
+
+    table = []
+    for specimen, found in by_specimen.items():
+        first = next(iter(found.values()))
+        if num(first, "near_limit_1pct") is None:
+            continue
+        shares = " / ".join(percent(k)(first)
+                            for k in ("near_limit_0.1pct", "near_limit_1pct", "near_limit_5pct"))
+        probe = num(found.get("probe", {}), "G0_MPa")
+        elastic = num(found.get("elastic", {}), "G0_MPa")
+        ratio = MISSING if not probe or elastic is None else f"{elastic / probe:.3f}"
+        table.append((specimen, first.get("density") or MISSING,
+                      formatter("aspect_ratio", "g")(first), formatter("p0_kPa", "g")(first),
+                      shares, percent("near_limit_kt_1pct")(first),
+                      percent("sliding_fraction")(found.get("probe", {})),
+                      g0(found, "probe"), g0(found, "linear"), g0(found, "elastic"), ratio))
+    return table
+
+
 def wall_times(results):
     """A sentence with the study's wall time and the summed per-specimen times."""
     study, rows = results.get("study", {}), results.get("rows", [])
@@ -292,6 +346,8 @@ def markdown(results, figure_list):
              f"## Results ({len(rows)} rows)", md_table([h for h, _ in ROW_COLUMNS], table),
              "## Summary over seeds", SUMMARY_NOTE,
              md_table(SUMMARY_COLUMNS, summary_rows(results)),
+             "## Contacts at the Coulomb limit", LIMIT_NOTE,
+             md_table(LIMIT_COLUMNS, limit_rows(rows)),
              "## Claims of the reference study", CLAIMS_NOTE,
              md_table(CLAIM_COLUMNS, claim_rows(results)),
              "## Fits"]
@@ -332,6 +388,8 @@ def html_report(results, figure_list):
              html_table([h for h, _ in ROW_COLUMNS], table),
              "<h2>Summary over seeds</h2>", f"<p>{html.escape(SUMMARY_NOTE)}</p>",
              html_table(SUMMARY_COLUMNS, summary_rows(results)),
+             "<h2>Contacts at the Coulomb limit</h2>", f"<p>{html.escape(LIMIT_NOTE)}</p>",
+             html_table(LIMIT_COLUMNS, limit_rows(rows)),
              "<h2>Claims of the reference study</h2>", f"<p>{html.escape(CLAIMS_NOTE)}</p>",
              html_table(CLAIM_COLUMNS, claim_rows(results)),
              "<h2>Fits</h2>",

@@ -112,6 +112,8 @@ const std::vector<Case> input_cases = {
      "[[series]]\nsweep = \"particles\"\nvalues = [50.9]\n", 2, "series[0].values"},
     {"zero_holds", "study {in} -o {out}", "[probe]\nmax_holds = 0\n" + tiny_study, 2,
      "probe.max_holds"},
+    {"rest_friction_not_below_the_probes", "study {in} -o {out}",
+     "[probe]\nrest_friction = 0.5\n" + tiny_study, 2, "probe.rest_friction"},
     {"unknown_measurement", "study {in} -o {out}",
      "[study]\nmeasurements = [\"dynamic\"]\n" + tiny_study, 2, "study.measurements"},
     {"chain_out_of_range", "study {in} -o {out} --chain 7", tiny_study, 2, "--chain"},
@@ -190,6 +192,15 @@ TEST_F(CorruptedFile, AFlippedBitInTheSpecimenStopsEveryCommandThatReadsIt) {
                  fs::exists(dir / "analysis.json"))
         << command << " wrote a result from a corrupted specimen";
   }
+}
+
+// A conditioning the specimen's friction does not allow is refused before the probe steps.
+TEST_F(CorruptedFile, ARestFrictionAboveTheSpecimensIsRefusedBeforeTheProbe) {
+  const Outcome o =
+      run_g0lab("--threads 1 probe " + specimen_dir().string() + " --rest-friction 0.6");
+  EXPECT_EQ(o.code, 2) << o.output;
+  EXPECT_NE(o.output.find("--rest-friction"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(specimen_dir() / "probe.json"));
 }
 
 TEST_F(CorruptedFile, ResultsWithoutRowsAreRefusedNamingTheFile) {

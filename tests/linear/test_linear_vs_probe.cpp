@@ -47,6 +47,13 @@ TEST(LinearVersusProbe, DenseClumpSpecimenAgreesWithinTwoPercent) {
   const Comparison c = probe_both_ways(0.0, 4);
   EXPECT_NEAR(c.dynamic.g0 / (c.linear["G0_MPa"].get<double>() * 1e6), 1.0, 0.02);
   EXPECT_NEAR(c.dynamic.nu0, c.linear["nu0"].get<double>(), 0.02);
+  // No contact near the limit (frictionless compression): no path, the elastic answer is the
+  // no-slip tangent, and the measured one equals it unless the tangent's own set slides.
+  EXPECT_FALSE(c.linear["z"]["elastic_prestress"].get<bool>());
+  EXPECT_EQ(c.linear["G0_elastic_MPa"], c.linear["z"]["G0_no_slip_MPa"]);
+  if (c.linear["z"]["sliding_contacts"].get<int>() == 0) {
+    EXPECT_EQ(c.linear["G0_MPa"], c.linear["G0_elastic_MPa"]);
+  }
 }
 
 // A 250-clump loose specimen is a small sample: with the same protocol, realizations differ in
@@ -75,10 +82,35 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
     }
     settled_paths += settled;
     EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02) << seed;
+    // With every contact sticking the network can only be stiffer than with the Coulomb limit;
+    // both carry the geometric stiffness, so the gap is the sliding alone.
+    EXPECT_TRUE(z["elastic_prestress"].get<bool>()) << seed;
+    EXPECT_GE(z["G0_elastic_MPa"].get<double>(), z["G0_MPa"].get<double>()) << seed;
     ratio_sum += c.dynamic.g0 / (z["G0_MPa"].get<double>() * 1e6);
   }
   EXPECT_NEAR(ratio_sum / runs.size(), 1.0, 0.02);
   EXPECT_GE(settled_paths, 2);
+
+  // The elastic G0 is what a probe measures when no contact can slide: the held state of seed 5
+  // with the friction raised to 100 (every shear far below its cap, the forces unchanged) probed
+  // dynamically agrees with its linear answer within the 2 % of the dense comparison, and with no
+  // contact near the limit the linear answer is the elastic one.
+  {
+    Specimen sticking = runs.front().held;
+    sticking.material.friction = 100.0;
+    const auto linear = linear::stiffness_report(sticking, runs.front().options);
+    EXPECT_EQ(linear["z"]["sliding_contacts"].get<int>(), 0);
+    EXPECT_EQ(linear["G0_MPa"].get<double>(), linear["G0_elastic_MPa"].get<double>());
+    ProbeSettings settings;
+    settings.confining_pressure = 500e3;
+    settings.time_step = preparation_time_step(sticking, PreparationSettings{});
+    settings.skin = PreparationSettings{}.skin;
+    settings.servo = PreparationSettings{}.servo;
+    const LevelResult dynamic = run_probe(sticking, settings, nullptr).levels.back();
+    EXPECT_NEAR(dynamic.g0 / (linear["G0_elastic_MPa"].get<double>() * 1e6), 1.0, 0.02);
+    // And it lies above the Coulomb path of the same state.
+    EXPECT_GT(linear["G0_elastic_MPa"].get<double>(), runs.front().linear["G0_MPa"].get<double>());
+  }
 
   // Contacts that reach the limit slide from there within their increment, so the default few
   // increments already follow the converged path: 4 times as many change the secant modulus by

@@ -16,7 +16,8 @@ import unittest
 PLOTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plots")
 FIGURES = ("g0_vs_p0", "g0_vs_e0", "g0_vs_deposition_angle", "g0_vs_aspect_ratio",
            "cn_vs_deposition_angle", "cn_vs_aspect_ratio", "g0norm_vs_cn_particle",
-           "g0norm_vs_cn_sphere", "nu0_vs_cn_particle", "nu0_vs_g0norm", "orientation_density")
+           "g0norm_vs_cn_sphere", "nu0_vs_cn_particle", "nu0_vs_g0norm", "orientation_density",
+           "mobilised_friction", "g0norm_vs_cn_particle_by_limit")
 HAVE_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
 
 # Synthetic material laws, loosely those of dense and loose AR 1.5 specimens.
@@ -40,7 +41,7 @@ def row(sweep, density, p0=500.0, ar=1.5, angle=None, orientation="random",
         friction=None, measurement="probe", name=None):
     law = LAWS.get(density, {"A": 16.0, "n": 0.5, "e0": 0.63, "cn": 5.1})
     cn = law["cn"] + 0.3 * (ar - 1.5) + 0.2 * math.log10(p0 / 500)
-    g0 = law["A"] * p0 ** law["n"] * (1.02 if measurement == "linear" else 1.0)
+    g0 = law["A"] * p0 ** law["n"] * {"linear": 1.02, "elastic": 1.04}.get(measurement, 1.0)
     specimen = name or f"{sweep}-{density}-p{p0:g}-ar{ar:g}-{angle}"
     return {"specimen": specimen, "series": sweep + "_series", "sweep": sweep,
             "measurement": measurement, "density": density, "aspect_ratio": ar,
@@ -52,7 +53,19 @@ def row(sweep, density, p0=500.0, ar=1.5, angle=None, orientation="random",
             "cn_sphere_mech": 2.1 * cn + 0.3, "G0_MPa": g0,
             "nu0": 0.05 + 0.02 * (6 - cn), "orientation_anisotropy": 0.1,
             "orientation_histogram": histogram(angle if orientation == "deposition" else None),
-            "prepare_wall_time_s": 12.5, "measure_wall_time_s": 3.25}
+            "prepare_wall_time_s": 12.5, "measure_wall_time_s": 3.25,
+            **limit_columns(density)}
+
+
+def limit_columns(density):
+    """Loose specimens with a fifth of their contacts at the Coulomb limit, dense ones with none."""
+    at_limit = 0.2 if density == "loose" else 0.0
+    counts = [50] * 19 + [int(1000 * at_limit)]
+    return {"limit_state": "probe_start", "mobilised_friction_mean": 0.3 + at_limit,
+            "near_limit_0.1pct": 0.8 * at_limit, "near_limit_1pct": at_limit,
+            "near_limit_5pct": 1.2 * at_limit, "near_limit_kt_1pct": 0.9 * at_limit,
+            "mobilised_friction_bin_edges": [k / 20 for k in range(21)],
+            "mobilised_friction_histogram": counts}
 
 
 def synthetic_rows():
@@ -72,6 +85,10 @@ def synthetic_rows():
         r["e0"] = 0.56 + 0.3 * friction
         r["G0_MPa"] *= 1 - 0.6 * friction
         rows.append(r)
+    # The linear solve's elastic answer (no Coulomb limit) for the dense pressure series.
+    for p0 in (100.0, 200.0, 500.0, 1000.0, 2000.0):
+        rows.append(row("p0", "dense", p0=p0, measurement="elastic",
+                        name=f"p0-dense-p{p0:g}-ar1.5-None"))
     # The linear-response solver measured the dense pressure series too.
     for p0 in (100.0, 200.0, 500.0, 1000.0, 2000.0):
         rows.append(row("p0", "dense", p0=p0, measurement="linear",
@@ -188,6 +205,14 @@ class FullStudy(unittest.TestCase):
         for name in FIGURES:
             self.assertIn(f"(figures/{name}.png)", self.md)
 
+    def test_contacts_at_the_limit_per_specimen_with_the_elastic_ratio(self):
+        section = self.md.split("## Contacts at the Coulomb limit")[1].split("## ")[0]
+        self.assertIn("| p0-dense-p500-ar1.5-None | dense | 1.5 | 500 | 0.0 % / 0.0 % / 0.0 % | "
+                      "0.0 % | — | 447.2 | 456.2 | 465.1 | 1.040 |", section)
+        self.assertIn("| aspect_ratio-loose-p500-ar2.5-None | loose | 2.5 | 500 | "
+                      "16.0 % / 20.0 % / 24.0 % | 18.0 % | — | ", section)
+        self.assertIn("Contacts at the Coulomb limit", self.html)
+
     def test_a_gap_between_linear_and_probe_marks_both_rows(self):
         mark = "(linear and probe differ: G0 +53.0 %, nu0 +0.000)"
         gapped = [line for line in self.md.splitlines() if mark in line]
@@ -229,8 +254,9 @@ class PartialStudy(unittest.TestCase):
             with open(stale, "wb") as f:
                 f.write(b"old")
             out = run_script("study_figures.py", folder, "--measurement", "linear")
+            # The mobilised friction belongs to the specimens, whatever the measurement.
             written = {"g0_vs_p0", "g0norm_vs_cn_particle", "g0norm_vs_cn_sphere",
-                       "nu0_vs_cn_particle", "nu0_vs_g0norm"}
+                       "nu0_vs_cn_particle", "nu0_vs_g0norm", "mobilised_friction"}
             for name in FIGURES:
                 png = os.path.exists(os.path.join(folder, "figures", name + ".png"))
                 self.assertEqual(png, name in written, name)
@@ -311,7 +337,7 @@ class Seeds(unittest.TestCase):
                                "verdict": "contradicted", "rule": "the rule"}]}
         md = report.markdown(results, [])
         self.assertIn("## Summary over seeds", md)
-        self.assertIn("| shape | dense | probe | 1.5 | 3 | 0 | — | — | — | 150.0 ± 12.0 | — | 6.9 |",
+        self.assertIn("| shape | dense | probe | 1.5 | 3 | 0 | — | — | — | 150.0 ± 12.0 | — | — | 6.9 |",
                       md)
         self.assertIn("## Claims of the reference study", md)
         self.assertIn("| 4a | dense: G0 levels off | d1 against d2 | d1 = 50 ± 8 | contradicted |",

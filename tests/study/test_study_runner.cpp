@@ -74,7 +74,7 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
 
   ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
   const auto results = io::read_json(out / "results.json");
-  ASSERT_EQ(results["rows"].size(), 4u); // 2 specimens x (probe, linear)
+  ASSERT_EQ(results["rows"].size(), 6u); // 2 specimens x (probe, linear, its elastic answer)
   for (const auto& row : results["rows"]) {
     const fs::path sdir = out / "specimens" / row["specimen"].get<std::string>();
     const auto summary = io::read_json(sdir / "summary.json");
@@ -82,7 +82,7 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
     EXPECT_EQ(row["cn_sphere"], summary["cn_sphere"]);
     const auto m =
         io::read_json(sdir / (row["measurement"] == "probe" ? "probe.json" : "stiffness.json"));
-    EXPECT_EQ(row["G0_MPa"], m["G0_MPa"]);
+    EXPECT_EQ(row["G0_MPa"], m[row["measurement"] == "elastic" ? "G0_elastic_MPa" : "G0_MPa"]);
     EXPECT_GT(row["G0_MPa"].get<double>(), 0.0);
     if (row["measurement"] == "probe") { // a dense specimen: a linear, small-strain response
       EXPECT_NEAR(m["linearity_deviation"].get<double>(),
@@ -121,7 +121,7 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
       EXPECT_EQ(after.at(file), time) << file << " was recomputed";
     }
   }
-  EXPECT_EQ(io::read_json(out2 / "results.json")["rows"].size(), 4u);
+  EXPECT_EQ(io::read_json(out2 / "results.json")["rows"].size(), 6u);
   fs::remove_all(dir);
 }
 
@@ -151,10 +151,10 @@ values = [2]
   const fs::path out = dir / "out";
   const std::string study = (dir / "study.toml").string();
   ASSERT_EQ(run_study(study, out, {.series = {"one"}}), 0);
-  EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 1u);
+  EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 2u); // linear and elastic
   ASSERT_EQ(run_study(study, out, {.series = {"two"}}), 0);
   const auto rows = io::read_json(out / "results.json")["rows"];
-  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_EQ(rows.size(), 4u);
   std::set<std::string> series;
   for (const auto& row : rows) {
     series.insert(row["series"].get<std::string>());
@@ -178,6 +178,11 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
   EXPECT_EQ(rejected_key("[probes]\n[[series]]\nsweep = \"base\"\n"), "probes");
   EXPECT_EQ(rejected_key("[probe]\nmax_holds = 0\n[[series]]\nsweep = \"base\"\n"),
             "probe.max_holds");
+  // The rest friction must lie below the probe friction of every specimen (0.5 by default).
+  EXPECT_EQ(rejected_key("[probe]\nrest_friction = 0.5\n[[series]]\nsweep = \"base\"\n"),
+            "probe.rest_friction");
+  EXPECT_EQ(rejected_key("[probe]\nunload_reload = 0.5\n[[series]]\nsweep = \"base\"\n"),
+            "probe.unload_reload");
   EXPECT_EQ(rejected_key("[stiffness]\npath_steps = -1\n[[series]]\nsweep = \"base\"\n"),
             "stiffness.path_steps");
   EXPECT_EQ(rejected_key("[stiffness]\npath_steps = 1\n[[series]]\nsweep = \"base\"\n"),
@@ -254,7 +259,7 @@ values = [100, 200]
   const fs::path out = dir / "out";
   ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
   const auto results = io::read_json(out / "results.json");
-  ASSERT_EQ(results["rows"].size(), 4u);
+  ASSERT_EQ(results["rows"].size(), 8u); // 2 seeds x 2 pressures x (linear, elastic)
   std::map<double, std::set<int>> seeds_at;
   for (const auto& row : results["rows"]) {
     seeds_at[row["p0_kPa"].get<double>()].insert(row["seed"].get<int>());
@@ -262,14 +267,14 @@ values = [100, 200]
   }
   EXPECT_EQ(seeds_at, (std::map<double, std::set<int>>{{100, {1, 2}}, {200, {1, 2}}}));
   const auto& summary = results["summary"];
-  ASSERT_EQ(summary.size(), 2u);
+  ASSERT_EQ(summary.size(), 4u);
   for (const auto& c : summary) {
     EXPECT_EQ(c["realizations"], 2);
     const auto& g0 = c["statistics"]["G0_MPa"];
     EXPECT_EQ(g0["n"], 2);
     double a = 0, b = 0;
     for (const auto& row : results["rows"])
-      if (row["p0_kPa"] == c["value"])
+      if (row["p0_kPa"] == c["value"] && row["measurement"] == c["measurement"])
         (row["seed"] == 1 ? a : b) = row["G0_MPa"].get<double>();
     EXPECT_NEAR(g0["mean"].get<double>(), (a + b) / 2, 1e-9 * a);
     EXPECT_NEAR(g0["std"].get<double>(), std::abs(a - b) / std::sqrt(2.0), 1e-9 * a);
@@ -282,7 +287,7 @@ values = [100, 200]
   int lines = 0;
   while (std::getline(summary_csv, line))
     ++lines;
-  EXPECT_EQ(lines, 2);
+  EXPECT_EQ(lines, 4);
   std::ifstream report(out / "report.md");
   const std::string md((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
   EXPECT_NE(md.find("## Summary over seeds"), std::string::npos);
@@ -316,7 +321,7 @@ values = [0.5]
   StudyStatus st = study_status(out);
   EXPECT_EQ(st.count(SpecimenState::finished), 1);
   EXPECT_EQ(st.count(SpecimenState::not_started), 1);
-  EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 1u);
+  EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 2u); // linear and elastic
   // A failure record goes when a run takes the specimen up again.
   const fs::path finished = out / "specimens" / st.specimens[0].id;
   io::write_json({{"error", "an earlier failure"}}, finished / failed_file);

@@ -29,6 +29,7 @@ std::vector<ContactRecord> touching_contacts(const Specimen& specimen, const Nei
   std::vector<ContactRecord> out;
   const auto& sph = specimen.spheres;
   const double e_star = specimen.material.effective_young();
+  const double g_star = specimen.material.effective_shear();
   const int rows = static_cast<int>(list.row_start.size()) - 1;
   for (int i = 0; i < rows; ++i)
     for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
@@ -36,18 +37,19 @@ std::vector<ContactRecord> touching_contacts(const Specimen& specimen, const Nei
       const auto g = contact::sphere_pair_geometry(sph, i, j);
       if (!g.touching())
         continue;
-      const double fn = contact::hertz_normal(e_star, g.radius, g.overlap).force;
-      out.push_back({i, j, sph.clump[i], sph.clump[j], -1, g.normal, list.shear[e] - fn * g.normal,
-                     g.arm1 - g.arm2});
+      const auto h = contact::hertz_normal(e_star, g.radius, g.overlap);
+      out.push_back({i, j, sph.clump[i], sph.clump[j], -1, g.normal,
+                     list.shear[e] - h.force * g.normal, g.arm1 - g.arm2, h.force,
+                     contact::mindlin_stiffness(g_star, h.contact_radius)});
     }
   for (std::size_t e = 0; e < list.wall_sphere.size(); ++e) {
     const int i = list.wall_sphere[e], w = list.wall_index[e];
     const auto g = contact::sphere_wall_geometry(sph, i, specimen.box.walls[w]);
     if (!g.touching())
       continue;
-    const double fn = contact::hertz_normal(e_star, g.radius, g.overlap).force;
-    out.push_back(
-        {i, -1, sph.clump[i], -1, w, g.normal, list.wall_shear[e] - fn * g.normal, g.arm1});
+    const auto h = contact::hertz_normal(e_star, g.radius, g.overlap);
+    out.push_back({i, -1, sph.clump[i], -1, w, g.normal, list.wall_shear[e] - h.force * g.normal,
+                   g.arm1, h.force, contact::mindlin_stiffness(g_star, h.contact_radius)});
   }
   return out;
 }

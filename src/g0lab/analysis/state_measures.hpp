@@ -21,9 +21,11 @@ struct CoordinationNumber {
 // One touching contact as the analysis sees it (walls have clump2 = -1, wall >= 0).
 struct ContactRecord {
   int sphere1, sphere2, clump1, clump2, wall;
-  Vec3 normal; // from body 1 to body 2
-  Vec3 force;  // on body 1
-  Vec3 branch; // arm1 - arm2 = centroid 2 - centroid 1 (walls: arm1)
+  Vec3 normal;                 // from body 1 to body 2
+  Vec3 force;                  // on body 1
+  Vec3 branch;                 // arm1 - arm2 = centroid 2 - centroid 1 (walls: arm1)
+  double normal_force;         // Fn >= 0, the Hertz force of the overlap
+  double tangential_stiffness; // no-slip Mindlin kt = 8 G* a, N/m
 };
 
 struct StateMeasures {

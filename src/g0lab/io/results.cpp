@@ -107,6 +107,28 @@ nlohmann::json to_json(const StateMeasures& m) {
       {"orientation_anisotropy", deviatoric_intensity(m.orientation_fabric)}};
 }
 
+nlohmann::json to_json(const MobilisedFriction& m) {
+  std::vector<double> edges;
+  for (int k = 0; k <= MobilisedFriction::bins; ++k)
+    edges.push_back(static_cast<double>(k) / MobilisedFriction::bins);
+  nlohmann::json j = {{"definition", "m = |Ft| / (mu Fn) over the clump-clump contacts"},
+                      {"contacts", m.contacts},
+                      {"mean", m.mean},
+                      {"bin_edges", edges},
+                      {"histogram", m.histogram},
+                      {"tolerances", MobilisedFriction::tolerances}};
+  for (std::size_t k = 0; k < MobilisedFriction::tolerances.size(); ++k) {
+    const std::string suffix = near_limit_suffix(k);
+    j["near_limit_" + suffix] = m.fraction_near_limit[k];
+    j["near_limit_kt_" + suffix] = m.stiffness_fraction_near_limit[k];
+  }
+  return j;
+}
+
+std::string near_limit_suffix(std::size_t k) {
+  return fmt::format("{:g}pct", 100 * MobilisedFriction::tolerances[k]);
+}
+
 void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
   write_atomically(path, j.dump(2) + "\n");
 }

@@ -1,6 +1,7 @@
 // Result files beside each specimen: history.csv, specimen.vtu and the JSON of the measures.
 #pragma once
 
+#include "g0lab/analysis/mobilised_friction.hpp"
 #include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/protocol/probe.hpp"
 #include "g0lab/protocol/stage.hpp"
@@ -16,6 +17,11 @@ void write_history_csv(const std::vector<HistoryRow>& rows, const std::filesyste
 void write_vtu(const Specimen& specimen, const std::filesystem::path& path);
 nlohmann::json to_json(const StateMeasures& m);
 nlohmann::json to_json(const Mat3& m);
+// The histogram of |Ft| / (mu Fn), and per tolerance t of MobilisedFriction::tolerances the
+// fractions "near_limit_<t>" of the contacts and "near_limit_kt_<t>" of their kt within t of 1.
+nlohmann::json to_json(const MobilisedFriction& m);
+// "0.1pct", "1pct", "5pct": the key suffix of tolerance k.
+std::string near_limit_suffix(std::size_t k);
 // G0_MPa, nu0, G0_secant_MPa, nu0_secant of a fitted probe curve (dynamic or followed path).
 nlohmann::json to_json(const LevelResult& fit);
 void write_json(const nlohmann::json& j, const std::filesystem::path& path);

@@ -1564,11 +1564,23 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     // same state, with it within 0.7 % (docs/modelling.md). On the tangent it changes dense
     // specimens by < 0.1 % and costs GMRES iterations on top of the Cholesky factor, so there it
     // is added only with --prestress (which also follows the plain path, for the comparison).
-    if (options.path_steps > 0 && reaching > path_threshold * net.pair_contacts) {
+    const bool follow = options.path_steps > 0 && reaching > path_threshold * net.pair_contacts;
+    if (follow) {
       jobs.push_back({axis, true, {}});
       if (options.prestress)
         jobs.push_back({axis, false, {}});
     }
+    // The elastic answer: every contact sticking (no Coulomb limit), with the geometric stiffness
+    // wherever the answer has it (the followed path), so that G0_elastic / G0 - 1 is what the
+    // contacts at the limit take away and nothing else.
+    Moduli elastic = m0;
+    if (follow) {
+      const CaseSolution e = solver.solve_case(SlipSet{}, true, load, strain, box);
+      elastic = moduli(increments(e.walls, e.forces, true, box), axis);
+    }
+    j["G0_elastic_MPa"] = elastic.g0 / 1e6;
+    j["nu0_elastic"] = elastic.nu0;
+    j["elastic_prestress"] = follow;
     if (options.prestress) {
       const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);
       const Moduli mg = moduli(g.answer, axis), mg0 = moduli(g.no_slip, axis);
@@ -1646,8 +1658,8 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   if (!options.axes.empty()) {
     const nlohmann::json& first = report[axis_name(options.axes.front())];
     report["axis"] = axis_name(options.axes.front());
-    for (const char* key :
-         {"G0_MPa", "nu0", "G0_prestress_MPa", "nu0_prestress", "prestress_change"})
+    for (const char* key : {"G0_MPa", "nu0", "G0_elastic_MPa", "nu0_elastic", "G0_prestress_MPa",
+                            "nu0_prestress", "prestress_change"})
       if (first.contains(key))
         report[key] = first[key];
   }
@@ -1713,9 +1725,9 @@ void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOpti
   std::string moduli;
   for (int axis : options.axes) {
     const auto& j = report[axis_name(axis)];
-    moduli += fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding), ", axis_name(axis),
-                          j["G0_MPa"].get<double>(), j["nu0"].get<double>(),
-                          j["sliding_contacts"].get<int>());
+    moduli += fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding; elastic {:.2f}), ",
+                          axis_name(axis), j["G0_MPa"].get<double>(), j["nu0"].get<double>(),
+                          j["sliding_contacts"].get<int>(), j["G0_elastic_MPa"].get<double>());
   }
   fmt::print("stiffness of {}: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n", state,
              moduli, report["dofs"].get<int>(), report["rattlers_removed"].get<int>(),

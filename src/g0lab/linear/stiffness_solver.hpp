@@ -62,7 +62,10 @@ void check_stiffness_options(const StiffnessOptions& options);
 // The stiffness report (all moduli in MPa): top level "G0_MPa", "nu0" of the first probe axis;
 // per axis ("x", "y", "z") G0 and nu0 of the followed probe (least squares, and "_secant"), of
 // the tangent at vanishing strain ("_tangent", sliding set iterated) and with no slip, the
-// sliding set and its iteration count, the largest sliding set along the path;
+// sliding set and its iteration count, the largest sliding set along the path; the elastic
+// answer "G0_elastic_MPa", "nu0_elastic" (also top level): every contact sticking, with the
+// geometric stiffness where the answer is a followed path ("elastic_prestress"), so that it
+// differs from G0_MPa only by what the contacts at the Coulomb limit take away;
 // "normal_stiffness_MPa" d_sigma_i/d_eps_j, column j from uniaxial strain along j with the other
 // four walls fixed (with sliding, and "normal_stiffness_no_slip_MPa"); matrix size, rattlers,
 // floppy modes and solve time. The followed path always includes the geometric stiffness of the

@@ -57,7 +57,68 @@ void hold(Simulation& sim, std::int64_t steps, DriftRecord& record) {
   }
 }
 
+double mean_wall_stress(const Specimen& s) {
+  return (s.box.stress(0) + s.box.stress(1) + s.box.stress(2)) / 3.0;
+}
+
+void run_steps(Simulation& sim, std::int64_t steps) {
+  for (std::int64_t k = 0; k < steps; ++k)
+    sim.step(k + 1 == steps);
+}
+
+// The probe's conditioning (ProbeConditioning), all walls servo-controlled throughout.
+ConditioningResult condition(Simulation& sim, Specimen& specimen, const ProbeSettings& settings) {
+  const ProbeConditioning& c = settings.conditioning;
+  const double p0 = settings.confining_pressure;
+  const double e_before = specimen.void_ratio();
+  const std::int64_t step0 = specimen.step;
+  ConditioningResult out;
+  if (c.unload_fraction > 0.0) {
+    sim.drives = servo_all((1.0 - c.unload_fraction) * p0);
+    run_steps(sim, c.steps);
+    out.unloaded_stress = mean_wall_stress(specimen);
+    // An unload that the servo did not carry out over most of its amplitude is not the cycle the
+    // option asks for.
+    if (p0 - out.unloaded_stress < 0.5 * c.unload_fraction * p0)
+      throw RunError(
+          fmt::format("probe: the unload to {:.4g} kPa reached only {:.4g} kPa in {} steps; raise "
+                      "probe.conditioning_steps (--conditioning-steps) or the unload fraction",
+                      (1.0 - c.unload_fraction) * p0 / 1e3, out.unloaded_stress / 1e3, c.steps));
+    sim.drives = servo_all(p0);
+    run_steps(sim, c.steps);
+    out.reloaded_stress = mean_wall_stress(specimen);
+  }
+  if (c.rest_friction > 0.0) {
+    const double friction = specimen.material.friction;
+    specimen.material.friction = c.rest_friction;
+    run_steps(sim, c.steps);
+    specimen.material.friction = friction;
+    out.rested_stress = mean_wall_stress(specimen);
+  }
+  out.void_ratio_change = specimen.void_ratio() - e_before;
+  out.steps = specimen.step - step0;
+  return out;
+}
+
 } // namespace
+
+void check_conditioning(const ProbeConditioning& c, double friction) {
+  if (!(c.unload_fraction >= 0.0 && c.unload_fraction < 0.5))
+    throw InputError("probe.unload_reload",
+                     fmt::format("must be in [0, 0.5) (a fraction of p0; --unload-reload on the "
+                                 "command line), got {}",
+                                 c.unload_fraction));
+  if (!(c.rest_friction == 0.0 || (c.rest_friction > 0.0 && c.rest_friction < friction)))
+    throw InputError("probe.rest_friction",
+                     fmt::format("must be in [0, {}) (below the specimen's friction; "
+                                 "--rest-friction on the command line), got {}",
+                                 friction, c.rest_friction));
+  if (c.any() && c.steps < 1)
+    throw InputError("probe.conditioning_steps",
+                     fmt::format("must be at least 1 (--conditioning-steps on the command line), "
+                                 "got {}",
+                                 c.steps));
+}
 
 DriftRecord::DriftRecord(const WallBox& box, int window) : window_(window) {
   for (int a = 0; a < 3; ++a)
@@ -126,6 +187,9 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
   sim.servo = settings.servo;
   sim.drives = servo_all(settings.confining_pressure);
   const std::int64_t step0 = specimen.step;
+  check_conditioning(settings.conditioning, specimen.material.friction);
+  if (settings.conditioning.any())
+    result.conditioning = condition(sim, specimen, settings);
 
   // Creep guard: hold at p0 until the drift is far below the probe's strain rate.
   const double allowed = settings.strain_rate / settings.creep_margin;

@@ -10,6 +10,20 @@
 
 namespace g0lab {
 
+// Conditioning of the specimen at p0 before the creep holds, to lift contacts off the Coulomb limit
+// where the monotonic compression left them (docs/modelling.md, "Contacts at the Coulomb limit").
+// All off by default: the reference protocol probes the specimen as prepared.
+struct ProbeConditioning {
+  // Unload isotropically to (1 - this) p0, then reload to p0 (each for `steps`); 0: no cycle.
+  double unload_fraction = 0.0;
+  // Rest at p0 for `steps` with this clump-clump friction (below the probe's), which caps every
+  // shear force at it, then switch back to the probe's friction; 0: no such rest.
+  double rest_friction = 0.0;
+  std::int64_t steps = 20000;
+
+  bool any() const { return unload_fraction > 0.0 || rest_friction > 0.0; }
+};
+
 struct ProbeSettings {
   int axis = 2;                           // 0 = x, 1 = y, 2 = z
   double strain_rate = 5e-4;              // axial strain rate, 1/s
@@ -23,6 +37,7 @@ struct ProbeSettings {
   int max_holds = 10;              // extra equilibration allowed before failing
   int drift_window_holds = 4;      // the drift is the strain rate over the last holds, up to this
   int record_interval = 10;        // steps between probe.csv rows
+  ProbeConditioning conditioning;
 };
 
 struct ProbePoint {
@@ -41,8 +56,16 @@ struct LevelResult {
   double g0_secant = 0.0, nu0_secant = 0.0; // secant values at this level
 };
 
+// What the conditioning did: the mean wall stress at the end of each phase, Pa (0 if not run).
+struct ConditioningResult {
+  double unloaded_stress = 0.0, reloaded_stress = 0.0, rested_stress = 0.0;
+  double void_ratio_change = 0.0; // e after the conditioning minus e before it
+  std::int64_t steps = 0;
+};
+
 struct ProbeResult {
   std::vector<ProbePoint> curve;
+  ConditioningResult conditioning;
   std::vector<LevelResult> levels; // one per gamma level, ascending
   double drift_rate = 0.0; // max over axes of |d eps / dt| over the last holds (a window), 1/s
   int holds = 0;
@@ -78,7 +101,13 @@ private:
   std::vector<std::vector<Sample>> holds_;
 };
 
-// Runs the hold and the probe on `specimen` (changed in place). Throws RunError when the drift
+// Throws InputError, naming the key, for a conditioning that cannot run on a specimen of this
+// clump-clump friction.
+void check_conditioning(const ProbeConditioning& conditioning, double friction);
+
+// Runs the conditioning (if any), the hold and the probe on `specimen` (changed in place). Throws
+// InputError for a conditioning it cannot run (a rest friction not below the specimen's) and
+// RunError when the drift
 // never falls below strain_rate / creep_margin. `on_held` gets the specimen (contact history
 // stored) once the creep guard has passed: the state the probe starts from, which a linear
 // solve must use to measure what the probe measures (the holds let a creeping specimen change).

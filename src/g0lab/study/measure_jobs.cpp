@@ -1,5 +1,6 @@
 #include "g0lab/study/measure_jobs.hpp"
 
+#include "g0lab/analysis/mobilised_friction.hpp"
 #include "g0lab/analysis/orientation.hpp"
 #include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/core/error.hpp"
@@ -32,6 +33,8 @@ nlohmann::json microstructure(const Specimen& s, double skin) {
                                 {"angle_to_x", h.angle_to_x},
                                 {"xz_projection_edges_deg", edges180},
                                 {"xz_projection", h.xz_projection}};
+  if (s.material.friction > 0.0)
+    j["mobilised_friction"] = io::to_json(measure_mobilised_friction(s, skin));
   return j;
 }
 
@@ -51,6 +54,7 @@ ProbeSettings probe_settings(const std::filesystem::path& dir, const ProbeOption
   p.servo.gain = prep.at("servo_gain").get<double>();
   p.servo.max_strain_rate = prep.at("max_strain_rate_per_s").get<double>();
   p.servo.approach_strain_rate = p.servo.max_strain_rate; // no approach phase in a probe
+  p.conditioning = o.conditioning;
   return p;
 }
 
@@ -90,14 +94,32 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   const auto sink = [&](const HistoryRow& row) { progress(row); };
 
   Specimen s = io::load_specimen(dir / "specimen");
+  check_conditioning(settings.conditioning, s.material.friction);
   nlohmann::json j;
   j["microstructure"] = microstructure(s, settings.skin);
   // The held state (the same for every axis; the rate sets the creep limit) is what the linear
-  // solve measures.
+  // solve measures, and where the mobilised friction matters: the contacts the probe starts from.
   const ProbeResult r = run_probe(s, settings, sink, [&](const Specimen& held) {
     io::save_specimen(held, dir / "probe_start");
+    if (held.material.friction > 0.0)
+      j["mobilised_friction_start"] = io::to_json(measure_mobilised_friction(held, settings.skin));
   });
   progress.done();
+  if (settings.conditioning.any()) {
+    const ProbeConditioning& c = settings.conditioning;
+    const ConditioningResult& done = r.conditioning;
+    j["conditioning"] = {{"unload_fraction", c.unload_fraction},
+                         {"rest_friction", c.rest_friction},
+                         {"steps_per_phase", c.steps},
+                         {"steps", done.steps},
+                         {"void_ratio_change", done.void_ratio_change}};
+    if (c.unload_fraction > 0.0) {
+      j["conditioning"]["unloaded_p_kPa"] = done.unloaded_stress / 1e3;
+      j["conditioning"]["reloaded_p_kPa"] = done.reloaded_stress / 1e3;
+    }
+    if (c.rest_friction > 0.0)
+      j["conditioning"]["rested_p_kPa"] = done.rested_stress / 1e3;
+  }
   const LevelResult& last = r.levels.back();
   j["axis"] = axis_name(o.axis);
   j.update(io::to_json(last));

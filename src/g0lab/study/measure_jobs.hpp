@@ -3,6 +3,8 @@
 // and write their JSON atomically beside them.
 #pragma once
 
+#include "g0lab/protocol/probe.hpp"
+
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -21,6 +23,7 @@ struct ProbeOptions {
   // Creep holds of ProbeSettings::hold_steps allowed before the probe gives up on a creeping
   // specimen (loose elongated clumps creep longest).
   int max_holds = 10;
+  ProbeConditioning conditioning; // off: the reference protocol
 };
 
 // Microstructure of the specimen as prepared -> DIR/analysis.json.

@@ -103,6 +103,10 @@ StudyPlan read_study(const std::string& path) {
     plan.probe.check_rate = probe.flag("check_rate", false);
     plan.probe.max_holds =
         static_cast<int>(probe.integer("max_holds", plan.probe.max_holds, 1, 10000));
+    ProbeConditioning& c = plan.probe.conditioning;
+    c.unload_fraction = probe.number("unload_reload", 0.0, 0.0, 0.49);
+    c.rest_friction = probe.number("rest_friction", 0.0, 0.0, 10.0);
+    c.steps = probe.integer("conditioning_steps", c.steps, 1, 100000000);
     probe.finish();
     io::TableReader stiffness(table_at(root, "stiffness"), "stiffness");
     plan.stiffness.strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
@@ -212,6 +216,8 @@ StudyPlan read_study(const std::string& path) {
   for (std::size_t i = 0; i < plan.specimens.size(); ++i)
     if (!chained[i])
       plan.chains.push_back({{static_cast<int>(i)}});
+  for (const SpecimenPlan& sp : plan.specimens)
+    check_conditioning(plan.probe.conditioning, sp.input.preparation.probe_friction);
   plan.resolved = {{"name", plan.name},
                    {"file", path},
                    {"specimens", plan.specimens.size()},
@@ -220,6 +226,8 @@ StudyPlan read_study(const std::string& path) {
                    {"seeds", study_seeds},
                    {"probe_strain_rate_per_s", plan.probe.strain_rate},
                    {"probe_gamma", plan.probe.gamma_levels},
+                   {"probe_unload_reload", plan.probe.conditioning.unload_fraction},
+                   {"probe_rest_friction", plan.probe.conditioning.rest_friction},
                    {"stiffness_strain", plan.stiffness.strain},
                    {"stiffness_path_steps", plan.stiffness.path_steps},
                    {"stiffness_prestress", plan.stiffness.prestress},

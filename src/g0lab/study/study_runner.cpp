@@ -38,8 +38,14 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
   std::vector<double> levels;
   for (const auto& l : j.value("levels", nlohmann::json::array()))
     levels.push_back(l.at("gamma"));
+  std::vector<double> wanted = o.gamma_levels;
+  std::sort(wanted.begin(), wanted.end());
+  const ProbeConditioning& c = o.conditioning;
+  const nlohmann::json done = j.value("conditioning", nlohmann::json::object());
   return j.value("strain_rate", 0.0) == o.strain_rate && j.contains("rate_check") == o.check_rate &&
-         levels.size() == o.gamma_levels.size();
+         levels == wanted && done.value("unload_fraction", 0.0) == c.unload_fraction &&
+         done.value("rest_friction", 0.0) == c.rest_friction &&
+         (!c.any() || done.value("steps_per_phase", std::int64_t{0}) == c.steps);
 }
 
 // A stiffness.json of another strain or path (or of a version whose path lacked the geometric
@@ -85,6 +91,24 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   }
 }
 
+// The mobilised-friction columns of a specimen's rows from `file`'s `key` ("limit_state" says
+// which state they describe); nothing when the file has none (a frictionless state).
+void add_mobilised_friction(nlohmann::json& row, const nlohmann::json& file, const char* key,
+                            const char* state) {
+  if (!file.contains(key))
+    return;
+  const nlohmann::json& m = file[key];
+  row["limit_state"] = state;
+  row["mobilised_friction_mean"] = m.at("mean");
+  row["mobilised_friction_bin_edges"] = m.at("bin_edges");
+  row["mobilised_friction_histogram"] = m.at("histogram");
+  for (std::size_t k = 0; k < MobilisedFriction::tolerances.size(); ++k)
+    for (const std::string name : {"near_limit_", "near_limit_kt_"}) {
+      const std::string column = name + io::near_limit_suffix(k);
+      row[column] = m.at(column);
+    }
+}
+
 nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root) {
   nlohmann::json rows = nlohmann::json::array();
   for (const SpecimenPlan& sp : plan.specimens) {
@@ -114,9 +138,15 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root) {
       if (summary.contains("continued_from"))
         common["continued_from"] = summary["continued_from"];
     }
-    if (fs::exists(dir / "analysis.json"))
-      common["orientation_histogram"] =
-          io::read_json(dir / "analysis.json").at("orientation_histogram");
+    if (fs::exists(dir / "analysis.json")) {
+      const auto analysis = io::read_json(dir / "analysis.json");
+      common["orientation_histogram"] = analysis.at("orientation_histogram");
+      add_mobilised_friction(common, analysis, "mobilised_friction", "specimen");
+    }
+    // The contacts the measurements start from: the probe's held state where there is one.
+    if (fs::exists(dir / "probe.json"))
+      add_mobilised_friction(common, io::read_json(dir / "probe.json"), "mobilised_friction_start",
+                             "probe_start");
     for (const auto& m : sp.measurements) {
       nlohmann::json row = common;
       row["measurement"] = m;
@@ -145,12 +175,26 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root) {
         row["G0_MPa"] = nullptr;
         row["nu0"] = nullptr;
       }
-      for (const RowSpec& spec : sp.rows) {
-        row["series"] = spec.series;
-        row["sweep"] = spec.sweep;
-        row["density"] = spec.density;
-        rows.push_back(row);
+      std::vector<nlohmann::json> measured = {row};
+      // The linear solve's elastic answer (no Coulomb limit) is a measurement of its own, so that
+      // the summary, the fits and the figures carry it beside the probe and the Coulomb path.
+      if (m == "linear" && fs::exists(file)) {
+        const auto r = io::read_json(file);
+        if (r.contains("G0_elastic_MPa")) {
+          nlohmann::json elastic = row;
+          elastic["measurement"] = "elastic";
+          elastic["G0_MPa"] = r["G0_elastic_MPa"];
+          elastic["nu0"] = r.at("nu0_elastic");
+          measured.push_back(elastic);
+        }
       }
+      for (nlohmann::json& one : measured)
+        for (const RowSpec& spec : sp.rows) {
+          one["series"] = spec.series;
+          one["sweep"] = spec.sweep;
+          one["density"] = spec.density;
+          rows.push_back(one);
+        }
     }
   }
   return rows;
@@ -181,6 +225,15 @@ void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
                                             "G0_prestress_MPa",
                                             "nu0_prestress",
                                             "small_strain",
+                                            "sliding_fraction",
+                                            "limit_state",
+                                            "mobilised_friction_mean",
+                                            "near_limit_0.1pct",
+                                            "near_limit_1pct",
+                                            "near_limit_5pct",
+                                            "near_limit_kt_0.1pct",
+                                            "near_limit_kt_1pct",
+                                            "near_limit_kt_5pct",
                                             "prepare_wall_time_s",
                                             "measure_wall_time_s",
                                             "error"};

@@ -69,7 +69,8 @@ Statistic statistic_of(const std::vector<double>& values) {
 
 const std::vector<std::string>& summary_quantities() {
   static const std::vector<std::string> names = {
-      "e0", "cn_particle", "cn_sphere", "cn_particle_mech", "cn_sphere_mech", "G0_MPa", "nu0"};
+      "e0",     "cn_particle", "cn_sphere",        "cn_particle_mech", "cn_sphere_mech",
+      "G0_MPa", "nu0",         "sliding_fraction", "near_limit_1pct",  "near_limit_kt_1pct"};
   return names;
 }
 
