@@ -10,6 +10,14 @@ endif()
 option(G0LAB_NATIVE "Optimise for the build machine's CPU" ON)
 option(G0LAB_TESTS "Build the tests" ON)
 option(G0LAB_BENCHMARKS "Build the Google Benchmark kernels" ON)
+# AddressSanitizer and UndefinedBehaviorSanitizer on everything (scripts/sanitize.sh): -O1 keeps
+# the tests' preparations affordable, and any report stops the process with an error.
+option(G0LAB_SANITIZE "Build with ASan and UBSan" OFF)
+if(G0LAB_SANITIZE)
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
