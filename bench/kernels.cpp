@@ -1,9 +1,11 @@
 // Kernel benchmarks: neighbour-list build, one force evaluation and one clump advance on a
 // compressed packing of 4000 spheres (argument 1) or AR 1.5 clumps (argument 2: 24000
-// subspheres), the costs of a step. Run: build/g0lab_kernels
+// subspheres), the costs of a step; a whole step and the blow-up check that steps run every
+// Simulation::check_interval_steps, for its share of the cost. Run: build/g0lab_kernels
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
 #include "g0lab/protocol/generation.hpp"
+#include "g0lab/protocol/simulation.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -68,6 +70,28 @@ void BM_AdvanceClumps(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * s.clumps.size());
 }
 BENCHMARK(BM_AdvanceClumps)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// A whole step (neighbour check, forces, walls, advance) with a step short enough that the
+// compressed packing stays put over the iterations; includes the check every 32 steps.
+void BM_Step(benchmark::State& state) {
+  auto s = packed_clumps(state);
+  g0lab::Simulation sim(s, 0.1e-3, 1e-9);
+  for (auto _ : state)
+    sim.step();
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_Step)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The blow-up check alone: its cost per step is this / Simulation::check_interval_steps.
+void BM_CheckState(benchmark::State& state) {
+  auto s = packed_clumps(state);
+  g0lab::Simulation sim(s, 0.1e-3, 1e-9);
+  sim.step();
+  for (auto _ : state)
+    sim.check_state();
+  state.SetItemsProcessed(state.iterations() * s.clumps.size());
+}
+BENCHMARK(BM_CheckState)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 } // namespace
 
