@@ -125,6 +125,33 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
   fs::remove_all(dir);
 }
 
+// A finished probe is kept by the next run of the same study and redone when its options change:
+// other gamma levels, or a conditioning.
+TEST(StudyRunner, AProbeIsRedoneOnlyWhenItsOptionsChange) {
+  const std::string study = "[study]\nmeasurements = [\"probe\"]\n[base.specimen]\nparticles = "
+                            "60\naspect_ratio = 1.0\n[base.preparation]\nfriction = 0.5\n";
+  const std::string series = "[[series]]\nname = \"one\"\nsweep = \"base\"\n";
+  const fs::path dir = write_study("probe_options", study + "[probe]\ngamma = [1e-6]\n" + series);
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  const fs::path probe =
+      out / "specimens" / read_study((dir / "study.toml").string()).specimens[0].id / "probe.json";
+  const auto first = fs::last_write_time(probe);
+  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  EXPECT_EQ(fs::last_write_time(probe), first) << "the same probe was redone";
+  std::ofstream(dir / "study.toml") << study + "[probe]\ngamma = [1e-7, 1e-6]\n" + series;
+  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  EXPECT_EQ(io::read_json(probe)["levels"].size(), 2u);
+  const auto second = fs::last_write_time(probe);
+  std::ofstream(dir / "study.toml")
+      << study + "[probe]\ngamma = [1e-7, 1e-6]\nunload_reload = 0.01\nconditioning_steps = 500\n" +
+             series;
+  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  EXPECT_NE(fs::last_write_time(probe), second);
+  EXPECT_EQ(io::read_json(probe)["conditioning"]["unload_fraction"], 0.01);
+  fs::remove_all(dir);
+}
+
 std::string rejected_key(const std::string& text) {
   const fs::path dir = write_study("bad", text);
   try {

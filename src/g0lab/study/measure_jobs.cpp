@@ -125,6 +125,7 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   j.update(io::to_json(last));
   j["gamma_final"] = r.curve.back().gamma - r.curve.front().gamma;
   j["strain_rate"] = settings.strain_rate;
+  j["gamma_levels"] = settings.gamma_levels; // as asked; "levels" holds each fit's last gamma
   j["sliding_fraction"] = r.max_sliding_fraction;
   j["sliding_fraction_initial"] = r.initial_sliding_fraction;
   j["residual_unbalanced_ratio"] = r.residual_ratio;

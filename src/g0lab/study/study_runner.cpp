@@ -35,11 +35,16 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
   if (!fs::exists(file) || !fs::exists(file.parent_path() / "probe_start"))
     return false;
   const auto j = io::read_json(file);
-  std::vector<double> levels;
-  for (const auto& l : j.value("levels", nlohmann::json::array()))
-    levels.push_back(l.at("gamma"));
-  std::vector<double> wanted = o.gamma_levels;
-  std::sort(wanted.begin(), wanted.end());
+  // Files written before the levels asked for were recorded are current if they have as many.
+  std::vector<double> levels, wanted = o.gamma_levels;
+  if (j.contains("gamma_levels")) {
+    levels = j["gamma_levels"].get<std::vector<double>>();
+  } else {
+    for (const auto& l : j.value("levels", nlohmann::json::array()))
+      levels.push_back(l.at("gamma"));
+    if (levels.size() == wanted.size())
+      levels = wanted;
+  }
   const ProbeConditioning& c = o.conditioning;
   const nlohmann::json done = j.value("conditioning", nlohmann::json::object());
   return j.value("strain_rate", 0.0) == o.strain_rate && j.contains("rate_check") == o.check_rate &&
