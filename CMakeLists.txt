@@ -8,6 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 option(G0LAB_NATIVE "Optimise for the build machine's CPU" ON)
+option(G0LAB_WERROR "Treat warnings in g0lab's own code as errors (CI)" OFF)
 option(G0LAB_TESTS "Build the tests" ON)
 option(G0LAB_BENCHMARKS "Build the Google Benchmark kernels" ON)
 # AddressSanitizer and UndefinedBehaviorSanitizer on everything (scripts/sanitize.sh): -O1 keeps
@@ -34,13 +35,18 @@ find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 
 file(GLOB_RECURSE G0LAB_SOURCES CONFIGURE_DEPENDS src/g0lab/*.cpp)
 add_library(g0lab_core STATIC ${G0LAB_SOURCES})
-target_include_directories(g0lab_core PUBLIC src ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(g0lab_core PUBLIC src)
+# Third-party headers are system headers: their warnings are not ours to fix.
+target_include_directories(g0lab_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(g0lab_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
                                         nlohmann_json::nlohmann_json fmt::fmt ZLIB::ZLIB
                                         ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY})
 # No errno from sqrt and friends (nothing reads it): a square root is then one instruction, and
 # loops over contacts can run it in SIMD lanes.
 target_compile_options(g0lab_core PUBLIC -Wall -Wextra -fno-math-errno)
+if(G0LAB_WERROR)
+  target_compile_options(g0lab_core PUBLIC -Werror)
+endif()
 if(G0LAB_NATIVE)
   target_compile_options(g0lab_core PUBLIC -march=native)
 endif()

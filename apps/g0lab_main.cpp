@@ -1,4 +1,5 @@
 // The g0lab command line: one subcommand per stage of the pipeline.
+#include "g0lab/core/axes.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/io/results.hpp"
@@ -29,10 +30,6 @@ constexpr int exit_bad_input = 2;
 constexpr int exit_run_failed = 3;
 constexpr int exit_file_error = 4;
 
-int axis_index(const std::string& name) {
-  return name == "x" ? 0 : (name == "y" ? 1 : 2);
-}
-
 void set_threads(int threads) {
   if (threads > 0)
     g0lab::set_thread_count(threads);
@@ -61,14 +58,14 @@ int main(int argc, char** argv) {
   prepare->add_option("-o,--output", prepare_dir, "result folder (rerun to resume)")->required();
   double checkpoint_interval = g0lab::study::default_checkpoint_interval_s;
 
-  std::string probe_dir, axis_name = "z";
+  std::string probe_dir, probe_axis = "z";
   g0lab::study::ProbeOptions probe_options;
   auto* probe =
       app.add_subcommand("probe", "Drained triaxial small-strain probe of a prepared specimen");
   probe->add_option("DIR", probe_dir, "folder written by prepare")
       ->required()
       ->check(CLI::ExistingDirectory);
-  probe->add_option("--axis", axis_name, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
+  probe->add_option("--axis", probe_axis, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
   probe
       ->add_option("--strain-rate", probe_options.strain_rate,
                    "axial strain rate, 1/s (default 5e-4)")
@@ -271,12 +268,12 @@ int main(int argc, char** argv) {
       if (summary.contains("resumed_from_checkpoint"))
         fmt::print("(resumed from its checkpoint; the wall time includes the runs before)\n");
     } else if (*probe) {
-      probe_options.axis = axis_index(axis_name);
+      probe_options.axis = g0lab::axis_index(probe_axis);
       const auto j = g0lab::study::probe_directory(probe_dir, probe_options);
       fmt::print(
           "probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, sliding {:.4f}, "
           "drift {:.3g} 1/s, {} steps in {:.1f} s\n",
-          axis_name, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),
+          probe_axis, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),
           j["nu0"].get<double>(), j["gamma_final"].get<double>(),
           j["sliding_fraction"].get<double>(), j["drift_rate"].get<double>(),
           j["steps"].get<long>(), j["wall_time_s"].get<double>());
@@ -311,9 +308,25 @@ int main(int argc, char** argv) {
       if (!stiffness_axes.empty()) {
         stiffness_options.axes.clear();
         for (const auto& a : stiffness_axes)
-          stiffness_options.axes.push_back(axis_index(a));
+          stiffness_options.axes.push_back(g0lab::axis_index(a));
       }
-      g0lab::linear::run_stiffness_command(stiffness_dir, stiffness_options);
+      const auto report = g0lab::linear::stiffness_of_directory(stiffness_dir, stiffness_options);
+      std::string moduli;
+      for (int axis : stiffness_options.axes) {
+        const auto& j = report[g0lab::axis_name(axis)];
+        moduli +=
+            fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding; elastic {:.2f}), ",
+                        g0lab::axis_name(axis), j["G0_MPa"].get<double>(), j["nu0"].get<double>(),
+                        j["sliding_contacts"].get<int>(), j["G0_elastic_MPa"].get<double>());
+      }
+      fmt::print("stiffness of {}: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n",
+                 report["state"].get<std::string>(), moduli, report["dofs"].get<int>(),
+                 report["rattlers_removed"].get<int>(), report["floppy_modes"].get<int>(),
+                 report["solve_time_s"].get<double>(),
+                 (std::filesystem::path(stiffness_dir) / "stiffness.json").string());
+      std::fflush(stdout); // the warnings below qualify the line
+      for (const std::string& warning : g0lab::linear::stiffness_warnings(report))
+        fmt::print(stderr, "g0lab: warning: {}: {}\n", stiffness_dir, warning);
     } else if (*study) {
       if (study_chain && study_collect)
         throw g0lab::InputError("--collect", "runs nothing; it cannot be given with --chain");

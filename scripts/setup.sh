@@ -17,5 +17,6 @@ if ((${#missing[@]})); then
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# G0LAB_WERROR=ON (the tests' build) makes a warning in g0lab's own code an error.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DG0LAB_WERROR="${G0LAB_WERROR:-OFF}" >/dev/null
 cmake --build build -j "$(nproc)"

@@ -479,8 +479,11 @@ TEST(StiffnessSolver, CommandWritesStiffnessJsonBesideTheSpecimen) {
   io::save_specimen(lattice(), dir / "specimen");
   StiffnessOptions options;
   options.axes = {2};
-  run_stiffness_command(dir, options);
+  const nlohmann::json report = stiffness_of_directory(dir, options);
   const nlohmann::json j = io::read_json(dir / "stiffness.json");
+  EXPECT_EQ(j, report);
+  EXPECT_EQ(j["state"], "specimen");
+  EXPECT_TRUE(stiffness_warnings(report).empty());
   const double expected =
       test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}) / 1e6;
   EXPECT_NEAR(j["z"]["G0_tangent_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);

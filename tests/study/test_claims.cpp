@@ -5,6 +5,7 @@
 #include "g0lab/study/claims.hpp"
 #include "g0lab/study/summary.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,7 +49,7 @@ struct Synthetic {
                      {"sweep", sweep},
                      {"density", density},
                      {"measurement", "probe"},
-                     {"specimen", "s" + std::to_string(id++)},
+                     {"specimen", fmt::format("s{}", id++)},
                      {"aspect_ratio", ar},
                      {"deposition_angle_deg", angle},
                      {"friction_prep", friction},

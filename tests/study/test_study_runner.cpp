@@ -55,6 +55,24 @@ std::string linear_study(const std::string& series, const std::string& study_lin
          preparation_lines + series;
 }
 
+StudyRunOptions series_only(std::vector<std::string> series) {
+  StudyRunOptions o;
+  o.series = std::move(series);
+  return o;
+}
+
+StudyRunOptions chain_only(int chain) {
+  StudyRunOptions o;
+  o.chain = chain;
+  return o;
+}
+
+StudyRunOptions collect_only() {
+  StudyRunOptions o;
+  o.collect_only = true;
+  return o;
+}
+
 std::map<std::string, fs::file_time_type> finished_files(const fs::path& out) {
   std::map<std::string, fs::file_time_type> times;
   for (const auto& e : fs::recursive_directory_iterator(out / "specimens"))
@@ -177,9 +195,9 @@ values = [2]
 )"));
   const fs::path out = dir / "out";
   const std::string study = (dir / "study.toml").string();
-  ASSERT_EQ(run_study(study, out, {.series = {"one"}}), 0);
+  ASSERT_EQ(run_study(study, out, series_only({"one"})), 0);
   EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 2u); // linear and elastic
-  ASSERT_EQ(run_study(study, out, {.series = {"two"}}), 0);
+  ASSERT_EQ(run_study(study, out, series_only({"two"})), 0);
   const auto rows = io::read_json(out / "results.json")["rows"];
   ASSERT_EQ(rows.size(), 4u);
   std::set<std::string> series;
@@ -337,14 +355,14 @@ values = [0.5]
 )"));
   const std::string study = (dir / "study.toml").string();
   const fs::path out = dir / "out";
-  EXPECT_EQ(test::message_of<InputError>([&] { run_study(study, out, {.chain = 2}); }),
+  EXPECT_EQ(test::message_of<InputError>([&] { run_study(study, out, chain_only(2)); }),
             "--chain: study 'study' has chains 0 to 1; got 2");
   EXPECT_NE(test::message_of<RunError>([&] { study_status(out); }).find("plan.json does not exist"),
             std::string::npos);
-  ASSERT_EQ(run_study(study, out, {.chain = 0}), 0);
+  ASSERT_EQ(run_study(study, out, chain_only(0)), 0);
   EXPECT_FALSE(fs::exists(out / "results.json")); // a task collects nothing
   // The collection of a half-run study: one specimen finished, one not started.
-  EXPECT_EQ(run_study(study, out, {.collect_only = true}), 1);
+  EXPECT_EQ(run_study(study, out, collect_only()), 1);
   StudyStatus st = study_status(out);
   EXPECT_EQ(st.count(SpecimenState::finished), 1);
   EXPECT_EQ(st.count(SpecimenState::not_started), 1);
@@ -353,7 +371,7 @@ values = [0.5]
   const fs::path finished = out / "specimens" / st.specimens[0].id;
   io::write_json({{"error", "an earlier failure"}}, finished / failed_file);
   EXPECT_EQ(study_status(out).specimens[0].state, SpecimenState::failed);
-  ASSERT_EQ(run_study(study, out, {.chain = 0}), 0);
+  ASSERT_EQ(run_study(study, out, chain_only(0)), 0);
   EXPECT_FALSE(fs::exists(finished / failed_file));
   EXPECT_EQ(study_status(out).specimens[0].state, SpecimenState::finished);
 }

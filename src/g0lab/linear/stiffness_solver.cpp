@@ -3,6 +3,7 @@
 #include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/contact/contact_geometry.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
+#include "g0lab/core/axes.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/io/results.hpp"
@@ -59,9 +60,6 @@ Mat3 cross_matrix(const Vec3& v) {
   return m;
 }
 
-const char* axis_name(int axis) {
-  return axis == 0 ? "x" : axis == 1 ? "y" : "z";
-}
 std::string wall_name(int w) {
   return fmt::format("{}{}", axis_name(w / 2), w % 2 ? '+' : '-');
 }
@@ -1716,41 +1714,33 @@ std::string stiffness_state(const std::filesystem::path& dir) {
   return std::filesystem::exists(dir / "probe_start") ? "probe_start" : "specimen";
 }
 
-void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOptions& options) {
+nlohmann::json stiffness_of_directory(const std::filesystem::path& dir,
+                                      const StiffnessOptions& options) {
   const std::string state = stiffness_state(dir);
   const Specimen specimen = io::load_specimen(dir / state);
   nlohmann::json report = stiffness_report(specimen, options);
   report["state"] = state;
   io::write_json(report, dir / "stiffness.json");
-  std::string moduli;
-  for (int axis : options.axes) {
-    const auto& j = report[axis_name(axis)];
-    moduli += fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding; elastic {:.2f}), ",
-                          axis_name(axis), j["G0_MPa"].get<double>(), j["nu0"].get<double>(),
-                          j["sliding_contacts"].get<int>(), j["G0_elastic_MPa"].get<double>());
-  }
-  fmt::print("stiffness of {}: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n", state,
-             moduli, report["dofs"].get<int>(), report["rattlers_removed"].get<int>(),
-             report["floppy_modes"].get<int>(), report["solve_time_s"].get<double>(),
-             (dir / "stiffness.json").string());
-  std::fflush(stdout); // the warnings below follow the line they qualify
-  for (int axis : options.axes) {
+  return report;
+}
+
+std::vector<std::string> stiffness_warnings(const nlohmann::json& report) {
+  std::vector<std::string> out;
+  for (int axis : report.at("axes").get<std::vector<int>>()) {
     const auto& j = report[axis_name(axis)];
     if (!j["slip_converged"].get<bool>())
-      fmt::print(stderr,
-                 "g0lab: warning: {}: the sliding set of the {} tangent alternates between two "
-                 "sets without settling; its G0_tangent_MPa is that of the last one\n",
-                 dir.string(), axis_name(axis));
+      out.push_back(fmt::format("the sliding set of the {} tangent alternates between two sets "
+                                "without settling; its G0_tangent_MPa is that of the last one",
+                                axis_name(axis)));
     if (!j.value("path_converged", true))
-      fmt::print(stderr,
-                 "g0lab: warning: {}: along {}, the sliding set of a path increment did not "
-                 "settle in {} iterations (its stress and strain increments still changed by "
-                 "{:.1e} between iterations; settled is below {:.0e}): G0 {:.2f} MPa carries "
-                 "that uncertainty\n",
-                 dir.string(), axis_name(axis), max_slip_iterations,
-                 j["path_unconverged_change"].get<double>(), answer_tolerance,
-                 j["G0_MPa"].get<double>());
+      out.push_back(fmt::format(
+          "along {}, the sliding set of a path increment did not settle in {} iterations (its "
+          "stress and strain increments still changed by {:.1e} between iterations; settled is "
+          "below {:.0e}): G0 {:.2f} MPa carries that uncertainty",
+          axis_name(axis), max_slip_iterations, j["path_unconverged_change"].get<double>(),
+          answer_tolerance, j["G0_MPa"].get<double>()));
   }
+  return out;
 }
 
 StepLaw crossing_step_law(const Eigen::Vector3d& normal, double kn, double kt, double fn,

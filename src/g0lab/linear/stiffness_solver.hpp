@@ -39,6 +39,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 namespace g0lab::linear {
@@ -84,9 +85,14 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
 // the prepared specimen.
 std::string stiffness_state(const std::filesystem::path& dir);
 
-// `g0lab stiffness DIR`: loads that state, writes DIR/stiffness.json (with "state") and prints
-// one line.
-void run_stiffness_command(const std::filesystem::path& dir, const StiffnessOptions& options);
+// The solve of DIR: loads that state and writes DIR/stiffness.json; returns the report (with
+// "state").
+nlohmann::json stiffness_of_directory(const std::filesystem::path& dir,
+                                      const StiffnessOptions& options);
+
+// What a user should know about a report's answer (sliding sets that did not settle), one
+// sentence each; empty when there is nothing.
+std::vector<std::string> stiffness_warnings(const nlohmann::json& report);
 
 // No-slip tangent of every touching contact (rattlers kept, no constraints) on the unscaled DOFs
 // (u, theta) of each clump followed by the six walls (displacement along +axis): the increment of

@@ -3,6 +3,7 @@
 #include "g0lab/analysis/mobilised_friction.hpp"
 #include "g0lab/analysis/orientation.hpp"
 #include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/core/axes.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/io/atomic_file.hpp"
@@ -16,10 +17,6 @@
 namespace g0lab::study {
 
 namespace {
-
-const char* axis_name(int axis) {
-  return axis == 0 ? "x" : (axis == 1 ? "y" : "z");
-}
 
 nlohmann::json microstructure(const Specimen& s, double skin) {
   nlohmann::json j = io::to_json(measure_specimen(s, skin));

@@ -92,7 +92,7 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   if (wants("linear") && !stiffness_is_current(dir / "stiffness.json", plan.stiffness)) {
     linear::StiffnessOptions o = plan.stiffness;
     o.skin = sp.input.preparation.skin;
-    linear::run_stiffness_command(dir, o);
+    linear::stiffness_of_directory(dir, o);
   }
 }
 

@@ -1,0 +1,17 @@
+// The names of the three axes, as files, keys and options spell them.
+#pragma once
+
+#include <string>
+
+namespace g0lab {
+
+inline const char* axis_name(int axis) {
+  return axis == 0 ? "x" : (axis == 1 ? "y" : "z");
+}
+
+// 0, 1, 2 for "x", "y", "z"; -1 for anything else.
+inline int axis_index(const std::string& name) {
+  return name == "x" ? 0 : name == "y" ? 1 : name == "z" ? 2 : -1;
+}
+
+} // namespace g0lab
