@@ -55,7 +55,8 @@ endif()
 target_compile_definitions(g0lab_core PUBLIC G0LAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              EIGEN_UNALIGNED_VECTORIZE=0)
 
-add_executable(g0lab apps/g0lab_main.cpp)
+file(GLOB G0LAB_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
+add_executable(g0lab ${G0LAB_APP_SOURCES})
 target_link_libraries(g0lab PRIVATE g0lab_core CLI11::CLI11)
 
 if(G0LAB_TESTS)

@@ -1,0 +1,39 @@
+// `g0lab prepare SPECIMEN -o DIR`: one specimen generated and compressed (protocol steps 1-4).
+#include "command.hpp"
+
+#include "g0lab/io/toml_reader.hpp"
+#include "g0lab/study/specimen_job.hpp"
+
+#include <fmt/format.h>
+#include <memory>
+
+namespace g0lab::cli {
+
+Command prepare_command(CLI::App& app, int& threads) {
+  struct Options {
+    std::string file, dir;
+    double checkpoint_interval = study::default_checkpoint_interval_s;
+  };
+  auto o = std::make_shared<Options>();
+  auto* sub = app.add_subcommand("prepare", "Generate and isotropically compress one specimen");
+  sub->add_option("SPECIMEN", o->file, "specimen TOML file")->required()->check(CLI::ExistingFile);
+  sub->add_option("-o,--output", o->dir, "result folder (rerun to resume)")->required();
+  add_checkpoint_option(*sub, o->checkpoint_interval);
+  add_threads_option(*sub, threads);
+  return {sub, [o] {
+            const auto input = io::read_specimen_file(o->file);
+            const auto summary =
+                study::prepare_to_directory(input, o->dir, "prepare", {}, o->checkpoint_interval);
+            fmt::print("prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, "
+                       "CN-sphere {:.3f}, {} steps in {:.1f} s -> {}\n",
+                       summary["clumps"].get<int>(), summary["e0"].get<double>(),
+                       summary["p_mean_kPa"].get<double>(), summary["cn_particle"].get<double>(),
+                       summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
+                       summary["wall_time_s"].get<double>(), o->dir);
+            if (summary.contains("resumed_from_checkpoint"))
+              fmt::print("(resumed from its checkpoint; the wall time includes the runs before)\n");
+            return 0;
+          }};
+}
+
+} // namespace g0lab::cli

@@ -1,0 +1,69 @@
+// `g0lab probe DIR`: the drained triaxial small-strain probe of a prepared specimen.
+#include "command.hpp"
+
+#include "g0lab/core/axes.hpp"
+#include "g0lab/study/measure_jobs.hpp"
+
+#include <fmt/format.h>
+#include <memory>
+
+namespace g0lab::cli {
+
+Command probe_command(CLI::App& app, int& threads) {
+  struct Options {
+    std::string dir, axis = "z";
+    study::ProbeOptions probe;
+  };
+  auto o = std::make_shared<Options>();
+  auto* sub =
+      app.add_subcommand("probe", "Drained triaxial small-strain probe of a prepared specimen");
+  sub->add_option("DIR", o->dir, "folder written by prepare")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--axis", o->axis, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
+  sub->add_option("--strain-rate", o->probe.strain_rate, "axial strain rate, 1/s (default 5e-4)")
+      ->check(CLI::Range(1e-9, 1.0));
+  sub->add_option("--gamma", o->probe.gamma_levels, "shear strain level(s) to reach (default 1e-6)")
+      ->delimiter(',')
+      ->check(CLI::Range(1e-9, 1e-2));
+  sub->add_flag("--check-rate", o->probe.check_rate, "repeat at half the rate and compare G0");
+  sub->add_option("--max-holds", o->probe.max_holds,
+                  "creep holds of 10000 steps allowed before giving up (default 10)")
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--unload-reload", o->probe.conditioning.unload_fraction,
+                  "before the holds, unload isotropically to (1 - F) p0 and reload (default 0: "
+                  "none)")
+      ->check(CLI::Range(0.0, 0.49));
+  sub->add_option("--rest-friction", o->probe.conditioning.rest_friction,
+                  "before the holds, rest at p0 with this friction, then the probe's (default 0: "
+                  "none)")
+      ->check(CLI::Range(0.0, 10.0));
+  sub->add_option("--conditioning-steps", o->probe.conditioning.steps,
+                  "steps of each conditioning phase (default 20000)")
+      ->check(CLI::Range(1, 100000000));
+  add_threads_option(*sub, threads);
+  return {sub, [o] {
+            o->probe.axis = axis_index(o->axis);
+            const auto j = study::probe_directory(o->dir, o->probe);
+            fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "
+                       "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
+                       o->axis, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),
+                       j["nu0"].get<double>(), j["gamma_final"].get<double>(),
+                       j["sliding_fraction"].get<double>(), j["drift_rate"].get<double>(),
+                       j["steps"].get<long>(), j["wall_time_s"].get<double>());
+            if (j.contains("mobilised_friction_start")) {
+              const auto& m = j["mobilised_friction_start"];
+              fmt::print("at the probe's start {:.1f} % of the contacts were within 1 % of the "
+                         "Coulomb limit ({:.1f} % of their kt)\n",
+                         100 * m["near_limit_1pct"].get<double>(),
+                         100 * m["near_limit_kt_1pct"].get<double>());
+            }
+            if (j.contains("rate_check"))
+              fmt::print("rate check: G0 at half rate {:.2f} MPa, change {:.3f} %\n",
+                         j["rate_check"]["G0_half_rate_MPa"].get<double>(),
+                         100 * j["rate_check"]["relative_change"].get<double>());
+            return 0;
+          }};
+}
+
+} // namespace g0lab::cli
