@@ -1,0 +1,118 @@
+// Load cases of the probe and of uniaxial strain: the wall box, the walls' prescribed strains and
+// constant-stress conditions, and the stress and strain increments of a solution.
+#pragma once
+
+#include "g0lab/linear/cholesky_factor.hpp"
+
+// Internal to linear/stiffness_solver.cpp, the one file that includes it: like the rest of the
+// solver it has internal linkage.
+namespace g0lab::linear {
+namespace {
+
+// The box as the walls measure it.
+struct Boundary {
+  std::array<double, 3> length{}, area{}, stress{};
+  std::array<double, 6> inward{};
+};
+
+Boundary boundary(const Specimen& s, const Network& net) {
+  Boundary b;
+  for (int a = 0; a < 3; ++a) {
+    b.length[a] = s.box.length(a);
+    b.area[a] = s.box.area(a);
+    b.stress[a] = 0.5 * (net.wall_force[2 * a] + net.wall_force[2 * a + 1]) / b.area[a];
+  }
+  for (int w = 0; w < 6; ++w)
+    b.inward[w] = s.box.walls[w].inward_sign();
+  return b;
+}
+
+// Triaxial: the axial walls move in by strain * L / 2 each, each lateral pair keeps its stress
+// (lower wall fixed: the assembly may translate freely between two force-controlled walls).
+// Uniaxial: the axial walls move, the other four stay.
+struct LoadCase {
+  int axis;
+  bool triaxial;
+  auto operator<=>(const LoadCase&) const = default;
+};
+
+Vec6 strain_row(int axis, const Boundary& b) {
+  Vec6 r = Vec6::Zero();
+  r[2 * axis] = 1.0 / b.length[axis];
+  r[2 * axis + 1] = -1.0 / b.length[axis];
+  return r;
+}
+
+// The walls' conditions in a load case: the displacements of the walls that are moved or held,
+// and for each free wall (the upper lateral walls of the triaxial probe) its constant-stress
+// condition inward F + prestress_row . w = 0 on its generalised force F and the wall
+// displacements w (the compressive force increment is the stress times the area increment, which
+// counts only with prestress).
+struct WallConditions {
+  Vec6 prescribed = Vec6::Zero(); // zero on the free walls
+  std::vector<int> free;
+  std::vector<Vec6> prestress_row; // per free wall
+};
+
+// `wall_stiffness`: a diagonal entry that is not positive marks a wall without load-bearing
+// contacts, which cannot be held at constant stress.
+WallConditions wall_conditions(const Mat6& wall_stiffness, const LoadCase& load, double strain,
+                               bool prestress, const Boundary& b) {
+  WallConditions c;
+  const double h = 0.5 * strain * b.length[load.axis];
+  for (int w = 0; w < 6; ++w) {
+    const int axis = w / 2;
+    const bool lower = w % 2 == 0;
+    if (axis == load.axis)
+      c.prescribed[w] = lower ? h : -h;
+    if (axis == load.axis || !load.triaxial || lower)
+      continue;
+    if (wall_stiffness(w, w) <= 0.0)
+      throw RunError(fmt::format("stiffness: the {} wall touches no load-bearing clump, so the "
+                                 "constant-stress boundary of the {} probe is undetermined",
+                                 wall_name(w), axis_name(load.axis)));
+    Vec6 row = Vec6::Zero();
+    if (prestress)
+      for (int a = 0; a < 3; ++a)
+        if (a != axis)
+          row += b.stress[axis] * b.area[axis] * strain_row(a, b);
+    c.free.push_back(w);
+    c.prestress_row.push_back(row);
+  }
+  return c;
+}
+
+// The wall displacements of a load case on the condensed wall stiffness s (generalised wall
+// forces s w with the particles in equilibrium).
+Vec6 wall_displacements(const Mat6& s, const WallConditions& c, const Boundary& b) {
+  Mat6 a = Mat6::Identity();
+  Vec6 rhs = c.prescribed;
+  for (std::size_t i = 0; i < c.free.size(); ++i) {
+    const int w = c.free[i];
+    a.row(w) = b.inward[w] * s.row(w) + c.prestress_row[i].transpose();
+  }
+  return a.fullPivLu().solve(rhs);
+}
+
+struct Increment {
+  Vec3 strain, stress; // compression positive
+};
+
+// The increments of the box's strain and stress for the wall displacements w and the generalised
+// wall forces f.
+Increment increments(const Vec6& w, const Vec6& f, bool prestress, const Boundary& b) {
+  Increment inc;
+  for (int a = 0; a < 3; ++a) {
+    inc.strain[a] = strain_row(a, b).dot(w);
+    inc.stress[a] =
+        0.5 * (b.inward[2 * a] * f[2 * a] + b.inward[2 * a + 1] * f[2 * a + 1]) / b.area[a];
+  }
+  // d(F / A) = dF / A - sigma dA / A with dA / A = -(the two other strains).
+  if (prestress)
+    for (int a = 0; a < 3; ++a)
+      inc.stress[a] += b.stress[a] * (inc.strain.sum() - inc.strain[a]);
+  return inc;
+}
+
+} // namespace
+} // namespace g0lab::linear
