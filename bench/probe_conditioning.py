@@ -10,9 +10,10 @@ prepared specimens (the same packings) probed and solved again with the variant'
 e.g. unload-reload:unload_reload=0.01 or rest-friction:rest_friction=0.4. The reference's probe
 levels give the "gamma 1e-7" row (its gamma list must hold 1e-7). Finished folders are skipped,
 so a killed run resumes. Per variant, density and aspect ratio the table gives the means over
-the seeds, with the seed standard deviation, of: the share of contacts within 1 % of the limit
-where the probe starts, the sliding share at the probe's end, CN-particle, the probe's G0 and
-the elastic G0; and per variant and density the coefficient of variation of the probe's G0 over
+the seeds, with the seed standard deviation, of: e0 and CN-particle of the state the probe
+starts from (the prepared one where probe.json does not record it), the share of contacts
+within 1 % of the limit there, the sliding share at the probe's end, the probe's G0 and the
+elastic G0; and per variant and density the coefficient of variation of the probe's G0 over
 the seeds (its scatter at a given CN, since the seeds of a condition share their CN to ~1 %),
 and the linear fit of G0/p0^(1/3) against CN-particle over all its specimens. The table goes to
 OUT/conditioning.md and stdout.
@@ -98,6 +99,13 @@ def sliding_by(folder, gamma):
     return None
 
 
+def at_start(row, key):
+    """The held state's value where the probe recorded it (a conditioning changes the packing),
+    else the prepared one."""
+    value = row.get(key + "_start")
+    return row.get(key) if value is None else value
+
+
 def table_rows(name, out, gamma=None):
     """(variant, density, AR, per-seed dicts) of one study folder."""
     by_condition = {}
@@ -127,15 +135,17 @@ def linear_fit(points):
 
 
 def markdown(conditions):
-    header = ("| variant | density | AR | within 1 % of the limit | sliding by the end | CN-particle "
-              "| G0 probe (MPa) | G0 elastic (MPa) |\n|---|---|---|---|---|---|---|---|")
+    header = ("| variant | density | AR | e0 | CN-particle | within 1 % of the limit "
+              "| sliding by the end | G0 probe (MPa) | G0 elastic (MPa) |\n"
+              "|---|---|---|---|---|---|---|---|---|")
     lines = [header]
     for name, density, ar, seeds in conditions:
         lines.append("| " + " | ".join([
             name, density, f"{ar:g}",
+            cell([at_start(s["row"], "e0") for s in seeds], ".4f"),
+            cell([at_start(s["row"], "cn_particle") for s in seeds], ".3f"),
             cell([s["row"].get("near_limit_1pct") for s in seeds], ".1f", 100) + " %",
             cell([s.get("sliding") for s in seeds], ".1f", 100) + " %",
-            cell([s["row"].get("cn_particle") for s in seeds], ".3f"),
             cell([s.get("probe") for s in seeds], ".1f"),
             cell([s.get("elastic") for s in seeds], ".1f")]) + " |")
     lines += ["", "| variant | density | seed CV of probe G0 (mean over AR) | seed CV of elastic G0 "
@@ -148,9 +158,9 @@ def markdown(conditions):
     for name in variants:
         fits = []
         for key in ("probe", "elastic"):
-            points = [(s["row"]["cn_particle"], s[key] / s["row"]["p0_kPa"] ** (1 / 3))
+            points = [(at_start(s["row"], "cn_particle"), s[key] / s["row"]["p0_kPa"] ** (1 / 3))
                       for c in conditions if c[0] == name for s in c[3]
-                      if s.get(key) and s["row"].get("cn_particle")]
+                      if s.get(key) and at_start(s["row"], "cn_particle")]
             fit = linear_fit(points)
             fits.append("—" if fit is None else f"{fit[0]:.2f}, {fit[1]:.1f}, {fit[2]:.3f}")
         for density in ("dense", "loose"):

@@ -167,6 +167,10 @@ TEST(StudyRunner, AProbeIsRedoneOnlyWhenItsOptionsChange) {
   ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
   EXPECT_NE(fs::last_write_time(probe), second);
   EXPECT_EQ(io::read_json(probe)["conditioning"]["unload_fraction"], 0.01);
+  // The rows describe the state the probe started from beside the prepared one.
+  const auto row = io::read_json(out / "results.json")["rows"][0];
+  EXPECT_EQ(row["cn_particle_start"], io::read_json(probe)["microstructure_start"]["cn_particle"]);
+  EXPECT_EQ(row["limit_state"], "probe_start");
   fs::remove_all(dir);
 }
 

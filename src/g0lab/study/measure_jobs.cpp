@@ -96,10 +96,13 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   j["microstructure"] = microstructure(s, settings.skin);
   // The held state (the same for every axis; the rate sets the creep limit) is what the linear
   // solve measures, and where the mobilised friction matters: the contacts the probe starts from.
+  // A conditioning changes the packing (a rest at a smaller friction compacts a loose one), so
+  // the held state's own microstructure goes beside the prepared one.
   const ProbeResult r = run_probe(s, settings, sink, [&](const Specimen& held) {
     io::save_specimen(held, dir / "probe_start");
-    if (held.material.friction > 0.0)
-      j["mobilised_friction_start"] = io::to_json(measure_mobilised_friction(held, settings.skin));
+    j["microstructure_start"] = microstructure(held, settings.skin);
+    if (j["microstructure_start"].contains("mobilised_friction"))
+      j["mobilised_friction_start"] = j["microstructure_start"]["mobilised_friction"];
   });
   progress.done();
   if (settings.conditioning.any()) {

@@ -149,9 +149,13 @@ nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root) {
       add_mobilised_friction(common, analysis, "mobilised_friction", "specimen");
     }
     // The contacts the measurements start from: the probe's held state where there is one.
-    if (fs::exists(dir / "probe.json"))
-      add_mobilised_friction(common, io::read_json(dir / "probe.json"), "mobilised_friction_start",
-                             "probe_start");
+    if (fs::exists(dir / "probe.json")) {
+      const auto probe = io::read_json(dir / "probe.json");
+      add_mobilised_friction(common, probe, "mobilised_friction_start", "probe_start");
+      if (probe.contains("microstructure_start"))
+        for (const char* key : {"e0", "cn_particle", "cn_sphere"})
+          common[std::string(key) + "_start"] = probe["microstructure_start"].at(key);
+    }
     for (const auto& m : sp.measurements) {
       nlohmann::json row = common;
       row["measurement"] = m;
@@ -225,6 +229,9 @@ void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
                                             "cn_particle_mech",
                                             "cn_sphere_mech",
                                             "orientation_anisotropy",
+                                            "e0_start",
+                                            "cn_particle_start",
+                                            "cn_sphere_start",
                                             "G0_MPa",
                                             "nu0",
                                             "G0_prestress_MPa",
