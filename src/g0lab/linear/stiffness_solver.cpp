@@ -75,30 +75,28 @@ nlohmann::json to_json_mpa(const std::array<Vec3, 3>& columns) {
   return io::to_json(m);
 }
 
-} // namespace
+// One probe axis's path to follow, with or without the geometric stiffness.
+struct PathJob {
+  int axis;
+  bool prestress;
+  PathAnswer answer;
+};
 
-nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  check_options(specimen, options);
-  const double mu = specimen.material.friction;
-  const Network net = build_network(specimen, options.skin);
-  const Boundary box = boundary(specimen, net);
-  Solver solver(net, specimen.material, specimen.rotation_locked,
-                options.single_precision_nonzeros);
-  const double strain = options.strain;
-  // The no-slip tangents are shared by every load case: all their columns first, while their
-  // factor is the current one.
-  solver.no_slip();
-
+// The tangent's answers of the triaxial probes, axis by axis ("x", "y", "z" of the report), the
+// paths they call for, and the moduli the prestress comparison needs.
+struct TangentAnswers {
   nlohmann::json report;
-  // The tangents share the solver; the followed paths (jobs) are independent and run after.
-  struct PathJob {
-    int axis;
-    bool prestress;
-    PathAnswer answer;
-  };
   std::vector<PathJob> jobs;
   std::map<int, Moduli> tangent, prestress_tangent;
+};
+
+TangentAnswers probe_tangents(Solver& solver, const Network& net, const Boundary& box,
+                              const Specimen& specimen, const StiffnessOptions& options) {
+  const double mu = specimen.material.friction, strain = options.strain;
+  TangentAnswers out;
+  nlohmann::json& report = out.report;
+  std::vector<PathJob>& jobs = out.jobs;
+  std::map<int, Moduli>&tangent = out.tangent, &prestress_tangent = out.prestress_tangent;
   for (int axis : options.axes) {
     const LoadCase load{axis, true};
     Vec6 w;
@@ -154,7 +152,13 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
     }
     report[axis_name(axis)] = j;
   }
+  return out;
+}
 
+// Follows the paths of `jobs` (each on a solver of its own).
+void follow_paths(std::vector<PathJob>& jobs, const Network& net, const Boundary& box,
+                  const Specimen& specimen, const StiffnessOptions& options) {
+  const double strain = options.strain;
   // With more than one thread every path gets a thread of its own, even beyond the cores, each
   // with a one-thread BLAS: the paths never synchronise, so the system shares the cores among
   // them, and none is left to finish alone on one core (its preconditioner solves are serial).
@@ -181,8 +185,14 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
   for (const std::exception_ptr& e : failed)
     if (e)
       std::rethrow_exception(e);
+}
 
-  for (const PathJob& job : jobs) {
+// The followed paths' answers into their axes, and with prestress the change it makes.
+void add_paths(nlohmann::json& report, const TangentAnswers& answers,
+               const StiffnessOptions& options) {
+  const auto& tangent = answers.tangent;
+  const auto& prestress_tangent = answers.prestress_tangent;
+  for (const PathJob& job : answers.jobs) {
     nlohmann::json& j = report[axis_name(job.axis)];
     const PathAnswer& path = job.answer;
     if (!job.prestress) {
@@ -211,20 +221,18 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
         j["prestress_change"] =
             j["G0_MPa"].get<double>() / j["G0_path_no_prestress_MPa"].get<double>() - 1.0;
       } else {
-        j["G0_prestress_MPa"] = prestress_tangent[axis].g0 / 1e6;
-        j["nu0_prestress"] = prestress_tangent[axis].nu0;
-        j["prestress_change"] = prestress_tangent[axis].g0 / tangent[axis].g0 - 1.0;
+        j["G0_prestress_MPa"] = prestress_tangent.at(axis).g0 / 1e6;
+        j["nu0_prestress"] = prestress_tangent.at(axis).nu0;
+        j["prestress_change"] = prestress_tangent.at(axis).g0 / tangent.at(axis).g0 - 1.0;
       }
     }
-  if (!options.axes.empty()) {
-    const nlohmann::json& first = report[axis_name(options.axes.front())];
-    report["axis"] = axis_name(options.axes.front());
-    for (const char* key : {"G0_MPa", "nu0", "G0_elastic_MPa", "nu0_elastic", "G0_prestress_MPa",
-                            "nu0_prestress", "prestress_change"})
-      if (first.contains(key))
-        report[key] = first[key];
-  }
+}
 
+// The normal-stiffness block: uniaxial strain along each axis with the other four walls fixed.
+void add_normal_stiffness(nlohmann::json& report, Solver& solver, const Network& net,
+                          const Boundary& box, const Specimen& specimen,
+                          const StiffnessOptions& options) {
+  const double mu = specimen.material.friction, strain = options.strain;
   std::array<Vec3, 3> normal, normal_no_slip, normal_prestress;
   std::array<std::size_t, 3> normal_sliding{};
   for (int j = 0; j < 3; ++j) {
@@ -244,8 +252,37 @@ nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions
       "d_sigma_i/d_eps_j; column j: uniaxial strain along j, the other four walls fixed";
   if (options.prestress)
     report["normal_stiffness_prestress_MPa"] = to_json_mpa(normal_prestress);
+}
 
-  report["strain"] = strain;
+} // namespace
+
+nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  check_options(specimen, options);
+  const Network net = build_network(specimen, options.skin);
+  const Boundary box = boundary(specimen, net);
+  Solver solver(net, specimen.material, specimen.rotation_locked,
+                options.single_precision_nonzeros);
+  // The no-slip tangents are shared by every load case: all their columns first, while their
+  // factor is the current one.
+  solver.no_slip();
+  // The tangents share the solver; the followed paths (jobs) are independent and run after.
+  TangentAnswers answers = probe_tangents(solver, net, box, specimen, options);
+  follow_paths(answers.jobs, net, box, specimen, options);
+  nlohmann::json report = std::move(answers.report);
+  add_paths(report, answers, options);
+  if (!options.axes.empty()) {
+    const nlohmann::json& first = report[axis_name(options.axes.front())];
+    report["axis"] = axis_name(options.axes.front());
+    for (const char* key : {"G0_MPa", "nu0", "G0_elastic_MPa", "nu0_elastic", "G0_prestress_MPa",
+                            "nu0_prestress", "prestress_change"})
+      if (first.contains(key))
+        report[key] = first[key];
+  }
+
+  add_normal_stiffness(report, solver, net, box, specimen, options);
+
+  report["strain"] = options.strain;
   report["path_steps"] = options.path_steps;
   report["axes"] = options.axes;
   report["slip_converged"] = std::all_of(options.axes.begin(), options.axes.end(), [&](int a) {
