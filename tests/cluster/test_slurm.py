@@ -119,7 +119,7 @@ values = [100, 200]
         run(G0LAB, "--threads", "2", "study", study, "-o", local)
         cluster_rows, local_rows = (results_without_wall_times(cluster),
                                     results_without_wall_times(local))
-        self.assertEqual(len(cluster_rows), 5)
+        self.assertEqual(len(cluster_rows), 10)  # 5 specimens x (linear, its elastic answer)
         self.assertEqual(cluster_rows, local_rows)
         for name in ("summary.csv", "report.html", "figures"):
             self.assertTrue(os.path.exists(os.path.join(cluster, name)), name)
@@ -168,7 +168,7 @@ values = [400]
         with open(os.path.join(folder, "specimens", big, "summary.json"), encoding="utf-8") as f:
             self.assertIn("resumed_from_checkpoint", json.load(f))
         rows = results_without_wall_times(folder)
-        self.assertEqual(len(rows), 4)
+        self.assertEqual(len(rows), 8)  # 4 specimens x (linear, elastic)
         self.assertTrue(all(not r["error"] for r in rows), rows)
 
 
