@@ -17,6 +17,7 @@ if ((${#missing[@]})); then
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
-# G0LAB_WERROR=ON (the tests' build) makes a warning in g0lab's own code an error.
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DG0LAB_WERROR="${G0LAB_WERROR:-OFF}" >/dev/null
+# G0LAB_WERROR=ON (the tests' build) makes a warning in g0lab's own code an error; unset, the
+# build keeps what it had, so the two quick-start commands share one build without a rebuild.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release ${G0LAB_WERROR:+-DG0LAB_WERROR=$G0LAB_WERROR} >/dev/null
 cmake --build build -j "$(nproc)"
