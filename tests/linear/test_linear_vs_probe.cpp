@@ -22,21 +22,15 @@ struct Comparison {
 };
 
 Comparison probe_both_ways(double preparation_friction, int seed) {
-  Specimen s = test::generated_specimen(250, 1.5, seed);
   PreparationSettings prep;
   prep.friction = preparation_friction;
   prep.confining_pressure = 500e3;
-  const double dt = prepare_specimen(s, prep, nullptr).time_step;
-
-  ProbeSettings settings;
-  settings.confining_pressure = prep.confining_pressure;
-  settings.time_step = dt;
-  settings.skin = prep.skin;
-  settings.servo = prep.servo;
+  test::PreparedSpecimen p = test::prepared(test::generated_specimen(250, 1.5, seed), prep);
   // As the study does: the linear solve measures the state the probe starts from.
   Comparison c;
-  c.dynamic =
-      run_probe(s, settings, nullptr, [&](const Specimen& state) { c.held = state; }).levels.back();
+  c.dynamic = run_probe(p.specimen, test::probe_settings(p), nullptr, [&](const Specimen& state) {
+                c.held = state;
+              }).levels.back();
   c.options.axes = {2};
   c.options.skin = prep.skin;
   c.linear = linear::stiffness_report(c.held, c.options);

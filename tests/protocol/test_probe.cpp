@@ -1,5 +1,7 @@
 // The dynamic probe on a random sphere packing: quasi-static (two rates agree within 1 %) and
 // between the smooth and rough effective-medium values at its own CN and solid fraction.
+#include "../support/specimens.hpp"
+
 #include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/protocol/generation.hpp"
@@ -11,37 +13,27 @@
 namespace g0lab {
 namespace {
 
-struct Packing {
-  Specimen specimen;
-  PreparationSettings prep;
-  double time_step;
-};
-
-const Packing& sphere_packing() {
-  static const Packing packing = [] {
-    Packing p;
-    p.specimen.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
+const test::PreparedSpecimen& sphere_packing() {
+  static const test::PreparedSpecimen packing = [] {
+    Specimen s;
+    s.templates.push_back(shape::collinear_template(1.0, 1, 1e-3));
     GenerationSettings g;
     g.particles = 400;
     g.seed = 21;
-    generate_specimen(p.specimen, g);
-    p.prep.friction = 0.0; // dense: the effective-medium bounds hold away from the isostatic limit
-    p.prep.confining_pressure = 300e3;
-    p.time_step = prepare_specimen(p.specimen, p.prep, nullptr).time_step;
-    return p;
+    generate_specimen(s, g);
+    PreparationSettings prep;
+    prep.friction = 0.0; // dense: the effective-medium bounds hold away from the isostatic limit
+    prep.confining_pressure = 300e3;
+    return test::prepared(std::move(s), prep);
   }();
   return packing;
 }
 
 ProbeResult probe(double rate) {
-  const Packing& p = sphere_packing();
+  const test::PreparedSpecimen& p = sphere_packing();
   Specimen s = p.specimen; // each probe starts from the same prepared state
-  ProbeSettings settings;
+  ProbeSettings settings = test::probe_settings(p);
   settings.strain_rate = rate;
-  settings.confining_pressure = p.prep.confining_pressure;
-  settings.time_step = p.time_step;
-  settings.skin = p.prep.skin;
-  settings.servo = p.prep.servo;
   return run_probe(s, settings, nullptr);
 }
 
@@ -66,7 +58,7 @@ TEST(Probe, RandomSpherePackingIsQuasiStaticAndWithinEffectiveMediumBounds) {
   EXPECT_GE(fast.curve.back().gamma - fast.curve.front().gamma, 1e-6 * 0.999);
   EXPECT_LT(fast.drift_rate, 5e-4 / 100);
 
-  const Packing& p = sphere_packing();
+  const test::PreparedSpecimen& p = sphere_packing();
   const auto m = measure_specimen(p.specimen, p.prep.skin);
   const auto emt = walton(p.specimen.material, m.mean_stress, m.solid_fraction, m.cn_sphere.raw);
   EXPECT_GT(g_slow, emt.smooth) << "CN " << m.cn_sphere.raw << ", phi " << m.solid_fraction;

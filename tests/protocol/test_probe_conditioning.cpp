@@ -13,19 +13,12 @@
 namespace g0lab {
 namespace {
 
-struct Prepared {
-  Specimen specimen;
-  PreparationSettings prep;
-  double time_step;
-};
-
-const Prepared& loose_specimen() {
-  static const Prepared prepared = [] {
-    Prepared p{test::generated_specimen(250, 1.5, 5), {}, 0.0};
-    p.prep.friction = 0.5;
-    p.prep.confining_pressure = 500e3;
-    p.time_step = prepare_specimen(p.specimen, p.prep, nullptr).time_step;
-    return p;
+const test::PreparedSpecimen& loose_specimen() {
+  static const test::PreparedSpecimen prepared = [] {
+    PreparationSettings prep;
+    prep.friction = 0.5;
+    prep.confining_pressure = 500e3;
+    return test::prepared(test::generated_specimen(250, 1.5, 5), prep);
   }();
   return prepared;
 }
@@ -36,13 +29,9 @@ struct Conditioned {
 };
 
 Conditioned probe_with(const ProbeConditioning& conditioning) {
-  const Prepared& p = loose_specimen();
+  const test::PreparedSpecimen& p = loose_specimen();
   Specimen s = p.specimen;
-  ProbeSettings settings;
-  settings.confining_pressure = p.prep.confining_pressure;
-  settings.time_step = p.time_step;
-  settings.skin = p.prep.skin;
-  settings.servo = p.prep.servo;
+  ProbeSettings settings = test::probe_settings(p);
   settings.gamma_levels = {1e-7}; // only the state it starts from is looked at
   settings.conditioning = conditioning;
   Conditioned c;

@@ -2,6 +2,8 @@
 #pragma once
 
 #include "g0lab/protocol/generation.hpp"
+#include "g0lab/protocol/preparation.hpp"
+#include "g0lab/protocol/probe.hpp"
 
 namespace g0lab::test {
 
@@ -29,6 +31,29 @@ inline Specimen pressed_specimen(int particles, double aspect_ratio, std::uint64
   s.material.friction = 0.5;
   s.gravity = Vec3(0.0, 0.0, -9.81);
   return s;
+}
+
+// A specimen taken through the protocol's preparation, with what a probe of it must reuse.
+struct PreparedSpecimen {
+  Specimen specimen;
+  PreparationSettings prep;
+  double time_step = 0.0;
+};
+
+inline PreparedSpecimen prepared(Specimen specimen, const PreparationSettings& prep) {
+  PreparedSpecimen p{std::move(specimen), prep, 0.0};
+  p.time_step = prepare_specimen(p.specimen, p.prep, nullptr).time_step;
+  return p;
+}
+
+// Probe settings at the preparation's pressure, time step, skin and servo.
+inline ProbeSettings probe_settings(const PreparedSpecimen& p) {
+  ProbeSettings settings;
+  settings.confining_pressure = p.prep.confining_pressure;
+  settings.time_step = p.time_step;
+  settings.skin = p.prep.skin;
+  settings.servo = p.prep.servo;
+  return settings;
 }
 
 } // namespace g0lab::test
