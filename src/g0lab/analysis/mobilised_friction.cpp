@@ -43,10 +43,8 @@ MobilisedFriction mobilised_friction(const std::vector<ContactRecord>& contacts,
 }
 
 MobilisedFriction measure_mobilised_friction(const Specimen& specimen, double skin) {
-  NeighborList list(skin);
-  list.seed_history(specimen.pair_history, specimen.wall_history);
-  list.build(specimen);
-  return mobilised_friction(touching_contacts(specimen, list), specimen.material.friction);
+  return mobilised_friction(touching_contacts(specimen, stored_contacts(specimen, skin)),
+                            specimen.material.friction);
 }
 
 } // namespace g0lab

@@ -115,11 +115,15 @@ StateMeasures measure_state(const Specimen& specimen, const NeighborList& list) 
 
 namespace g0lab {
 
-StateMeasures measure_specimen(const Specimen& specimen, double skin) {
+NeighborList stored_contacts(const Specimen& specimen, double skin) {
   NeighborList list(skin);
   list.seed_history(specimen.pair_history, specimen.wall_history);
   list.build(specimen);
-  return measure_state(specimen, list);
+  return list;
+}
+
+StateMeasures measure_specimen(const Specimen& specimen, double skin) {
+  return measure_state(specimen, stored_contacts(specimen, skin));
 }
 
 } // namespace g0lab

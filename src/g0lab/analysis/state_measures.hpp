@@ -52,6 +52,8 @@ double deviatoric_intensity(const Mat3& fabric);
 } // namespace g0lab
 
 namespace g0lab {
-// Measures a specimen as stored (its saved contact history), building its own contact list.
+// The contact list of a specimen as stored, with its saved contact history.
+NeighborList stored_contacts(const Specimen& specimen, double skin);
+// Measures a specimen as stored, building its own contact list.
 StateMeasures measure_specimen(const Specimen& specimen, double skin);
 } // namespace g0lab

@@ -19,7 +19,9 @@ namespace g0lab::study {
 namespace {
 
 nlohmann::json microstructure(const Specimen& s, double skin) {
-  nlohmann::json j = io::to_json(measure_specimen(s, skin));
+  // One contact list for both measures.
+  const NeighborList list = stored_contacts(s, skin);
+  nlohmann::json j = io::to_json(measure_state(s, list));
   const auto h = orientation_histogram(s);
   std::vector<double> edges90, edges180;
   for (std::size_t k = 0; k <= h.angle_to_x.size(); ++k)
@@ -31,7 +33,8 @@ nlohmann::json microstructure(const Specimen& s, double skin) {
                                 {"xz_projection_edges_deg", edges180},
                                 {"xz_projection", h.xz_projection}};
   if (s.material.friction > 0.0)
-    j["mobilised_friction"] = io::to_json(measure_mobilised_friction(s, skin));
+    j["mobilised_friction"] =
+        io::to_json(mobilised_friction(touching_contacts(s, list), s.material.friction));
   return j;
 }
 
