@@ -1,5 +1,6 @@
 // `g0lab prepare SPECIMEN -o DIR`: one specimen generated and compressed (protocol steps 1-4).
 #include "command.hpp"
+#include "terminal_reporter.hpp"
 
 #include "g0lab/io/toml_reader.hpp"
 #include "g0lab/study/specimen_job.hpp"
@@ -22,8 +23,9 @@ Command prepare_command(CLI::App& app, int& threads) {
   add_threads_option(*sub, threads);
   return {sub, [o] {
             const auto input = io::read_specimen_file(o->file);
-            const auto summary =
-                study::prepare_to_directory(input, o->dir, "prepare", {}, o->checkpoint_interval);
+            TerminalReporter reporter(true);
+            const auto summary = study::prepare_to_directory(input, o->dir, "prepare", reporter, {},
+                                                             o->checkpoint_interval);
             fmt::print("prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, "
                        "CN-sphere {:.3f}, {} steps in {:.1f} s -> {}\n",
                        summary["clumps"].get<int>(), summary["e0"].get<double>(),

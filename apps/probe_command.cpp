@@ -1,5 +1,6 @@
 // `g0lab probe DIR`: the drained triaxial small-strain probe of a prepared specimen.
 #include "command.hpp"
+#include "terminal_reporter.hpp"
 
 #include "g0lab/core/axes.hpp"
 #include "g0lab/study/measure_jobs.hpp"
@@ -44,7 +45,8 @@ Command probe_command(CLI::App& app, int& threads) {
   add_threads_option(*sub, threads);
   return {sub, [o] {
             o->probe.axis = axis_index(o->axis);
-            const auto j = study::probe_directory(o->dir, o->probe);
+            TerminalReporter reporter(true);
+            const auto j = study::probe_directory(o->dir, o->probe, reporter);
             fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "
                        "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
                        o->axis, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),

@@ -1,5 +1,6 @@
 // `g0lab study STUDY -o DIR`: a whole study, or one chain of it, or only its collection.
 #include "command.hpp"
+#include "terminal_reporter.hpp"
 
 #include "g0lab/core/error.hpp"
 #include "g0lab/study/study_runner.hpp"
@@ -32,7 +33,10 @@ Command study_command(CLI::App& app, int& threads) {
   return {sub, [o] {
             if (o->run.chain && o->run.collect_only)
               throw InputError("--collect", "runs nothing; it cannot be given with --chain");
-            return study::run_study(o->file, o->dir, o->run) == 0 ? 0 : exit_run_failed;
+            TerminalReporter reporter(false);
+            const study::StudyOutcome outcome = study::run_study(o->file, o->dir, o->run, reporter);
+            TerminalReporter::print_outcome(outcome);
+            return outcome.failed == 0 ? 0 : exit_run_failed;
           }};
 }
 

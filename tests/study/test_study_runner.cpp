@@ -21,6 +21,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Everything a study reports, as it comes (a study of one worker: no locking needed).
+struct RecordingReporter final : StudyReporter {
+  std::map<std::string, int> rows, ended; // per task
+  std::vector<std::string> warnings;
+  std::vector<StudyStart> started;
+  std::vector<SpecimenFinished> finished;
+  void stage_row(const std::string& task, const HistoryRow&) override { ++rows[task]; }
+  void task_done(const std::string& task) override { ++ended[task]; }
+  void warning(const std::string& text) override { warnings.push_back(text); }
+  void study_started(const StudyStart& s) override { started.push_back(s); }
+  void specimen_finished(const SpecimenFinished& f) override { finished.push_back(f); }
+};
+
+// The failed (or, collecting, unfinished) specimens of a study run that tells nobody.
+int failures_of_study(const std::string& file, const fs::path& out,
+                      const StudyRunOptions& options = {}) {
+  SilentStudyReporter quiet;
+  return run_study(file, out, options, quiet).failed;
+}
+
 // Two sphere specimens of 120 clumps, a pressure chain 100 -> 200 kPa, probe and linear response.
 const char* two_specimen_study = R"(
 [study]
@@ -90,7 +110,34 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
   EXPECT_EQ(plan.specimens[1].continues, plan.specimens[0].id);
   EXPECT_DOUBLE_EQ(plan.specimens[0].input.preparation.confining_pressure, 100e3);
 
-  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  RecordingReporter reporter;
+  const StudyOutcome outcome = run_study((dir / "study.toml").string(), out, {}, reporter);
+  EXPECT_EQ(outcome.failed, 0);
+  EXPECT_EQ(outcome.specimens, 2);
+  EXPECT_EQ(outcome.report, out / "report.html");
+  EXPECT_TRUE(outcome.results_written);
+  // What the command line shows: the study's start, each specimen once in its chain's order with
+  // the count, and the stages of each preparation and probe, each ended.
+  ASSERT_EQ(reporter.started.size(), 1u);
+  EXPECT_EQ(reporter.started[0].name, "two");
+  EXPECT_EQ(reporter.started[0].specimens, 2);
+  EXPECT_EQ(reporter.started[0].chains, 1);
+  EXPECT_FALSE(reporter.started[0].chain);
+  ASSERT_EQ(reporter.finished.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(reporter.finished[k].id, plan.specimens[k].id);
+    EXPECT_EQ(reporter.finished[k].done, k + 1);
+    EXPECT_EQ(reporter.finished[k].total, 2);
+    EXPECT_EQ(reporter.finished[k].error, "");
+  }
+  EXPECT_EQ(reporter.finished[1].eta_s, 0.0);
+  for (const std::string& task :
+       {plan.specimens[0].id, plan.specimens[1].id, std::string("probe z")}) {
+    EXPECT_GT(reporter.rows[task], 0) << task;
+    EXPECT_EQ(reporter.ended[task], task == "probe z" ? 2 : 1) << task;
+  }
+  EXPECT_TRUE(reporter.warnings.empty()) << reporter.warnings.front();
+
   const auto results = io::read_json(out / "results.json");
   ASSERT_EQ(results["rows"].size(), 6u); // 2 specimens x (probe, linear, its elastic answer)
   for (const auto& row : results["rows"]) {
@@ -131,7 +178,7 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
   ASSERT_TRUE(fs::exists(first));
   ASSERT_FALSE(fs::exists(out2 / "results.json")) << "the run finished before it was killed";
   const auto before = finished_files(out2);
-  ASSERT_EQ(run_study((dir / "study.toml").string(), out2), 0);
+  ASSERT_EQ(failures_of_study((dir / "study.toml").string(), out2), 0);
   const auto after = finished_files(out2);
   for (const auto& [file, time] : before) {
     if (file.find(plan.specimens[0].id) != std::string::npos &&
@@ -151,20 +198,20 @@ TEST(StudyRunner, AProbeIsRedoneOnlyWhenItsOptionsChange) {
   const std::string series = "[[series]]\nname = \"one\"\nsweep = \"base\"\n";
   const fs::path dir = write_study("probe_options", study + "[probe]\ngamma = [1e-6]\n" + series);
   const fs::path out = dir / "out";
-  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  ASSERT_EQ(failures_of_study((dir / "study.toml").string(), out), 0);
   const fs::path probe =
       out / "specimens" / read_study((dir / "study.toml").string()).specimens[0].id / "probe.json";
   const auto first = fs::last_write_time(probe);
-  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  ASSERT_EQ(failures_of_study((dir / "study.toml").string(), out), 0);
   EXPECT_EQ(fs::last_write_time(probe), first) << "the same probe was redone";
   std::ofstream(dir / "study.toml") << study + "[probe]\ngamma = [1e-7, 1e-6]\n" + series;
-  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  ASSERT_EQ(failures_of_study((dir / "study.toml").string(), out), 0);
   EXPECT_EQ(io::read_json(probe)["levels"].size(), 2u);
   const auto second = fs::last_write_time(probe);
   std::ofstream(dir / "study.toml")
       << study + "[probe]\ngamma = [1e-7, 1e-6]\nunload_reload = 0.01\nconditioning_steps = 500\n" +
              series;
-  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  ASSERT_EQ(failures_of_study((dir / "study.toml").string(), out), 0);
   EXPECT_NE(fs::last_write_time(probe), second);
   EXPECT_EQ(io::read_json(probe)["conditioning"]["unload_fraction"], 0.01);
   // The rows describe the state the probe started from beside the prepared one.
@@ -199,9 +246,9 @@ values = [2]
 )"));
   const fs::path out = dir / "out";
   const std::string study = (dir / "study.toml").string();
-  ASSERT_EQ(run_study(study, out, series_only({"one"})), 0);
+  ASSERT_EQ(failures_of_study(study, out, series_only({"one"})), 0);
   EXPECT_EQ(io::read_json(out / "results.json")["rows"].size(), 2u); // linear and elastic
-  ASSERT_EQ(run_study(study, out, series_only({"two"})), 0);
+  ASSERT_EQ(failures_of_study(study, out, series_only({"two"})), 0);
   const auto rows = io::read_json(out / "results.json")["rows"];
   ASSERT_EQ(rows.size(), 4u);
   std::set<std::string> series;
@@ -306,7 +353,7 @@ values = [100, 200]
 )",
                                                              "seeds = [1, 2]\n"));
   const fs::path out = dir / "out";
-  ASSERT_EQ(run_study((dir / "study.toml").string(), out), 0);
+  ASSERT_EQ(failures_of_study((dir / "study.toml").string(), out), 0);
   const auto results = io::read_json(out / "results.json");
   ASSERT_EQ(results["rows"].size(), 8u); // 2 seeds x 2 pressures x (linear, elastic)
   std::map<double, std::set<int>> seeds_at;
@@ -359,14 +406,14 @@ values = [0.5]
 )"));
   const std::string study = (dir / "study.toml").string();
   const fs::path out = dir / "out";
-  EXPECT_EQ(test::message_of<InputError>([&] { run_study(study, out, chain_only(2)); }),
+  EXPECT_EQ(test::message_of<InputError>([&] { failures_of_study(study, out, chain_only(2)); }),
             "--chain: study 'study' has chains 0 to 1; got 2");
   EXPECT_NE(test::message_of<RunError>([&] { study_status(out); }).find("plan.json does not exist"),
             std::string::npos);
-  ASSERT_EQ(run_study(study, out, chain_only(0)), 0);
+  ASSERT_EQ(failures_of_study(study, out, chain_only(0)), 0);
   EXPECT_FALSE(fs::exists(out / "results.json")); // a task collects nothing
   // The collection of a half-run study: one specimen finished, one not started.
-  EXPECT_EQ(run_study(study, out, collect_only()), 1);
+  EXPECT_EQ(failures_of_study(study, out, collect_only()), 1);
   StudyStatus st = study_status(out);
   EXPECT_EQ(st.count(SpecimenState::finished), 1);
   EXPECT_EQ(st.count(SpecimenState::not_started), 1);
@@ -375,7 +422,7 @@ values = [0.5]
   const fs::path finished = out / "specimens" / st.specimens[0].id;
   io::write_json({{"error", "an earlier failure"}}, finished / failed_file);
   EXPECT_EQ(study_status(out).specimens[0].state, SpecimenState::failed);
-  ASSERT_EQ(run_study(study, out, chain_only(0)), 0);
+  ASSERT_EQ(failures_of_study(study, out, chain_only(0)), 0);
   EXPECT_FALSE(fs::exists(finished / failed_file));
   EXPECT_EQ(study_status(out).specimens[0].state, SpecimenState::finished);
 }
@@ -389,7 +436,7 @@ sweep = "base"
                                                           "", "max_steps = 50\n"));
   const std::string study = (dir / "study.toml").string();
   const fs::path out = dir / "out";
-  ASSERT_EQ(run_study(study, out), 1);
+  ASSERT_EQ(failures_of_study(study, out), 1);
   const StudyStatus st = study_status(out);
   ASSERT_EQ(st.specimens.size(), 1u);
   EXPECT_EQ(st.specimens[0].state, SpecimenState::failed);

@@ -3,10 +3,7 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/atomic_file.hpp"
 
-#include <atomic>
-#include <cstdio>
 #include <fstream>
-#include <unistd.h>
 
 #include <fmt/format.h>
 #include <zlib.h>
@@ -170,33 +167,6 @@ nlohmann::json read_checked_json(const std::filesystem::path& path) {
     throw FileError(
         fmt::format("{}: corrupted (its CRC-32 checksum does not match)", path.string()));
   return j;
-}
-
-namespace {
-std::atomic<bool> progress_silenced{false};
-} // namespace
-
-void ProgressDisplay::silence() {
-  progress_silenced = true;
-}
-
-ProgressDisplay::ProgressDisplay(std::string label)
-    : label_(std::move(label)), enabled_(!progress_silenced && ::isatty(::fileno(stderr)) != 0) {}
-
-void ProgressDisplay::operator()(const HistoryRow& row) const {
-  if (!enabled_)
-    return;
-  const double p = (row.wall_stress[0] + row.wall_stress[1] + row.wall_stress[2]) / 3e3;
-  std::fprintf(stderr,
-               "\r\033[K%s %-16s step %9lld  p %9.2f kPa  e %.4f  ratio %.2e  %6.0f steps/s",
-               label_.c_str(), row.stage.c_str(), static_cast<long long>(row.step), p,
-               row.void_ratio, row.unbalanced_ratio, row.steps_per_second);
-  std::fflush(stderr);
-}
-
-void ProgressDisplay::done() const {
-  if (enabled_)
-    std::fprintf(stderr, "\n");
 }
 
 std::string csv_field(const std::string& text) {

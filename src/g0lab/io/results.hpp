@@ -32,20 +32,6 @@ nlohmann::json read_json(const std::filesystem::path& path);
 void write_checked_json(nlohmann::json j, const std::filesystem::path& path);
 nlohmann::json read_checked_json(const std::filesystem::path& path);
 
-// Terminal progress line (stage, pressure, ratio, steps/s), silent when stderr is not a terminal.
-class ProgressDisplay {
-public:
-  explicit ProgressDisplay(std::string label);
-  void operator()(const HistoryRow& row) const;
-  void done() const;
-  // Off for the whole process (the study runner prints its own progress).
-  static void silence();
-
-private:
-  std::string label_;
-  bool enabled_;
-};
-
 // A string as one CSV field (RFC 4180): quoted, with each quote doubled, so that commas,
 // quotes and line breaks in a series name keep the row's columns.
 std::string csv_field(const std::string& text);

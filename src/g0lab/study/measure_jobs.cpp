@@ -81,7 +81,8 @@ nlohmann::json analyse_directory(const std::filesystem::path& dir) {
   return j;
 }
 
-nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& o) {
+nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& o,
+                               Reporter& reporter) {
   if (o.axis < 0 || o.axis > 2)
     throw InputError("--axis", "must be x, y or z");
   if (!(o.strain_rate > 0.0))
@@ -90,8 +91,8 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
     if (!(g > 0.0 && g < 1e-2))
       throw InputError("--gamma", "levels must be in (0, 1e-2)");
   const ProbeSettings settings = probe_settings(dir, o);
-  const io::ProgressDisplay progress(fmt::format("probe {}", axis_name(o.axis)));
-  const auto sink = [&](const HistoryRow& row) { progress(row); };
+  const std::string task = fmt::format("probe {}", axis_name(o.axis));
+  const auto sink = [&](const HistoryRow& row) { reporter.stage_row(task, row); };
 
   Specimen s = io::load_specimen(dir / "specimen");
   check_conditioning(settings.conditioning, s.material.friction);
@@ -107,7 +108,7 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
     if (j["microstructure_start"].contains("mobilised_friction"))
       j["mobilised_friction_start"] = j["microstructure_start"]["mobilised_friction"];
   });
-  progress.done();
+  reporter.task_done(task);
   if (settings.conditioning.any()) {
     const ProbeConditioning& c = settings.conditioning;
     const ConditioningResult& done = r.conditioning;
@@ -148,11 +149,11 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
   j["linearity_deviation"] = deviation;
   j["small_strain"] = deviation <= o.linearity_tolerance;
   if (deviation > o.linearity_tolerance)
-    std::fprintf(stderr,
-                 "g0lab: warning: the secant G0 differs from the least-squares G0 by %.1f %% (> "
-                 "%.0f %%) with %.0f %% of the contacts sliding: this is not a small-strain "
-                 "response; check the specimen's stability or probe to a smaller --gamma\n",
-                 100 * deviation, 100 * o.linearity_tolerance, 100 * r.max_sliding_fraction);
+    reporter.warning(fmt::format(
+        "the secant G0 differs from the least-squares G0 by {:.1f} % (> {:.0f} %) with {:.0f} % "
+        "of the contacts sliding: this is not a small-strain response; check the specimen's "
+        "stability or probe to a smaller --gamma",
+        100 * deviation, 100 * o.linearity_tolerance, 100 * r.max_sliding_fraction));
   for (const auto& l : r.levels) {
     nlohmann::json level = io::to_json(l);
     level["gamma"] = l.gamma;
@@ -163,7 +164,7 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
     half.strain_rate *= 0.5;
     Specimen again = io::load_specimen(dir / "specimen");
     const ProbeResult slow = run_probe(again, half, sink);
-    progress.done();
+    reporter.task_done(task);
     const double g_half = slow.levels.back().g0;
     const double change = std::abs(g_half - last.g0) / last.g0;
     j["rate_check"] = {{"G0_half_rate_MPa", g_half / 1e6},
@@ -171,10 +172,9 @@ nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOpti
                        {"relative_change", change},
                        {"quasi_static", change <= o.rate_tolerance}};
     if (change > o.rate_tolerance)
-      std::fprintf(stderr,
-                   "g0lab: warning: halving the probe rate changed G0 by %.2f %% (> %.1f %%): the "
-                   "probe is not quasi-static; lower --strain-rate\n",
-                   100 * change, 100 * o.rate_tolerance);
+      reporter.warning(fmt::format("halving the probe rate changed G0 by {:.2f} % (> {:.1f} %): "
+                                   "the probe is not quasi-static; lower --strain-rate",
+                                   100 * change, 100 * o.rate_tolerance));
   }
   const std::string suffix = o.axis == 2 ? "" : fmt::format("_{}", axis_name(o.axis));
   write_probe_csv(r, dir / ("probe" + suffix + ".csv"));

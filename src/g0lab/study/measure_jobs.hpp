@@ -3,6 +3,7 @@
 // and write their JSON atomically beside them.
 #pragma once
 
+#include "g0lab/core/reporter.hpp"
 #include "g0lab/protocol/probe.hpp"
 
 #include <filesystem>
@@ -30,6 +31,9 @@ struct ProbeOptions {
 nlohmann::json analyse_directory(const std::filesystem::path& dir);
 
 // Probe -> DIR/probe.json (probe_<axis>.json for x and y) and DIR/probe.csv (probe_<axis>.csv).
-nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& options);
+// Its stages report to `reporter` as task "probe <axis>", with a warning for a response that is
+// not small-strain or (check_rate) not quasi-static.
+nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& options,
+                               Reporter& reporter);
 
 } // namespace g0lab::study

@@ -7,7 +7,6 @@
 #include "g0lab/io/specimen_file.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <limits>
 #include <optional>
 
@@ -133,7 +132,8 @@ void save_checkpoint(const fs::path& dir, const nlohmann::json& key, const Check
 // A checkpoint that cannot be read or fails its checksum (a bit flipped on disk, a file removed
 // by hand, another version's) is set aside as DIR/checkpoint.corrupt, for a look, with a warning,
 // and the preparation starts again: it costs time, never a wrong answer.
-std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::json& key) try {
+std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::json& key,
+                                          Reporter& reporter) try {
   const fs::path file = checkpoint_folder(dir) / "progress.json";
   if (!fs::exists(file))
     return std::nullopt;
@@ -160,10 +160,9 @@ std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::j
   std::error_code ignored;
   fs::remove_all(aside, ignored);
   fs::rename(checkpoint_folder(dir), aside, ignored);
-  std::fprintf(stderr,
-               "g0lab: warning: the checkpoint in %s cannot be used (%s); it is set aside as %s "
-               "and the preparation starts from the beginning\n",
-               checkpoint_folder(dir).string().c_str(), e.what(), aside.string().c_str());
+  reporter.warning(fmt::format("the checkpoint in {} cannot be used ({}); it is set aside as {} "
+                               "and the preparation starts from the beginning",
+                               checkpoint_folder(dir).string(), e.what(), aside.string()));
   return std::nullopt;
 }
 
@@ -186,8 +185,8 @@ void remove_results(const fs::path& dir) {
 } // namespace
 
 nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::path& dir,
-                                    const std::string& label, const fs::path& continue_from,
-                                    double checkpoint_interval_s) {
+                                    const std::string& label, Reporter& reporter,
+                                    const fs::path& continue_from, double checkpoint_interval_s) {
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -196,16 +195,15 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::pat
   const nlohmann::json key = checkpoint_key(input, continue_from);
   Checkpoint c;
   bool resumed = false;
-  if (auto saved = load_checkpoint(dir, key)) {
+  if (auto saved = load_checkpoint(dir, key, reporter)) {
     c = std::move(*saved);
     resumed = true;
   }
   const double elapsed_before = c.elapsed_s;
   remove_results(dir); // of whatever specimen was here before: none may outlive it
-  const io::ProgressDisplay progress(label);
   const auto sink = [&](const HistoryRow& row) {
     c.rows.push_back(row);
-    progress(row);
+    reporter.stage_row(label, row);
   };
   Specimen& s = c.specimen;
   PreparationCheckpoints checkpoints;
@@ -229,7 +227,7 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::pat
   const PreparationResult result =
       continue_from.empty() ? prepare_specimen(s, input.preparation, sink, checkpoints, resume)
                             : recompress_specimen(s, input.preparation, sink, checkpoints, resume);
-  progress.done();
+  reporter.task_done(label);
   nlohmann::json summary = specimen_summary(s, input);
   summary["steps"] = result.steps;
   summary["time_step_s"] = result.time_step;

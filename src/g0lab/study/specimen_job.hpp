@@ -3,6 +3,7 @@
 // by the study runner.
 #pragma once
 
+#include "g0lab/core/reporter.hpp"
 #include "g0lab/io/prepare_input.hpp"
 
 #include <filesystem>
@@ -18,8 +19,9 @@ inline constexpr double default_checkpoint_interval_s = 300.0;
 // checkpoint in DIR/checkpoint every checkpoint_interval_s of wall time; a killed run called
 // again with the same input and starting folder resumes from it (bit for bit with the same
 // thread count) and loses at most that interval. The checkpoint is deleted once DIR is finished.
+// The stages report to `reporter` as task `label`.
 nlohmann::json prepare_to_directory(const io::PrepareInput& input, const std::filesystem::path& dir,
-                                    const std::string& label,
+                                    const std::string& label, Reporter& reporter,
                                     const std::filesystem::path& continue_from = {},
                                     double checkpoint_interval_s = default_checkpoint_interval_s);
 

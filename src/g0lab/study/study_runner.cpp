@@ -70,11 +70,11 @@ bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& 
 
 // Prepares (or recompresses) and measures one specimen; skips whatever is already finished.
 void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path& root,
-                  double checkpoint_interval_s) {
+                  double checkpoint_interval_s, Reporter& reporter) {
   const fs::path dir = root / "specimens" / sp.id;
   if (!fs::exists(dir / "specimen")) {
     const fs::path from = sp.continues.empty() ? fs::path{} : root / "specimens" / sp.continues;
-    prepare_to_directory(sp.input, dir, sp.id, from, checkpoint_interval_s);
+    prepare_to_directory(sp.input, dir, sp.id, reporter, from, checkpoint_interval_s);
   }
   fs::remove_all(dir / "checkpoint"); // left by a kill between the specimen file and its removal
   if (!fs::exists(dir / "analysis.json"))
@@ -87,12 +87,14 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   // the two cannot leave a solve of the old state looking current.
   if (wants("probe") && !probe_is_current(dir / "probe.json", plan.probe)) {
     fs::remove(dir / "stiffness.json");
-    probe_directory(dir, plan.probe);
+    probe_directory(dir, plan.probe, reporter);
   }
   if (wants("linear") && !stiffness_is_current(dir / "stiffness.json", plan.stiffness)) {
     linear::StiffnessOptions o = plan.stiffness;
     o.skin = sp.input.preparation.skin;
-    linear::stiffness_of_directory(dir, o);
+    for (const std::string& warning :
+         linear::stiffness_warnings(linear::stiffness_of_directory(dir, o)))
+      reporter.warning(fmt::format("{}: {}", dir.string(), warning));
   }
 }
 
@@ -323,10 +325,10 @@ std::vector<int> longest_first(const StudyPlan& plan) {
 // failure in its folder (failed.json) so that a later collection, and `g0lab status`, see it.
 // Returns the number of specimens that failed.
 int run_chains(const StudyPlan& plan, const std::vector<int>& chains, const fs::path& out,
-               int workers, int threads, double checkpoint_interval_s) {
+               int workers, int threads, double checkpoint_interval_s, StudyReporter& reporter) {
   const auto start = std::chrono::steady_clock::now();
   std::atomic<int> next{0};
-  std::mutex print;
+  std::mutex count;
   int done = 0, failed = 0;
   int total = 0;
   for (int c : chains)
@@ -345,7 +347,7 @@ int run_chains(const StudyPlan& plan, const std::vector<int>& chains, const fs::
           error = "not run: an earlier specimen of its pressure chain could not be prepared";
         } else {
           try {
-            run_specimen(plan, sp, out, checkpoint_interval_s);
+            run_specimen(plan, sp, out, checkpoint_interval_s, reporter);
           } catch (const std::exception& e) {
             error = e.what();
             // The next pressure recompresses this specimen: a failed measurement of it (a probe
@@ -359,15 +361,13 @@ int run_chains(const StudyPlan& plan, const std::vector<int>& chains, const fs::
         }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::lock_guard lock(print);
+        std::lock_guard lock(count);
         ++done;
         failed += !error.empty();
         const double elapsed =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const double eta = elapsed / done * (total - done);
-        fmt::print("[{}/{}] {} {} in {:.1f} s (elapsed {:.0f} s, ETA {:.0f} s)\n", done, total,
-                   sp.id, error.empty() ? "done" : "FAILED: " + error, seconds, elapsed, eta);
-        std::fflush(stdout);
+        reporter.specimen_finished(
+            {done, total, sp.id, error, seconds, elapsed, elapsed / done * (total - done)});
       }
     }
   };
@@ -414,7 +414,8 @@ int collect_results(const StudyPlan& plan, const StudyPlan& full, const fs::path
 
 } // namespace
 
-int run_study(const std::string& study_file, const fs::path& out, const StudyRunOptions& options) {
+StudyOutcome run_study(const std::string& study_file, const fs::path& out,
+                       const StudyRunOptions& options, StudyReporter& reporter) {
   const auto start = std::chrono::steady_clock::now();
   StudyPlan plan = read_study(study_file);
   const StudyPlan full = plan;
@@ -426,18 +427,28 @@ int run_study(const std::string& study_file, const fs::path& out, const StudyRun
                                             plan.chains.size() - 1, *options.chain));
   io::prepare_output_folder(out);
   fs::create_directories(out / "specimens");
-  io::ProgressDisplay::silence();
+  StudyOutcome outcome;
+  outcome.name = plan.name;
+  outcome.collected_only = options.collect_only;
+  const auto seconds_since_start = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const int chains = static_cast<int>(plan.chains.size());
 
   if (options.chain) {
     // One cluster task: its chain's folders only, so that tasks never write the same file.
     const int threads = thread_count();
     set_blas_thread_count(threads);
-    fmt::print("study '{}': chain {} of {} ({} specimens), {} thread(s) -> {}\n", plan.name,
-               *options.chain, plan.chains.size(), plan.chains[*options.chain].specimens.size(),
-               threads, out.string());
-    std::fflush(stdout);
-    return run_chains(plan, {*options.chain}, out, 1, threads, options.checkpoint_interval_s);
+    outcome.specimens = static_cast<int>(plan.chains[*options.chain].specimens.size());
+    reporter.study_started({plan.name, outcome.specimens, chains, options.chain, 1, threads, out});
+    outcome.failed = run_chains(plan, {*options.chain}, out, 1, threads,
+                                options.checkpoint_interval_s, reporter);
+    outcome.results_written = false;
+    outcome.wall_time_s = seconds_since_start();
+    return outcome;
   }
+  outcome.specimens = static_cast<int>(plan.specimens.size());
+  outcome.report = out / "report.html";
   io::write_json(plan.resolved, out / "study.json");
   write_plan(plan, out / "plan.json");
   // Several specimens at once, one thread each, beat two threads inside one specimen (the
@@ -450,23 +461,16 @@ int run_study(const std::string& study_file, const fs::path& out, const StudyRun
   int failed = 0;
   if (!options.collect_only) {
     set_blas_thread_count(threads_per_worker); // process-wide: once, before the workers start
-    fmt::print("study '{}': {} specimens in {} chains, {} worker(s) x {} thread(s) -> {}\n",
-               plan.name, plan.specimens.size(), plan.chains.size(), workers, threads_per_worker,
-               out.string());
-    std::fflush(stdout);
+    reporter.study_started(
+        {plan.name, outcome.specimens, chains, std::nullopt, workers, threads_per_worker, out});
     failed = run_chains(plan, longest_first(plan), out, workers, threads_per_worker,
-                        options.checkpoint_interval_s);
+                        options.checkpoint_interval_s, reporter);
   }
-  const double wall_time =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const int unfinished =
-      collect_results(plan, full, out, options.collect_only ? 0.0 : wall_time, cores, workers);
-  const int reported = options.collect_only ? unfinished : failed;
-  fmt::print("study '{}' {} in {:.0f} s: {} specimens, {} {}; report: {}\n", plan.name,
-             options.collect_only ? "collected" : "finished", wall_time, plan.specimens.size(),
-             reported, options.collect_only ? "failed or not finished" : "failed",
-             (out / "report.html").string());
-  return reported;
+  outcome.wall_time_s = seconds_since_start();
+  const int unfinished = collect_results(
+      plan, full, out, options.collect_only ? 0.0 : outcome.wall_time_s, cores, workers);
+  outcome.failed = options.collect_only ? unfinished : failed;
+  return outcome;
 }
 
 } // namespace g0lab::study
