@@ -17,19 +17,18 @@ Command analyse_command(CLI::App& app, int& threads) {
       ->check(CLI::ExistingDirectory);
   add_threads_option(*sub, threads);
   return {sub, [dir] {
-            const auto j = study::analyse_directory(*dir);
+            const Microstructure m = study::analyse_directory(*dir).prepared;
+            const StateMeasures& s = m.state;
             fmt::print("CN-particle {:.3f} (mech {:.3f}), CN-sphere {:.3f} (mech {:.3f}), "
                        "orientation anisotropy {:.3f}, Love-Weber p {:.2f} kPa vs walls {:.2f} "
                        "kPa\n",
-                       j["cn_particle"].get<double>(), j["cn_particle_mech"].get<double>(),
-                       j["cn_sphere"].get<double>(), j["cn_sphere_mech"].get<double>(),
-                       j["orientation_anisotropy"].get<double>(),
-                       j["love_weber_p_kPa"].get<double>(), j["p_mean_kPa"].get<double>());
-            if (j.contains("mobilised_friction"))
+                       s.cn_particle.raw, s.cn_particle.mechanical, s.cn_sphere.raw,
+                       s.cn_sphere.mechanical, deviatoric_intensity(s.orientation_fabric),
+                       s.love_weber.trace() / 3e3, s.mean_stress / 1e3);
+            if (m.friction)
               fmt::print("{:.1f} % of the clump-clump contacts within 1 % of the Coulomb limit, "
                          "mean |Ft|/(mu Fn) {:.3f}\n",
-                         100 * j["mobilised_friction"]["near_limit_1pct"].get<double>(),
-                         j["mobilised_friction"]["mean"].get<double>());
+                         100 * m.friction->fraction_near_limit[1], m.friction->mean);
             return 0;
           }};
 }

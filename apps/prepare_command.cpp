@@ -24,15 +24,14 @@ Command prepare_command(CLI::App& app, int& threads) {
   return {sub, [o] {
             const auto input = io::read_specimen_file(o->file);
             TerminalReporter reporter(true);
-            const auto summary = study::prepare_to_directory(input, o->dir, "prepare", reporter, {},
-                                                             o->checkpoint_interval);
+            const study::PreparationReport r = study::prepare_to_directory(
+                input, o->dir, "prepare", reporter, {}, o->checkpoint_interval);
             fmt::print("prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, "
                        "CN-sphere {:.3f}, {} steps in {:.1f} s -> {}\n",
-                       summary["clumps"].get<int>(), summary["e0"].get<double>(),
-                       summary["p_mean_kPa"].get<double>(), summary["cn_particle"].get<double>(),
-                       summary["cn_sphere"].get<double>(), summary["steps"].get<long>(),
-                       summary["wall_time_s"].get<double>(), o->dir);
-            if (summary.contains("resumed_from_checkpoint"))
+                       r.clumps, r.state.void_ratio, r.state.mean_stress / 1e3,
+                       r.state.cn_particle.raw, r.state.cn_sphere.raw, r.result.steps,
+                       r.wall_time_s, o->dir);
+            if (r.resumes > 0)
               fmt::print("(resumed from its checkpoint; the wall time includes the runs before)\n");
             return 0;
           }};

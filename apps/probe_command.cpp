@@ -46,24 +46,21 @@ Command probe_command(CLI::App& app, int& threads) {
   return {sub, [o] {
             o->probe.axis = axis_index(o->axis);
             TerminalReporter reporter(true);
-            const auto j = study::probe_directory(o->dir, o->probe, reporter);
+            const study::ProbeReport p = study::probe_directory(o->dir, o->probe, reporter);
+            const ProbeResult& r = p.result;
             fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "
                        "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
-                       o->axis, j["G0_MPa"].get<double>(), j["G0_secant_MPa"].get<double>(),
-                       j["nu0"].get<double>(), j["gamma_final"].get<double>(),
-                       j["sliding_fraction"].get<double>(), j["drift_rate"].get<double>(),
-                       j["steps"].get<long>(), j["wall_time_s"].get<double>());
-            if (j.contains("mobilised_friction_start")) {
-              const auto& m = j["mobilised_friction_start"];
+                       o->axis, p.answer().g0 / 1e6, p.answer().g0_secant / 1e6, p.answer().nu0,
+                       r.curve.back().gamma - r.curve.front().gamma, r.max_sliding_fraction,
+                       r.drift_rate, r.steps, r.wall_time);
+            if (p.start && p.start->friction)
               fmt::print("at the probe's start {:.1f} % of the contacts were within 1 % of the "
                          "Coulomb limit ({:.1f} % of their kt)\n",
-                         100 * m["near_limit_1pct"].get<double>(),
-                         100 * m["near_limit_kt_1pct"].get<double>());
-            }
-            if (j.contains("rate_check"))
+                         100 * p.start->friction->fraction_near_limit[1],
+                         100 * p.start->friction->stiffness_fraction_near_limit[1]);
+            if (p.rate_check)
               fmt::print("rate check: G0 at half rate {:.2f} MPa, change {:.3f} %\n",
-                         j["rate_check"]["G0_half_rate_MPa"].get<double>(),
-                         100 * j["rate_check"]["relative_change"].get<double>());
+                         p.rate_check->half_rate.g0 / 1e6, 100 * p.rate_check->relative_change);
             return 0;
           }};
 }

@@ -2,8 +2,9 @@
 #include "command.hpp"
 
 #include "g0lab/core/axes.hpp"
-#include "g0lab/io/results.hpp"
+#include "g0lab/io/prepare_input.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
+#include "g0lab/study/measure_jobs.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -39,26 +40,21 @@ Command stiffness_command(CLI::App& app, int& threads) {
   add_threads_option(*sub, threads);
   return {sub, [o] {
             const std::filesystem::path dir = o->dir;
-            const auto input = io::read_json(dir / "input.json");
-            o->solve.skin = input.at("preparation").at("skin_mm").get<double>() * 1e-3;
+            o->solve.skin = io::read_stepping(dir / "input.json").skin;
             if (!o->axes.empty()) {
               o->solve.axes.clear();
               for (const auto& a : o->axes)
                 o->solve.axes.push_back(axis_index(a));
             }
-            const auto report = linear::stiffness_of_directory(dir, o->solve);
+            const linear::StiffnessReport report = study::stiffness_of_directory(dir, o->solve);
             std::string moduli;
-            for (int axis : o->solve.axes) {
-              const auto& j = report[axis_name(axis)];
-              moduli +=
-                  fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding; elastic {:.2f}), ",
-                              axis_name(axis), j["G0_MPa"].get<double>(), j["nu0"].get<double>(),
-                              j["sliding_contacts"].get<int>(), j["G0_elastic_MPa"].get<double>());
-            }
+            for (const linear::AxisStiffness& a : report.axes)
+              moduli += fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding; elastic {:.2f}), ",
+                                    axis_name(a.axis), a.answer().g0 / 1e6, a.answer().nu0,
+                                    a.sliding_contacts, a.elastic.g0 / 1e6);
             fmt::print("stiffness of {}: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n",
-                       report["state"].get<std::string>(), moduli, report["dofs"].get<int>(),
-                       report["rattlers_removed"].get<int>(), report["floppy_modes"].get<int>(),
-                       report["solve_time_s"].get<double>(), (dir / "stiffness.json").string());
+                       study::stiffness_state(dir), moduli, report.dofs, report.rattlers_removed,
+                       report.floppy_modes, report.solve_time_s, (dir / "stiffness.json").string());
             std::fflush(stdout); // the warnings below qualify the line
             for (const std::string& warning : linear::stiffness_warnings(report))
               fmt::print(stderr, "g0lab: warning: {}: {}\n", o->dir, warning);

@@ -3,6 +3,7 @@
 // (no contact at the Coulomb limit) and loose ones prepared with friction, where contacts reach
 // the limit during the probe and only the followed path agrees.
 #include "../support/specimens.hpp"
+#include "../support/stiffness.hpp"
 
 #include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/protocol/generation.hpp"
@@ -33,7 +34,7 @@ Comparison probe_both_ways(double preparation_friction, int seed) {
               }).levels.back();
   c.options.axes = {2};
   c.options.skin = prep.skin;
-  c.linear = linear::stiffness_report(c.held, c.options);
+  c.linear = test::stiffness_json(c.held, c.options);
   return c;
 }
 
@@ -92,7 +93,7 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
   {
     Specimen sticking = runs.front().held;
     sticking.material.friction = 100.0;
-    const auto linear = linear::stiffness_report(sticking, runs.front().options);
+    const auto linear = test::stiffness_json(sticking, runs.front().options);
     EXPECT_EQ(linear["z"]["sliding_contacts"].get<int>(), 0);
     EXPECT_EQ(linear["G0_MPa"].get<double>(), linear["G0_elastic_MPa"].get<double>());
     ProbeSettings settings;
@@ -117,7 +118,7 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
   linear::StiffnessOptions finer = c.options;
   finer.path_steps = 4 * c.options.path_steps;
   const auto& z = c.linear["z"];
-  const auto fine = linear::stiffness_report(c.held, finer)["z"];
+  const auto fine = test::stiffness_json(c.held, finer)["z"];
   EXPECT_NEAR(z["G0_secant_MPa"].get<double>() / fine["G0_secant_MPa"].get<double>(), 1.0, 0.005);
   EXPECT_NEAR(z["nu0"].get<double>(), fine["nu0"].get<double>(), 0.005);
 
@@ -126,7 +127,7 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
   // path's also through the sliding sets, which are settled to answer changes of 1e-4.
   linear::StiffnessOptions single = c.options;
   single.single_precision_nonzeros = 0;
-  const auto in_single = linear::stiffness_report(c.held, single)["z"];
+  const auto in_single = test::stiffness_json(c.held, single)["z"];
   for (const char* key : {"G0_tangent_MPa", "nu0_tangent"})
     EXPECT_NEAR(in_single[key].get<double>() / z[key].get<double>(), 1.0, 1e-6) << key;
   EXPECT_NEAR(in_single["G0_MPa"].get<double>() / z["G0_MPa"].get<double>(), 1.0, 1e-4);

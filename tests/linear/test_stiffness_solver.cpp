@@ -1,13 +1,16 @@
 #include "g0lab/linear/stiffness_solver.hpp"
 
 #include "../support/lattice.hpp"
+#include "../support/stiffness.hpp"
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/contact/contact_geometry.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/specimen_file.hpp"
+#include "g0lab/io/stiffness_file.hpp"
 #include "g0lab/neighbor/neighbor_list.hpp"
+#include "g0lab/study/measure_jobs.hpp"
 
 #include <gtest/gtest.h>
 
@@ -47,7 +50,7 @@ test::SimpleCubicGeometry lattice_geometry() {
 }
 
 TEST(StiffnessSolver, SimpleCubicLatticeGivesTheAnalyticalModuli) {
-  const nlohmann::json report = stiffness_report(lattice(), {});
+  const nlohmann::json report = test::stiffness_json(lattice(), {});
   const auto g = lattice_geometry();
   for (int a = 0; a < 3; ++a) {
     SCOPED_TRACE(names[a]);
@@ -95,7 +98,7 @@ TEST(StiffnessSolver, RattlersArePeeledIterativelyAndLeaveG0Unchanged) {
   s.add_clump(1, first + (2.0 * small - gap) * diagonal, Quat::Identity());
   s.add_clump(1, corner + 1.5 * Vec3(g.spacing[0], g.spacing[1], g.spacing[2]), Quat::Identity());
 
-  const nlohmann::json report = stiffness_report(s, {});
+  const nlohmann::json report = test::stiffness_json(s, {});
   EXPECT_EQ(report["rattlers_removed"], 3);
   EXPECT_EQ(report["floppy_modes"], lattice_gear_modes);
   EXPECT_EQ(report["dofs"], 6 * counts[0] * counts[1] * counts[2] + 6);
@@ -187,7 +190,7 @@ TEST(StiffnessSolver, ContactAtTheCoulombLimitSlidesWhenLoadedAndSticksWhenUnloa
       EXPECT_GT(slide.slip_rate, 0.0);
     }
 
-    const nlohmann::json report = stiffness_report(p.specimen, options);
+    const nlohmann::json report = test::stiffness_json(p.specimen, options);
     EXPECT_EQ(report["contacts_at_limit"], 1);
     EXPECT_EQ(report["normal_stiffness_sliding_contacts"][0], loaded ? 1 : 0);
     const auto& d = report["normal_stiffness_MPa"];
@@ -222,7 +225,7 @@ Expected lattice_prestress(const test::SimpleCubicGeometry& g, int a) {
 TEST(StiffnessSolver, PrestressChangesTheLatticeG0ByTheBoundaryTermsOnly) {
   StiffnessOptions options;
   options.prestress = true;
-  const nlohmann::json report = stiffness_report(lattice(), options);
+  const nlohmann::json report = test::stiffness_json(lattice(), options);
   const auto g = lattice_geometry();
   for (int a = 0; a < 3; ++a) {
     SCOPED_TRACE(names[a]);
@@ -420,7 +423,7 @@ TEST(StiffnessSolver, FloppyModesAreFixedExplicitlyAndCounted) {
   const Specimen s = sphere_row(force);
   StiffnessOptions options;
   options.axes = {};
-  const nlohmann::json report = stiffness_report(s, options);
+  const nlohmann::json report = test::stiffness_json(s, options);
   EXPECT_EQ(report["floppy_modes"], 8);
   EXPECT_EQ(report["rattlers_removed"], 0);
   const double r = s.templates[0].sphere_radii[0];
@@ -479,11 +482,20 @@ TEST(StiffnessSolver, CommandWritesStiffnessJsonBesideTheSpecimen) {
   io::save_specimen(lattice(), dir / "specimen");
   StiffnessOptions options;
   options.axes = {2};
-  const nlohmann::json report = stiffness_of_directory(dir, options);
-  const nlohmann::json j = io::read_json(dir / "stiffness.json");
-  EXPECT_EQ(j, report);
+  const StiffnessReport report = study::stiffness_of_directory(dir, options);
+  nlohmann::json j = io::read_json(dir / "stiffness.json");
   EXPECT_EQ(j["state"], "specimen");
+  j.erase("state");
+  EXPECT_EQ(j, io::to_json(report));
   EXPECT_TRUE(stiffness_warnings(report).empty());
+  // What a study reads back.
+  const io::StoredStiffness stored = io::read_stiffness_file(dir / "stiffness.json");
+  EXPECT_EQ(stored.state, "specimen");
+  EXPECT_TRUE(stored.current_path_model);
+  EXPECT_EQ(stored.axes, options.axes);
+  EXPECT_EQ(stored.g0_mpa, report.axes[0].answer().g0 / 1e6);
+  EXPECT_EQ(stored.elastic_mpa->g0, report.axes[0].elastic.g0 / 1e6);
+  EXPECT_FALSE(stored.prestress_mpa);
   const double expected =
       test::simple_cubic_g0(counts[0], counts[1], counts[2], radius, p0, Material{}) / 1e6;
   EXPECT_NEAR(j["z"]["G0_tangent_MPa"].get<double>() / expected - 1.0, 0.0, 1e-6);

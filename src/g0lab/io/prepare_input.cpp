@@ -1,5 +1,6 @@
 #include "g0lab/io/prepare_input.hpp"
 
+#include "g0lab/io/results.hpp"
 #include "g0lab/io/toml_reader.hpp"
 
 #include <cmath>
@@ -139,6 +140,12 @@ std::size_t subspheres_per_clump(const SpecimenInput& s) {
   if (s.subspheres > 0)
     return static_cast<std::size_t>(s.subspheres);
   return shape::protocol_template(s.aspect_ratio, s.equivalent_radius).sphere_radii.size();
+}
+
+StoredStepping read_stepping(const std::filesystem::path& input_json) {
+  const nlohmann::json prep = read_json(input_json).at("preparation");
+  return {prep.at("skin_mm").get<double>() * 1e-3, prep.at("servo_gain").get<double>(),
+          prep.at("max_strain_rate_per_s").get<double>()};
 }
 
 nlohmann::json to_json(const PrepareInput& in) {

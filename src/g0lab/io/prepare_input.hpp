@@ -5,6 +5,7 @@
 #include "g0lab/protocol/preparation.hpp"
 #include "g0lab/shape/clump_template.hpp"
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
@@ -37,5 +38,12 @@ shape::ClumpTemplate make_template(const SpecimenInput& specimen);
 std::size_t subspheres_per_clump(const SpecimenInput& specimen);
 // Every resolved setting, in the units of the input keys (written beside the results).
 nlohmann::json to_json(const PrepareInput& input);
+
+// What the measurements of a specimen folder read back from its input.json: how the preparation
+// stepped it (skin in m, servo gain, largest wall strain rate in 1/s), as they must step it too.
+struct StoredStepping {
+  double skin = 0.0, servo_gain = 0.0, max_strain_rate = 0.0;
+};
+StoredStepping read_stepping(const std::filesystem::path& input_json);
 
 } // namespace g0lab::io

@@ -4,6 +4,7 @@
 #include "g0lab/io/atomic_file.hpp"
 
 #include <fstream>
+#include <limits>
 
 #include <fmt/format.h>
 #include <zlib.h>
@@ -122,8 +123,40 @@ nlohmann::json to_json(const MobilisedFriction& m) {
   return j;
 }
 
+MobilisedFriction mobilised_friction_from_json(const nlohmann::json& j) {
+  MobilisedFriction m;
+  m.contacts = j.at("contacts").get<int>();
+  m.mean = j.at("mean").get<double>();
+  m.histogram = j.at("histogram").get<std::array<int, MobilisedFriction::bins>>();
+  for (std::size_t k = 0; k < MobilisedFriction::tolerances.size(); ++k) {
+    const std::string suffix = near_limit_suffix(k);
+    m.fraction_near_limit[k] = j.at("near_limit_" + suffix).get<double>();
+    m.stiffness_fraction_near_limit[k] = j.at("near_limit_kt_" + suffix).get<double>();
+  }
+  return m;
+}
+
 std::string near_limit_suffix(std::size_t k) {
   return fmt::format("{:g}pct", 100 * MobilisedFriction::tolerances[k]);
+}
+
+nlohmann::json to_json(const StageResult& st) {
+  return {{"name", st.name},
+          {"steps", st.steps},
+          {"wall_time_s", st.wall_time},
+          {"unbalanced_ratio", st.unbalanced_ratio},
+          {"method", st.fire ? "fire" : "servo"}};
+}
+
+StageResult stage_result_from_json(const nlohmann::json& j) {
+  return {j.at("name").get<std::string>(), j.at("steps").get<std::int64_t>(),
+          j.at("wall_time_s").get<double>(), j.at("unbalanced_ratio").get<double>(),
+          j.at("method").get<std::string>() == "fire"};
+}
+
+double number_or_nan(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = j.at(key);
+  return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
 }
 
 void write_json(const nlohmann::json& j, const std::filesystem::path& path) {

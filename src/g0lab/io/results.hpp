@@ -20,10 +20,17 @@ nlohmann::json to_json(const Mat3& m);
 // The histogram of |Ft| / (mu Fn), and per tolerance t of MobilisedFriction::tolerances the
 // fractions "near_limit_<t>" of the contacts and "near_limit_kt_<t>" of their kt within t of 1.
 nlohmann::json to_json(const MobilisedFriction& m);
+// The same read back (the bin edges follow from MobilisedFriction::bins).
+MobilisedFriction mobilised_friction_from_json(const nlohmann::json& j);
 // "0.1pct", "1pct", "5pct": the key suffix of tolerance k.
 std::string near_limit_suffix(std::size_t k);
 // G0_MPa, nu0, G0_secant_MPa, nu0_secant of a fitted probe curve (dynamic or followed path).
 nlohmann::json to_json(const LevelResult& fit);
+// A stage of a preparation (name, steps, wall time, unbalanced ratio, method), and back.
+nlohmann::json to_json(const StageResult& stage);
+StageResult stage_result_from_json(const nlohmann::json& j);
+// j[key] as a double, NaN where the file has null (what a NaN was written as).
+double number_or_nan(const nlohmann::json& j, const char* key);
 void write_json(const nlohmann::json& j, const std::filesystem::path& path);
 nlohmann::json read_json(const std::filesystem::path& path);
 // An object written with zlib's CRC-32 of its compact text under "crc32", for files that a run

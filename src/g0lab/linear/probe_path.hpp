@@ -54,24 +54,15 @@ int contacts_reaching_limit(const Network& net, const Vec6& w, const Eigen::Vect
   return reached;
 }
 
-struct PathAnswer {
-  LevelResult fit;             // least-squares and secant moduli over the path, as the probe fits
-  std::size_t max_sliding = 0; // largest sliding set of an increment
-  int increments = 0;
-  bool converged = true;
-  double unconverged_change = 0.0; // the largest last answer change of an unconverged increment
-  int factorizations = 0, gmres_iterations = 0, lu_factorizations = 0; // its cost
-};
-
 // The triaxial probe followed in `steps` equal increments to `strain`: each is solved on the
 // tangent of the contact state the previous ones left (sliding set iterated), so contacts that
 // are near the Coulomb limit and reach it during the probe slide from then on, as in the dynamic
 // probe; the curve is fitted exactly like the dynamic one.
-PathAnswer follow_probe(const Network& start, const Boundary& b, int axis, double strain, int steps,
+FollowedPath follow_probe(const Network& start, const Boundary& b, int axis, double strain, int steps,
                         const Material& material, bool rotation_locked, bool prestress,
                         std::size_t single_from) {
   Network net = start;
-  PathAnswer out;
+  FollowedPath out;
   std::vector<ProbePoint> curve(1);
   for (int a = 0; a < 3; ++a)
     curve[0].stress[a] = b.stress[a];

@@ -33,12 +33,14 @@
 //   ("contacts_reaching_limit"): otherwise the tangent is the answer.
 #pragma once
 
+#include "g0lab/protocol/probe.hpp"
 #include "g0lab/state/specimen.hpp"
 
 #include <Eigen/Sparse>
+#include <array>
 #include <cstddef>
-#include <filesystem>
-#include <nlohmann/json.hpp>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,39 +62,91 @@ struct StiffnessOptions {
 // Throws InputError, naming the key ("stiffness.path_steps", ...), for options the solve rejects.
 void check_stiffness_options(const StiffnessOptions& options);
 
-// The stiffness report (all moduli in MPa): top level "G0_MPa", "nu0" of the first probe axis;
-// per axis ("x", "y", "z") G0 and nu0 of the followed probe (least squares, and "_secant"), of
-// the tangent at vanishing strain ("_tangent", sliding set iterated) and with no slip, the
-// sliding set and its iteration count, the largest sliding set along the path; the elastic
-// answer "G0_elastic_MPa", "nu0_elastic" (also top level): every contact sticking, with the
-// geometric stiffness where the answer is a followed path ("elastic_prestress"), so that it
-// differs from G0_MPa only by what the contacts at the Coulomb limit take away;
-// "normal_stiffness_MPa" d_sigma_i/d_eps_j, column j from uniaxial strain along j with the other
-// four walls fixed (with sliding, and "normal_stiffness_no_slip_MPa"); matrix size, rattlers,
-// floppy modes and solve time. The followed path always includes the geometric stiffness of the
-// contact forces and the change of the wall areas under the constant lateral stress (as the
-// dynamic probe does). With prestress they are added to the tangents too, and reported:
-// "G0_prestress_MPa" (the path where there is one, else "G0_prestress_tangent_MPa"),
-// "prestress_change" = G0_prestress / G0_plain - 1 where G0_plain is the path followed without
-// them ("G0_path_no_prestress_MPa") or the plain tangent ("prestress_change_tangent" of the
-// tangents).
-// Clumps stay rotation-free if the specimen has rotation_locked. Throws
-// InputError for bad options, RunError for a specimen it cannot solve.
-nlohmann::json stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
+// Shear modulus (Pa) and Poisson's ratio of one answer.
+struct Moduli {
+  double g0 = 0.0, nu0 = 0.0;
+};
 
-// The state file in DIR that a linear solve measures: probe_start (written by the dynamic probe
-// once its creep holds have passed) where it exists, so that both measure the same state, else
-// the prepared specimen.
-std::string stiffness_state(const std::filesystem::path& dir);
+// The triaxial probe followed in path_steps increments (with the geometric stiffness).
+struct FollowedPath {
+  LevelResult fit;             // least-squares and secant moduli over the path, as the probe fits
+  std::size_t max_sliding = 0; // largest sliding set of an increment
+  int increments = 0;
+  bool converged = true;
+  double unconverged_change = 0.0; // the largest last answer change of an unconverged increment
+  int factorizations = 0, gmres_iterations = 0, lu_factorizations = 0; // its cost
+};
 
-// The solve of DIR: loads that state and writes DIR/stiffness.json; returns the report (with
-// "state").
-nlohmann::json stiffness_of_directory(const std::filesystem::path& dir,
-                                      const StiffnessOptions& options);
+// The tangents with the geometric stiffness (StiffnessOptions::prestress).
+struct PrestressTangent {
+  Moduli answer;         // sliding set iterated
+  double g0_no_slip = 0; // Pa
+  std::size_t sliding_contacts = 0;
+  double change = 0.0; // answer.g0 / the plain tangent's g0 - 1
+};
+
+// The answers of the triaxial probe along one axis.
+struct AxisStiffness {
+  int axis = 2;
+  Moduli tangent; // at vanishing strain, the sliding set iterated to its fixed point
+  Moduli no_slip;
+  std::size_t sliding_contacts = 0; // the tangent's sliding set
+  int slip_iterations = 0;
+  bool slip_converged = true;
+  int floppy_modes = 0;
+  int contacts_reaching_limit = 0; // carried to the Coulomb cap by the tangent's own answer
+  // Every contact sticking, with the geometric stiffness where the answer is the path.
+  Moduli elastic;
+  bool elastic_prestress = false;
+  std::optional<FollowedPath> path;        // followed when the tangent carries contacts to the cap
+  std::optional<Moduli> path_no_prestress; // with prestress and a path: the path without it
+  std::optional<PrestressTangent> prestress_tangent;
+  // With prestress: the answer with the geometric stiffness (the path where there is one, else
+  // prestress_tangent) and its change against the same answer without it.
+  std::optional<Moduli> prestress;
+  double prestress_change = 0.0;
+
+  // The answer: the path's least-squares fit where it was followed, else the tangent.
+  Moduli answer() const { return path ? Moduli{path->fit.g0, path->fit.nu0} : tangent; }
+  bool converged() const { return slip_converged && (!path || path->converged); }
+};
+
+struct StiffnessReport {
+  StiffnessOptions options;
+  std::vector<AxisStiffness> axes; // in the order of options.axes; the first is the answer
+  // d_sigma_i/d_eps_j, Pa: column j from uniaxial strain along j with the other four walls fixed,
+  // with sliding, without, and (options.prestress) with the geometric stiffness.
+  std::array<Vec3, 3> normal{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  std::array<Vec3, 3> normal_no_slip = normal, normal_prestress = normal;
+  std::array<std::size_t, 3> normal_sliding{}; // sliding contacts of each column
+  bool rotation_locked = false;
+  std::size_t contacts = 0, wall_contacts = 0, contacts_at_limit = 0;
+  int rattlers_removed = 0, floppy_modes = 0, dofs = 0, factorizations = 0;
+  std::int64_t nonzeros = 0;
+  double factor_nonzeros = 0.0;
+  double solve_time_s = 0.0;
+
+  bool slip_converged() const;
+  bool path_followed() const;
+};
+
+// The linear response of a specimen: per probe axis G0 and nu0 of the followed probe (least
+// squares and secant), of the tangent at vanishing strain (sliding set iterated) and with no
+// slip, the sliding set and its iteration count, the largest sliding set along the path; the
+// elastic answer (every contact sticking, with the geometric stiffness where the answer is a
+// followed path, so that it differs from the answer only by what the contacts at the Coulomb
+// limit take away); the normal-stiffness block; matrix size, rattlers, floppy modes and solve
+// time. The followed path always includes the geometric stiffness of the contact forces and the
+// change of the wall areas under the constant lateral stress (as the dynamic probe does). With
+// prestress they are added to the tangents too, and the answer with them is compared with the
+// path followed without them or the plain tangent. Clumps stay rotation-free if the specimen has
+// rotation_locked. Throws InputError for bad options, RunError for a specimen it cannot solve.
+// io/stiffness_file writes it as stiffness.json.
+StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
 
 // What a user should know about a report's answer (sliding sets that did not settle), one
 // sentence each; empty when there is nothing.
-std::vector<std::string> stiffness_warnings(const nlohmann::json& report);
+std::vector<std::string> stiffness_warnings(const StiffnessReport& report);
 
 // No-slip tangent of every touching contact (rattlers kept, no constraints) on the unscaled DOFs
 // (u, theta) of each clump followed by the six walls (displacement along +axis): the increment of

@@ -1,13 +1,16 @@
-// The measurements of a prepared specimen folder: `analyse` (microstructure) and `probe`
-// (dynamic small-strain probe). Both read DIR/specimen, DIR/summary.json and DIR/input.json
-// and write their JSON atomically beside them.
+// The measurements of a prepared specimen folder: `analyse` (microstructure), `probe`
+// (dynamic small-strain probe) and `stiffness` (linear response). Both read DIR/specimen,
+// DIR/summary.json and DIR/input.json and write their JSON atomically beside them.
 #pragma once
 
+#include "g0lab/analysis/microstructure.hpp"
 #include "g0lab/core/reporter.hpp"
+#include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/protocol/probe.hpp"
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace g0lab::study {
@@ -27,13 +30,51 @@ struct ProbeOptions {
   ProbeConditioning conditioning; // off: the reference protocol
 };
 
+struct AnalysisReport {
+  Microstructure prepared; // the specimen as prepared
+  std::size_t clumps = 0, subspheres = 0;
+};
+
+// The probe repeated at half the rate (ProbeOptions::check_rate).
+struct RateCheck {
+  LevelResult half_rate;
+  double relative_change = 0.0; // of G0
+  bool quasi_static = true;     // relative_change within ProbeOptions::rate_tolerance
+};
+
+struct ProbeReport {
+  ProbeSettings settings; // as run: the options and what the preparation fixed (p0, time step)
+  ProbeResult result;
+  Microstructure prepared;
+  // The held state the probe started from (and the linear solve measures): a conditioning
+  // changes the packing, so it goes beside the prepared one.
+  std::optional<Microstructure> start;
+  // |secant / least-squares G0 - 1| at the last level: a response that leaves the small-strain
+  // range (many contacts sliding, a collapsing fabric) shows there, whatever gamma says.
+  double linearity_deviation = 0.0;
+  bool small_strain = true; // linearity_deviation within ProbeOptions::linearity_tolerance
+  std::optional<RateCheck> rate_check;
+  int threads = 1;
+
+  const LevelResult& answer() const { return result.levels.back(); }
+};
+
 // Microstructure of the specimen as prepared -> DIR/analysis.json.
-nlohmann::json analyse_directory(const std::filesystem::path& dir);
+AnalysisReport analyse_directory(const std::filesystem::path& dir);
 
 // Probe -> DIR/probe.json (probe_<axis>.json for x and y) and DIR/probe.csv (probe_<axis>.csv).
 // Its stages report to `reporter` as task "probe <axis>", with a warning for a response that is
 // not small-strain or (check_rate) not quasi-static.
-nlohmann::json probe_directory(const std::filesystem::path& dir, const ProbeOptions& options,
-                               Reporter& reporter);
+ProbeReport probe_directory(const std::filesystem::path& dir, const ProbeOptions& options,
+                            Reporter& reporter);
+
+// The state file in DIR that a linear solve measures: probe_start (written by the dynamic probe
+// once its creep holds have passed) where it exists, so that both measure the same state, else
+// the prepared specimen.
+std::string stiffness_state(const std::filesystem::path& dir);
+
+// The linear solve of DIR: loads that state and writes DIR/stiffness.json.
+linear::StiffnessReport stiffness_of_directory(const std::filesystem::path& dir,
+                                               const linear::StiffnessOptions& options);
 
 } // namespace g0lab::study

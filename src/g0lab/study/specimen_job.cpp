@@ -3,6 +3,7 @@
 #include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/io/atomic_file.hpp"
+#include "g0lab/io/preparation_file.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/specimen_file.hpp"
 
@@ -13,24 +14,6 @@
 #include <fmt/format.h>
 
 namespace g0lab::study {
-
-nlohmann::json specimen_summary(const Specimen& specimen, const io::PrepareInput& input) {
-  const auto m = measure_specimen(specimen, input.preparation.skin);
-  nlohmann::json j = io::to_json(m);
-  j["clumps"] = specimen.clumps.size();
-  j["subspheres"] = specimen.spheres.size();
-  j["aspect_ratio"] = specimen.templates.at(0).aspect_ratio;
-  j["template"] = specimen.templates.at(0).name;
-  j["friction_prep"] = input.preparation.friction;
-  j["friction"] = specimen.material.friction;
-  j["p0_kPa"] = input.preparation.confining_pressure / 1e3;
-  j["seed"] = input.specimen.generation.seed;
-  j["orientation"] = input.specimen.generation.deposition_angle ? "deposition" : "random";
-  if (input.specimen.generation.deposition_angle)
-    j["deposition_angle_deg"] = *input.specimen.generation.deposition_angle * 180.0 / pi;
-  j["threads"] = thread_count();
-  return j;
-}
 
 namespace {
 
@@ -66,20 +49,6 @@ HistoryRow history_row_from(const nlohmann::json& j) {
   return r;
 }
 
-nlohmann::json to_json(const StageResult& st) {
-  return {{"name", st.name},
-          {"steps", st.steps},
-          {"wall_time_s", st.wall_time},
-          {"unbalanced_ratio", st.unbalanced_ratio},
-          {"method", st.fire ? "fire" : "servo"}};
-}
-
-StageResult stage_result_from(const nlohmann::json& j) {
-  return {j.at("name").get<std::string>(), j.at("steps").get<std::int64_t>(),
-          j.at("wall_time_s").get<double>(), j.at("unbalanced_ratio").get<double>(),
-          j.at("method").get<std::string>() == "fire"};
-}
-
 // A preparation in progress, saved in DIR/checkpoint: the specimen in a state file named by its
 // step, and progress.json, which names that file. progress.json is written last and atomically,
 // so a kill at any moment leaves the previous checkpoint or the new one, never half of one.
@@ -109,7 +78,7 @@ void save_checkpoint(const fs::path& dir, const nlohmann::json& key, const Check
   j["state"] = state;
   j["finished_stages"] = nlohmann::json::array();
   for (const auto& st : c.progress.finished)
-    j["finished_stages"].push_back(to_json(st));
+    j["finished_stages"].push_back(io::to_json(st));
   j["stage_steps"] = c.progress.steps;
   j["stage_wall_time_s"] = c.progress.wall_time;
   const FireState& f = c.progress.fire;
@@ -144,7 +113,7 @@ std::optional<Checkpoint> load_checkpoint(const fs::path& dir, const nlohmann::j
   Checkpoint c;
   c.specimen = io::load_specimen(checkpoint_folder(dir) / j.at("state").get<std::string>());
   for (const auto& st : j.at("finished_stages"))
-    c.progress.finished.push_back(stage_result_from(st));
+    c.progress.finished.push_back(io::stage_result_from_json(st));
   c.progress.steps = j.at("stage_steps");
   c.progress.wall_time = j.at("stage_wall_time_s");
   const nlohmann::json& f = j.at("stage_fire");
@@ -184,9 +153,10 @@ void remove_results(const fs::path& dir) {
 
 } // namespace
 
-nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::path& dir,
-                                    const std::string& label, Reporter& reporter,
-                                    const fs::path& continue_from, double checkpoint_interval_s) {
+PreparationReport prepare_to_directory(const io::PrepareInput& input, const fs::path& dir,
+                                       const std::string& label, Reporter& reporter,
+                                       const fs::path& continue_from,
+                                       double checkpoint_interval_s) {
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -228,26 +198,33 @@ nlohmann::json prepare_to_directory(const io::PrepareInput& input, const fs::pat
       continue_from.empty() ? prepare_specimen(s, input.preparation, sink, checkpoints, resume)
                             : recompress_specimen(s, input.preparation, sink, checkpoints, resume);
   reporter.task_done(label);
-  nlohmann::json summary = specimen_summary(s, input);
-  summary["steps"] = result.steps;
-  summary["time_step_s"] = result.time_step;
-  summary["preparation_method"] = method_name(input.preparation.method);
-  summary["wall_time_s"] = elapsed_before + elapsed();
-  summary["unbalanced_ratio"] = result.stages.back().unbalanced_ratio;
+  PreparationReport report;
+  report.state = measure_specimen(s, input.preparation.skin);
+  report.clumps = s.clumps.size();
+  report.subspheres = s.spheres.size();
+  report.aspect_ratio = s.templates.at(0).aspect_ratio;
+  report.template_name = s.templates.at(0).name;
+  report.friction_prep = input.preparation.friction;
+  report.friction = s.material.friction;
+  report.confining_pressure = input.preparation.confining_pressure;
+  report.seed = input.specimen.generation.seed;
+  report.deposition_angle = input.specimen.generation.deposition_angle;
+  report.threads = thread_count();
+  report.method = input.preparation.method;
+  report.result = result;
+  report.wall_time_s = elapsed_before + elapsed();
   if (!continue_from.empty())
-    summary["continued_from"] = continue_from.filename().string();
+    report.continued_from = continue_from.filename().string();
   if (resumed)
-    summary["resumed_from_checkpoint"] = c.resumes;
-  for (const auto& st : result.stages)
-    summary["stages"].push_back(to_json(st));
+    report.resumes = c.resumes;
   // The specimen file last: its presence marks the folder as finished.
   io::write_json(io::to_json(input), dir / "input.json");
   io::write_history_csv(c.rows, dir / "history.csv");
   io::write_vtu(s, dir / "specimen.vtu");
-  io::write_json(summary, dir / "summary.json");
+  io::write_json(io::to_json(report), dir / "summary.json");
   io::save_specimen(s, dir / "specimen");
   fs::remove_all(checkpoint_folder(dir));
-  return summary;
+  return report;
 }
 
 } // namespace g0lab::study

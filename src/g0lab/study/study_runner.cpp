@@ -4,7 +4,10 @@
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/core/shell.hpp"
 #include "g0lab/io/atomic_file.hpp"
+#include "g0lab/io/measurement_files.hpp"
+#include "g0lab/io/preparation_file.hpp"
 #include "g0lab/io/results.hpp"
+#include "g0lab/io/stiffness_file.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/study/claims.hpp"
 #include "g0lab/study/fits.hpp"
@@ -34,23 +37,16 @@ namespace {
 bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
   if (!fs::exists(file) || !fs::exists(file.parent_path() / "probe_start"))
     return false;
-  const auto j = io::read_json(file);
+  const io::StoredProbe p = io::read_probe_file(file);
   // Files written before the levels asked for were recorded are current if they have as many.
-  std::vector<double> levels, wanted = o.gamma_levels;
-  if (j.contains("gamma_levels")) {
-    levels = j["gamma_levels"].get<std::vector<double>>();
-  } else {
-    for (const auto& l : j.value("levels", nlohmann::json::array()))
-      levels.push_back(l.at("gamma"));
-    if (levels.size() == wanted.size())
-      levels = wanted;
-  }
+  const std::vector<double>& wanted = o.gamma_levels;
+  const bool levels =
+      p.gamma_levels_recorded ? p.gamma_levels == wanted : p.gamma_levels.size() == wanted.size();
   const ProbeConditioning& c = o.conditioning;
-  const nlohmann::json done = j.value("conditioning", nlohmann::json::object());
-  return j.value("strain_rate", 0.0) == o.strain_rate && j.contains("rate_check") == o.check_rate &&
-         levels == wanted && done.value("unload_fraction", 0.0) == c.unload_fraction &&
-         done.value("rest_friction", 0.0) == c.rest_friction &&
-         (!c.any() || done.value("steps_per_phase", std::int64_t{0}) == c.steps);
+  return p.strain_rate == o.strain_rate && p.rate_change.has_value() == o.check_rate && levels &&
+         p.conditioning.unload_fraction == c.unload_fraction &&
+         p.conditioning.rest_friction == c.rest_friction &&
+         (!c.any() || p.conditioning.steps == c.steps);
 }
 
 // A stiffness.json of another strain or path (or of a version whose path lacked the geometric
@@ -59,13 +55,10 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
 bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& options) {
   if (!fs::exists(file))
     return false;
-  const nlohmann::json j = io::read_json(file);
-  return j.value("state", std::string("specimen")) == linear::stiffness_state(file.parent_path()) &&
-         j.value("path_prestress", false) && j.value("path_slip_within_step", false) &&
-         j.value("strain", -1.0) == options.strain &&
-         j.value("path_steps", -1) == options.path_steps &&
-         j.value("prestress", !options.prestress) == options.prestress &&
-         j.value("axes", linear::StiffnessOptions{}.axes) == options.axes;
+  const io::StoredStiffness s = io::read_stiffness_file(file);
+  return s.state == stiffness_state(file.parent_path()) && s.current_path_model &&
+         s.strain == options.strain && s.path_steps == options.path_steps &&
+         s.prestress == options.prestress && s.axes == options.axes;
 }
 
 // Prepares (or recompresses) and measures one specimen; skips whatever is already finished.
@@ -92,19 +85,18 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   if (wants("linear") && !stiffness_is_current(dir / "stiffness.json", plan.stiffness)) {
     linear::StiffnessOptions o = plan.stiffness;
     o.skin = sp.input.preparation.skin;
-    for (const std::string& warning :
-         linear::stiffness_warnings(linear::stiffness_of_directory(dir, o)))
+    for (const std::string& warning : linear::stiffness_warnings(stiffness_of_directory(dir, o)))
       reporter.warning(fmt::format("{}: {}", dir.string(), warning));
   }
 }
 
-// The mobilised-friction columns of a specimen's rows from `file`'s `key` ("limit_state" says
-// which state they describe); nothing when the file has none (a frictionless state).
-void add_mobilised_friction(nlohmann::json& row, const nlohmann::json& file, const char* key,
+// The mobilised-friction columns of a specimen's rows ("limit_state" says which state they
+// describe); nothing for a frictionless state.
+void add_mobilised_friction(nlohmann::json& row, const std::optional<MobilisedFriction>& friction,
                             const char* state) {
-  if (!file.contains(key))
+  if (!friction)
     return;
-  const nlohmann::json& m = file[key];
+  const nlohmann::json m = io::to_json(*friction);
   row["limit_state"] = state;
   row["mobilised_friction_mean"] = m.at("mean");
   row["mobilised_friction_bin_edges"] = m.at("bin_edges");
@@ -116,97 +108,115 @@ void add_mobilised_friction(nlohmann::json& row, const nlohmann::json& file, con
     }
 }
 
+// The columns every row of a specimen shares: its input, the prepared state (summary.json,
+// analysis.json) and the held state the probe started from; `probe` gets the probe's file.
+nlohmann::json specimen_columns(const SpecimenPlan& sp, const fs::path& dir,
+                                std::optional<io::StoredProbe>& probe) {
+  const auto& g = sp.input.specimen.generation;
+  nlohmann::json common = {
+      {"specimen", sp.id},
+      {"aspect_ratio", sp.input.specimen.aspect_ratio},
+      {"orientation", g.deposition_angle ? "deposition" : "random"},
+      {"deposition_angle_deg", g.deposition_angle ? nlohmann::json(*g.deposition_angle * 180 / pi)
+                                                  : nlohmann::json(nullptr)},
+      {"friction_prep", sp.input.preparation.friction},
+      {"p0_kPa", sp.input.preparation.confining_pressure / 1e3},
+      {"particles", g.particles},
+      {"seed", g.seed}};
+  if (fs::exists(dir / failed_file))
+    common["error"] = io::read_json(dir / failed_file).at("error");
+  if (fs::exists(dir / "summary.json")) {
+    const io::StoredPreparation p = io::read_preparation_file(dir / "summary.json");
+    common["e0"] = p.e0;
+    common["cn_particle"] = p.cn_particle;
+    common["cn_sphere"] = p.cn_sphere;
+    common["cn_particle_mech"] = p.cn_particle_mech;
+    common["cn_sphere_mech"] = p.cn_sphere_mech;
+    common["orientation_anisotropy"] = p.orientation_anisotropy;
+    common["contact_normal_anisotropy"] = p.contact_normal_anisotropy;
+    common["steps"] = p.steps;
+    common["preparation_method"] = p.method;
+    common["prepare_wall_time_s"] = p.wall_time_s;
+    if (!p.continued_from.empty())
+      common["continued_from"] = p.continued_from;
+  }
+  if (fs::exists(dir / "analysis.json")) {
+    const io::StoredAnalysis analysis = io::read_analysis_file(dir / "analysis.json");
+    common["orientation_histogram"] = analysis.orientation_histogram;
+    add_mobilised_friction(common, analysis.friction, "specimen");
+  }
+  // The contacts the measurements start from: the probe's held state where there is one.
+  if (fs::exists(dir / "probe.json")) {
+    probe = io::read_probe_file(dir / "probe.json");
+    add_mobilised_friction(common, probe->friction_start, "probe_start");
+    if (probe->e0_start) {
+      common["e0_start"] = *probe->e0_start;
+      common["cn_particle_start"] = *probe->cn_particle_start;
+      common["cn_sphere_start"] = *probe->cn_sphere_start;
+    }
+  }
+  return common;
+}
+
+// The rows of one measurement of a specimen: its answer where it is measured, else G0 and nu0
+// null; the linear solve's elastic answer (no Coulomb limit) is a measurement of its own, so
+// that the summary, the fits and the figures carry it beside the probe and the Coulomb path.
+std::vector<nlohmann::json> measured_rows(nlohmann::json row, const std::string& m,
+                                          const fs::path& dir,
+                                          const std::optional<io::StoredProbe>& probe) {
+  row["measurement"] = m;
+  row["G0_MPa"] = nullptr;
+  row["nu0"] = nullptr;
+  std::vector<nlohmann::json> measured = {row};
+  if (m == "probe" && probe) {
+    row["G0_MPa"] = probe->g0_mpa;
+    row["nu0"] = probe->nu0;
+    row["measure_wall_time_s"] = probe->wall_time_s;
+    row["sliding_fraction"] = probe->sliding_fraction;
+    row["G0_secant_MPa"] = probe->g0_secant_mpa;
+    row["small_strain"] = probe->small_strain;
+    row["drift_holds"] = probe->drift_holds;
+    if (probe->rate_change)
+      row["rate_change"] = *probe->rate_change;
+    measured = {row};
+  }
+  if (m == "linear" && fs::exists(dir / "stiffness.json")) {
+    const io::StoredStiffness r = io::read_stiffness_file(dir / "stiffness.json");
+    row["G0_MPa"] = r.g0_mpa;
+    row["nu0"] = r.nu0;
+    row["measure_wall_time_s"] = r.solve_time_s;
+    row["state"] = r.state;
+    row["slip_converged"] = r.slip_converged;
+    if (r.prestress_mpa) {
+      row["G0_prestress_MPa"] = r.prestress_mpa->g0;
+      row["nu0_prestress"] = r.prestress_mpa->nu0;
+    }
+    measured = {row};
+    if (r.elastic_mpa) {
+      nlohmann::json elastic = row;
+      elastic["measurement"] = "elastic";
+      elastic["G0_MPa"] = r.elastic_mpa->g0;
+      elastic["nu0"] = r.elastic_mpa->nu0;
+      measured.push_back(elastic);
+    }
+  }
+  return measured;
+}
+
 nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root) {
   nlohmann::json rows = nlohmann::json::array();
   for (const SpecimenPlan& sp : plan.specimens) {
     const fs::path dir = root / "specimens" / sp.id;
-    const auto& g = sp.input.specimen.generation;
-    nlohmann::json common = {
-        {"specimen", sp.id},
-        {"aspect_ratio", sp.input.specimen.aspect_ratio},
-        {"orientation", g.deposition_angle ? "deposition" : "random"},
-        {"deposition_angle_deg", g.deposition_angle ? nlohmann::json(*g.deposition_angle * 180 / pi)
-                                                    : nlohmann::json(nullptr)},
-        {"friction_prep", sp.input.preparation.friction},
-        {"p0_kPa", sp.input.preparation.confining_pressure / 1e3},
-        {"particles", g.particles},
-        {"seed", g.seed}};
-    if (fs::exists(dir / failed_file))
-      common["error"] = io::read_json(dir / failed_file).at("error");
-    if (fs::exists(dir / "summary.json")) {
-      const auto summary = io::read_json(dir / "summary.json");
-      for (const char* key :
-           {"e0", "cn_particle", "cn_sphere", "cn_particle_mech", "cn_sphere_mech",
-            "orientation_anisotropy", "contact_normal_anisotropy", "steps"})
-        common[key] = summary.at(key);
-      // Specimens prepared before the method was recorded were all prepared by the servo path.
-      common["preparation_method"] = summary.value("preparation_method", "servo");
-      common["prepare_wall_time_s"] = summary.at("wall_time_s");
-      if (summary.contains("continued_from"))
-        common["continued_from"] = summary["continued_from"];
-    }
-    if (fs::exists(dir / "analysis.json")) {
-      const auto analysis = io::read_json(dir / "analysis.json");
-      common["orientation_histogram"] = analysis.at("orientation_histogram");
-      add_mobilised_friction(common, analysis, "mobilised_friction", "specimen");
-    }
-    // The contacts the measurements start from: the probe's held state where there is one.
-    if (fs::exists(dir / "probe.json")) {
-      const auto probe = io::read_json(dir / "probe.json");
-      add_mobilised_friction(common, probe, "mobilised_friction_start", "probe_start");
-      if (probe.contains("microstructure_start"))
-        for (const char* key : {"e0", "cn_particle", "cn_sphere"})
-          common[std::string(key) + "_start"] = probe["microstructure_start"].at(key);
-    }
-    for (const auto& m : sp.measurements) {
-      nlohmann::json row = common;
-      row["measurement"] = m;
-      const fs::path file = dir / (m == "probe" ? "probe.json" : "stiffness.json");
-      if (fs::exists(file)) {
-        const auto r = io::read_json(file);
-        row["G0_MPa"] = r.at("G0_MPa");
-        row["nu0"] = r.at("nu0");
-        row["measure_wall_time_s"] = m == "probe" ? r.at("wall_time_s") : r.at("solve_time_s");
-        if (m == "probe") {
-          row["sliding_fraction"] = r.at("sliding_fraction");
-          row["G0_secant_MPa"] = r.at("G0_secant_MPa");
-          row["small_strain"] = r.value("small_strain", true);
-          row["drift_holds"] = r.value("drift_holds", 1);
-          if (r.contains("rate_check"))
-            row["rate_change"] = r["rate_check"]["relative_change"];
-        } else {
-          row["state"] = r.value("state", std::string("specimen"));
-          row["slip_converged"] = r.value("slip_converged", true);
-          if (r.contains("G0_prestress_MPa")) {
-            row["G0_prestress_MPa"] = r["G0_prestress_MPa"];
-            row["nu0_prestress"] = r.at("nu0_prestress");
-          }
-        }
-      } else {
-        row["G0_MPa"] = nullptr;
-        row["nu0"] = nullptr;
-      }
-      std::vector<nlohmann::json> measured = {row};
-      // The linear solve's elastic answer (no Coulomb limit) is a measurement of its own, so that
-      // the summary, the fits and the figures carry it beside the probe and the Coulomb path.
-      if (m == "linear" && fs::exists(file)) {
-        const auto r = io::read_json(file);
-        if (r.contains("G0_elastic_MPa")) {
-          nlohmann::json elastic = row;
-          elastic["measurement"] = "elastic";
-          elastic["G0_MPa"] = r["G0_elastic_MPa"];
-          elastic["nu0"] = r.at("nu0_elastic");
-          measured.push_back(elastic);
-        }
-      }
-      for (nlohmann::json& one : measured)
+    std::optional<io::StoredProbe> probe;
+    const nlohmann::json common = specimen_columns(sp, dir, probe);
+    for (const auto& m : sp.measurements)
+      for (nlohmann::json& one : measured_rows(common, m, dir, probe))
         for (const RowSpec& spec : sp.rows) {
           one["series"] = spec.series;
           one["sweep"] = spec.sweep;
           one["density"] = spec.density;
           rows.push_back(one);
         }
-    }
   }
   return rows;
 }

@@ -1,0 +1,54 @@
+// analysis.json and probe.json: the microstructure of a specimen and its dynamic probe
+// (study::AnalysisReport, study::ProbeReport), and what a study reads back from them. The one
+// place that names their keys.
+#pragma once
+
+#include "g0lab/study/measure_jobs.hpp"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+namespace g0lab::io {
+
+// The state measures (io/results.hpp), "orientation_histogram" (bin edges in degrees and counts)
+// and, with friction, "mobilised_friction".
+nlohmann::json to_json(const Microstructure& m);
+nlohmann::json to_json(const OrientationHistogram& h);
+// analysis.json: the microstructure as prepared, "clumps", "subspheres".
+nlohmann::json to_json(const study::AnalysisReport& a);
+// probe.json: the last level's "G0_MPa", "nu0" (and "_secant"), every level, the probe's
+// settings and record (drift, sliding, steps), "microstructure" as prepared and
+// "microstructure_start" (with "mobilised_friction_start") of the held state, "conditioning"
+// and "rate_check" where run.
+nlohmann::json to_json(const study::ProbeReport& p);
+
+// What a study reads back from analysis.json.
+struct StoredAnalysis {
+  nlohmann::json orientation_histogram; // as to_json(OrientationHistogram) wrote it
+  std::optional<MobilisedFriction> friction;
+};
+StoredAnalysis read_analysis_file(const std::filesystem::path& path);
+
+// What a study reads back from probe.json (of this version or an older one).
+struct StoredProbe {
+  double strain_rate = 0.0;
+  // The levels asked for; files that predate their record give the fitted levels' gammas.
+  std::vector<double> gamma_levels;
+  bool gamma_levels_recorded = false;
+  ProbeConditioning conditioning; // unload_fraction = rest_friction = 0 where none ran
+  bool conditioned = false;
+  std::optional<double> rate_change;                   // of the rate check
+  double g0_mpa = 0.0, nu0 = 0.0, g0_secant_mpa = 0.0; // NaN where the file has null
+  double sliding_fraction = 0.0;
+  bool small_strain = true;
+  int drift_holds = 1;
+  double wall_time_s = 0.0;
+  // The held state the probe started from.
+  std::optional<double> e0_start, cn_particle_start, cn_sphere_start;
+  std::optional<MobilisedFriction> friction_start;
+};
+StoredProbe read_probe_file(const std::filesystem::path& path);
+
+} // namespace g0lab::io

@@ -1,0 +1,136 @@
+#include "g0lab/io/stiffness_file.hpp"
+
+#include "g0lab/core/axes.hpp"
+#include "g0lab/io/results.hpp"
+
+namespace g0lab::io {
+
+namespace {
+
+nlohmann::json to_json_mpa(const std::array<Vec3, 3>& columns) {
+  Mat3 m;
+  for (int j = 0; j < 3; ++j)
+    m.col(j) = columns[j] / 1e6;
+  return to_json(m);
+}
+
+nlohmann::json axis_json(const linear::AxisStiffness& a) {
+  nlohmann::json j = {{"G0_MPa", a.tangent.g0 / 1e6},
+                      {"nu0", a.tangent.nu0},
+                      {"G0_tangent_MPa", a.tangent.g0 / 1e6},
+                      {"nu0_tangent", a.tangent.nu0},
+                      {"G0_no_slip_MPa", a.no_slip.g0 / 1e6},
+                      {"nu0_no_slip", a.no_slip.nu0},
+                      {"sliding_contacts", a.sliding_contacts},
+                      {"slip_iterations", a.slip_iterations},
+                      {"slip_converged", a.slip_converged},
+                      {"floppy_modes", a.floppy_modes},
+                      {"contacts_reaching_limit", a.contacts_reaching_limit},
+                      {"G0_elastic_MPa", a.elastic.g0 / 1e6},
+                      {"nu0_elastic", a.elastic.nu0},
+                      {"elastic_prestress", a.elastic_prestress}};
+  if (const auto& t = a.prestress_tangent) {
+    j["G0_prestress_tangent_MPa"] = t->answer.g0 / 1e6;
+    j["nu0_prestress_tangent"] = t->answer.nu0;
+    j["prestress_change_tangent"] = t->change;
+    j["G0_prestress_no_slip_MPa"] = t->g0_no_slip / 1e6;
+    j["sliding_contacts_prestress"] = t->sliding_contacts;
+  }
+  if (const auto& p = a.path) {
+    j.update(to_json(p->fit)); // the answer: G0_MPa, nu0 and the secant moduli of the path
+    j["path_increments"] = p->increments;
+    j["path_max_sliding_contacts"] = p->max_sliding;
+    j["path_converged"] = p->converged;
+    if (!p->converged)
+      j["path_unconverged_change"] = p->unconverged_change;
+    j["path_factorizations"] = p->factorizations;
+    j["path_gmres_iterations"] = p->gmres_iterations;
+    j["path_lu_factorizations"] = p->lu_factorizations;
+  }
+  if (const auto& p = a.path_no_prestress) {
+    j["G0_path_no_prestress_MPa"] = p->g0 / 1e6;
+    j["nu0_path_no_prestress"] = p->nu0;
+  }
+  if (const auto& p = a.prestress) {
+    j["G0_prestress_MPa"] = p->g0 / 1e6;
+    j["nu0_prestress"] = p->nu0;
+    j["prestress_change"] = a.prestress_change;
+  }
+  return j;
+}
+
+} // namespace
+
+nlohmann::json to_json(const linear::StiffnessReport& r) {
+  nlohmann::json report;
+  for (const linear::AxisStiffness& a : r.axes)
+    report[axis_name(a.axis)] = axis_json(a);
+  if (!r.axes.empty()) {
+    const nlohmann::json& first = report[axis_name(r.axes.front().axis)];
+    report["axis"] = axis_name(r.axes.front().axis);
+    for (const char* key : {"G0_MPa", "nu0", "G0_elastic_MPa", "nu0_elastic", "G0_prestress_MPa",
+                            "nu0_prestress", "prestress_change"})
+      if (first.contains(key))
+        report[key] = first[key];
+  }
+  report["normal_stiffness_MPa"] = to_json_mpa(r.normal);
+  report["normal_stiffness_no_slip_MPa"] = to_json_mpa(r.normal_no_slip);
+  report["normal_stiffness_sliding_contacts"] = r.normal_sliding;
+  report["normal_stiffness_definition"] =
+      "d_sigma_i/d_eps_j; column j: uniaxial strain along j, the other four walls fixed";
+  if (r.options.prestress)
+    report["normal_stiffness_prestress_MPa"] = to_json_mpa(r.normal_prestress);
+  report["strain"] = r.options.strain;
+  report["path_steps"] = r.options.path_steps;
+  report["axes"] = r.options.axes;
+  report["slip_converged"] = r.slip_converged();
+  report["path_followed"] = r.path_followed();
+  report["prestress"] = r.options.prestress;
+  report["path_prestress"] = true; // files without it come from a version whose path lacked it
+  report["path_slip_within_step"] = true; // without: contacts slid from the next increment only
+  report["rotation_locked"] = r.rotation_locked;
+  report["contacts"] = r.contacts;
+  report["wall_contacts"] = r.wall_contacts;
+  report["contacts_at_limit"] = r.contacts_at_limit;
+  report["rattlers_removed"] = r.rattlers_removed;
+  report["floppy_modes"] = r.floppy_modes;
+  report["dofs"] = r.dofs;
+  report["nonzeros"] = r.nonzeros;
+  report["factor_nonzeros"] = r.factor_nonzeros;
+  report["factorizations"] = r.factorizations;
+  report["solve_time_s"] = r.solve_time_s;
+  return report;
+}
+
+void write_stiffness_file(const linear::StiffnessReport& report, const std::string& state,
+                          const std::filesystem::path& path) {
+  nlohmann::json j = to_json(report);
+  j["state"] = state;
+  write_json(j, path);
+}
+
+StoredStiffness read_stiffness_file(const std::filesystem::path& path) {
+  const nlohmann::json j = read_json(path);
+  StoredStiffness s;
+  s.state = j.value("state", s.state);
+  s.current_path_model =
+      j.value("path_prestress", false) && j.value("path_slip_within_step", false);
+  s.strain = j.value("strain", s.strain);
+  s.path_steps = j.value("path_steps", s.path_steps);
+  if (j.contains("prestress"))
+    s.prestress = j["prestress"].get<bool>();
+  s.axes = j.value("axes", s.axes);
+  s.g0_mpa = number_or_nan(j, "G0_MPa");
+  s.nu0 = number_or_nan(j, "nu0");
+  s.slip_converged = j.value("slip_converged", true);
+  if (j.contains("G0_prestress_MPa"))
+    s.prestress_mpa =
+        linear::Moduli{number_or_nan(j, "G0_prestress_MPa"), number_or_nan(j, "nu0_prestress")};
+  if (j.contains("G0_elastic_MPa"))
+    s.elastic_mpa =
+        linear::Moduli{number_or_nan(j, "G0_elastic_MPa"), number_or_nan(j, "nu0_elastic")};
+  s.solve_time_s = j.at("solve_time_s").get<double>();
+  return s;
+}
+
+} // namespace g0lab::io
