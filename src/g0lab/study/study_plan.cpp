@@ -82,133 +82,171 @@ io::PrepareInput resolve(const toml::table& table, const std::string& series) {
 
 } // namespace
 
-StudyPlan read_study(const std::string& path) {
-  const toml::table root = io::parse_toml_file(path);
-  io::check_sections(root, {"study", "base", "probe", "stiffness", "series"}, path);
-  StudyPlan plan;
-  io::TableReader study(table_at(root, "study"), "study");
-  plan.name = study.text("name", "study");
-  const auto default_measurements =
-      study.strings("measurements", {"probe", "linear"}, measurement_names);
-  const double dense_friction = study.number("dense_friction", 0.0, 0.0, 10.0);
-  const double loose_friction = study.number("loose_friction", 0.5, 0.0, 10.0);
+namespace {
+
+// The [study] table: what every series shares unless it says otherwise.
+struct StudyDefaults {
+  std::vector<std::string> measurements;
+  double dense_friction = 0.0, loose_friction = 0.5;
   // Realizations: every specimen of every series is repeated over these seeds (none: the base
   // specimen's seed alone, as the base file says).
-  const auto study_seeds = study.integers("seeds", {}, 0, INT64_MAX);
-  study.finish();
-  {
-    io::TableReader probe(table_at(root, "probe"), "probe");
-    plan.probe.strain_rate = probe.number("strain_rate_per_s", 5e-4, 1e-9, 1.0, "1/s");
-    plan.probe.gamma_levels = probe.numbers("gamma", {1e-6}, 1e-9, 1e-2);
-    plan.probe.check_rate = probe.flag("check_rate", false);
-    plan.probe.max_holds =
-        static_cast<int>(probe.integer("max_holds", plan.probe.max_holds, 1, 10000));
-    ProbeConditioning& c = plan.probe.conditioning;
-    c.unload_fraction = probe.number("unload_reload", 0.0, 0.0, 0.49);
-    c.rest_friction = probe.number("rest_friction", 0.0, 0.0, 10.0);
-    c.steps = probe.integer("conditioning_steps", c.steps, 1, 100000000);
-    probe.finish();
-    io::TableReader stiffness(table_at(root, "stiffness"), "stiffness");
-    plan.stiffness.strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
-    plan.stiffness.path_steps =
-        static_cast<int>(stiffness.integer("path_steps", plan.stiffness.path_steps, 0, 1000));
-    plan.stiffness.prestress = stiffness.flag("prestress", false);
-    linear::check_stiffness_options(plan.stiffness); // e.g. path_steps = 1
-    stiffness.finish();
-  }
-  const toml::table* base_node = table_at(root, "base");
-  const toml::table base = base_node ? *base_node : toml::table{};
+  std::vector<std::int64_t> seeds;
+};
 
-  const toml::array* series = root.get("series") ? root.get("series")->as_array() : nullptr;
-  if (!series || series->empty())
-    throw InputError("series", "a study needs at least one [[series]] (name, sweep, values)");
-  std::map<std::string, int> index_of;
-  std::set<std::string> names;
-  const auto add = [&](const io::PrepareInput& in, const std::string& continues,
-                       const std::vector<std::string>& measurements, const RowSpec& row) {
+StudyDefaults read_study_table(const toml::table& root, StudyPlan& plan) {
+  io::TableReader study(table_at(root, "study"), "study");
+  StudyDefaults d;
+  plan.name = study.text("name", "study");
+  d.measurements = study.strings("measurements", {"probe", "linear"}, measurement_names);
+  d.dense_friction = study.number("dense_friction", 0.0, 0.0, 10.0);
+  d.loose_friction = study.number("loose_friction", 0.5, 0.0, 10.0);
+  d.seeds = study.integers("seeds", {}, 0, INT64_MAX);
+  study.finish();
+  return d;
+}
+
+// The [probe] and [stiffness] tables: how every specimen is measured.
+void read_measurement_tables(const toml::table& root, StudyPlan& plan) {
+  io::TableReader probe(table_at(root, "probe"), "probe");
+  plan.probe.strain_rate = probe.number("strain_rate_per_s", 5e-4, 1e-9, 1.0, "1/s");
+  plan.probe.gamma_levels = probe.numbers("gamma", {1e-6}, 1e-9, 1e-2);
+  plan.probe.check_rate = probe.flag("check_rate", false);
+  plan.probe.max_holds =
+      static_cast<int>(probe.integer("max_holds", plan.probe.max_holds, 1, 10000));
+  ProbeConditioning& c = plan.probe.conditioning;
+  c.unload_fraction = probe.number("unload_reload", 0.0, 0.0, 0.49);
+  c.rest_friction = probe.number("rest_friction", 0.0, 0.0, 10.0);
+  c.steps = probe.integer("conditioning_steps", c.steps, 1, 100000000);
+  probe.finish();
+  io::TableReader stiffness(table_at(root, "stiffness"), "stiffness");
+  plan.stiffness.strain = stiffness.number("strain", 1e-6, 1e-12, 1e-3);
+  plan.stiffness.path_steps =
+      static_cast<int>(stiffness.integer("path_steps", plan.stiffness.path_steps, 0, 1000));
+  plan.stiffness.prestress = stiffness.flag("prestress", false);
+  linear::check_stiffness_options(plan.stiffness); // e.g. path_steps = 1
+  stiffness.finish();
+}
+
+// One [[series]] table, checked.
+struct SeriesSpec {
+  std::string name, sweep;
+  std::vector<double> values; // -1: random orientation (deposition_angle); p0 ascending
+  std::vector<std::int64_t> seeds;
+  std::vector<std::string> densities, measurements;
+};
+
+SeriesSpec read_series(const toml::node& node, std::size_t k, const StudyDefaults& defaults,
+                       std::set<std::string>& names) {
+  const std::string where = fmt::format("series[{}]", k);
+  const toml::table* t = node.as_table();
+  if (!t)
+    throw InputError(where, "must be a [[series]] table");
+  io::TableReader r(t, where);
+  SeriesSpec s;
+  s.name = r.text("name", fmt::format("series{}", k + 1));
+  if (!names.insert(s.name).second)
+    throw InputError(r.dotted("name"), "two series share the name " + s.name);
+  s.sweep = r.choice("sweep", "", sweep_names);
+  if (s.sweep.empty())
+    throw InputError(r.dotted("sweep"), "is required (one of p0, friction, ...)");
+  s.values = s.sweep == "base" ? std::vector<double>{0.0} : r.numbers("values", {}, -1e9, 1e9);
+  if (s.values.empty())
+    throw InputError(r.dotted("values"), "is required: the values the sweep takes");
+  if (s.sweep == "particles" || s.sweep == "seed")
+    for (double v : s.values)
+      if (v != std::floor(v) || v < 0)
+        throw InputError(r.dotted("values"),
+                         fmt::format("a {} sweep takes whole numbers, got {:g}", s.sweep, v));
+  if (s.sweep == "seed" && r.has("seeds"))
+    throw InputError(r.dotted("seeds"),
+                     "a seed sweep sets the seeds by its values; remove 'seeds' from it");
+  // A seed sweep's values are its realizations; any other series repeats over the seeds.
+  if (s.sweep != "seed")
+    s.seeds = r.integers("seeds", defaults.seeds, 0, INT64_MAX);
+  s.densities = r.strings("densities", {"dense"}, {"dense", "loose"});
+  if (s.sweep == "friction")
+    s.densities = {"dense"}; // its values set the friction
+  s.measurements = r.strings("measurements", defaults.measurements, measurement_names);
+  const bool include_random = r.flag("include_random", s.sweep == "deposition_angle");
+  r.finish();
+  if (s.sweep == "deposition_angle" && include_random)
+    s.values.push_back(-1.0);
+  if (s.sweep == "p0")
+    std::sort(s.values.begin(), s.values.end());
+  return s;
+}
+
+// Adds the specimens of the series to the plan, each once (a specimen two series share gets the
+// rows and measurements of both), and a chain per pressure series and seed.
+class PlanBuilder {
+public:
+  PlanBuilder(StudyPlan& plan, const toml::table& base, const StudyDefaults& defaults)
+      : plan_(plan), base_(base), defaults_(defaults) {}
+
+  void add_series(const SeriesSpec& s) {
+    for (const std::string& density : s.densities) {
+      toml::table dense_or_loose = base_;
+      if (!dense_or_loose.contains("preparation"))
+        dense_or_loose.insert("preparation", toml::table{});
+      if (s.sweep != "friction")
+        dense_or_loose["preparation"].as_table()->insert_or_assign(
+            "friction", density == "dense" ? defaults_.dense_friction : defaults_.loose_friction);
+      // One pass without a seed override when the study names no seeds; a pressure chain is
+      // repeated whole for each seed.
+      const std::size_t passes = s.seeds.empty() ? 1 : s.seeds.size();
+      for (std::size_t pass = 0; pass < passes; ++pass)
+        add_realization(s, density,
+                        s.seeds.empty() ? dense_or_loose
+                                        : with_sweep(dense_or_loose, "seed",
+                                                     static_cast<double>(s.seeds[pass])));
+    }
+  }
+
+private:
+  void add_realization(const SeriesSpec& s, const std::string& density,
+                       const toml::table& realization) {
+    Chain chain;
+    std::string previous;
+    for (double v : s.values) {
+      const io::PrepareInput in = resolve(with_sweep(realization, s.sweep, v), s.name);
+      RowSpec row{s.name, s.sweep, density};
+      if (s.sweep == "friction")
+        row.density = v == defaults_.dense_friction
+                          ? "dense"
+                          : (v == defaults_.loose_friction ? "loose" : "intermediate");
+      const std::string continues = s.sweep == "p0" ? previous : "";
+      const int idx = add(in, continues, s.measurements, row);
+      if (s.sweep == "p0") {
+        previous = plan_.specimens[idx].id;
+        chain.specimens.push_back(idx);
+      }
+    }
+    if (!chain.specimens.empty())
+      plan_.chains.push_back(chain);
+  }
+
+  int add(const io::PrepareInput& in, const std::string& continues,
+          const std::vector<std::string>& measurements, const RowSpec& row) {
     const std::string id = specimen_id(in, continues);
-    auto [it, fresh] = index_of.emplace(id, static_cast<int>(plan.specimens.size()));
+    auto [it, fresh] = index_of_.emplace(id, static_cast<int>(plan_.specimens.size()));
     if (fresh)
-      plan.specimens.push_back({id, in, continues, {}, {}});
-    SpecimenPlan& sp = plan.specimens[it->second];
+      plan_.specimens.push_back({id, in, continues, {}, {}});
+    SpecimenPlan& sp = plan_.specimens[it->second];
     for (const auto& m : measurements)
       if (std::find(sp.measurements.begin(), sp.measurements.end(), m) == sp.measurements.end())
         sp.measurements.push_back(m);
     sp.rows.push_back(row);
     return it->second;
-  };
-
-  for (std::size_t k = 0; k < series->size(); ++k) {
-    const std::string where = fmt::format("series[{}]", k);
-    const toml::table* t = (*series)[k].as_table();
-    if (!t)
-      throw InputError(where, "must be a [[series]] table");
-    io::TableReader r(t, where);
-    const std::string name = r.text("name", fmt::format("series{}", k + 1));
-    if (!names.insert(name).second)
-      throw InputError(r.dotted("name"), "two series share the name " + name);
-    const std::string sweep = r.choice("sweep", "", sweep_names);
-    if (sweep.empty())
-      throw InputError(r.dotted("sweep"), "is required (one of p0, friction, ...)");
-    std::vector<double> values =
-        sweep == "base" ? std::vector<double>{0.0} : r.numbers("values", {}, -1e9, 1e9);
-    if (values.empty())
-      throw InputError(r.dotted("values"), "is required: the values the sweep takes");
-    if (sweep == "particles" || sweep == "seed")
-      for (double v : values)
-        if (v != std::floor(v) || v < 0)
-          throw InputError(r.dotted("values"),
-                           fmt::format("a {} sweep takes whole numbers, got {:g}", sweep, v));
-    if (sweep == "seed" && r.has("seeds"))
-      throw InputError(r.dotted("seeds"),
-                       "a seed sweep sets the seeds by its values; remove 'seeds' from it");
-    // A seed sweep's values are its realizations; any other series repeats over the seeds.
-    const auto seeds = sweep == "seed" ? std::vector<std::int64_t>{}
-                                       : r.integers("seeds", study_seeds, 0, INT64_MAX);
-    const auto densities = r.strings("densities", {"dense"}, {"dense", "loose"});
-    const auto measurements = r.strings("measurements", default_measurements, measurement_names);
-    const bool include_random = r.flag("include_random", sweep == "deposition_angle");
-    r.finish();
-    if (sweep == "deposition_angle" && include_random)
-      values.push_back(-1.0);
-    if (sweep == "p0")
-      std::sort(values.begin(), values.end());
-    for (const std::string& density :
-         sweep == "friction" ? std::vector<std::string>{"dense"} : densities) {
-      toml::table dense_or_loose = base;
-      if (!dense_or_loose.contains("preparation"))
-        dense_or_loose.insert("preparation", toml::table{});
-      if (sweep != "friction")
-        dense_or_loose["preparation"].as_table()->insert_or_assign(
-            "friction", density == "dense" ? dense_friction : loose_friction);
-      // One pass without a seed override when the study names no seeds; a pressure chain is
-      // repeated whole for each seed.
-      const std::size_t passes = seeds.empty() ? 1 : seeds.size();
-      for (std::size_t pass = 0; pass < passes; ++pass) {
-        const toml::table realization =
-            seeds.empty() ? dense_or_loose
-                          : with_sweep(dense_or_loose, "seed", static_cast<double>(seeds[pass]));
-        Chain chain;
-        std::string previous;
-        for (double v : values) {
-          const io::PrepareInput in = resolve(with_sweep(realization, sweep, v), name);
-          RowSpec row{name, sweep, density};
-          if (sweep == "friction")
-            row.density =
-                v == dense_friction ? "dense" : (v == loose_friction ? "loose" : "intermediate");
-          const std::string continues = sweep == "p0" ? previous : "";
-          const int idx = add(in, continues, measurements, row);
-          if (sweep == "p0") {
-            previous = plan.specimens[idx].id;
-            chain.specimens.push_back(idx);
-          }
-        }
-        if (!chain.specimens.empty())
-          plan.chains.push_back(chain);
-      }
-    }
   }
-  // Every specimen not in a pressure chain runs alone.
+
+  StudyPlan& plan_;
+  const toml::table& base_;
+  const StudyDefaults& defaults_;
+  std::map<std::string, int> index_of_;
+};
+
+// Every specimen not in a pressure chain runs alone.
+void add_single_chains(StudyPlan& plan) {
   std::vector<bool> chained(plan.specimens.size(), false);
   for (const auto& c : plan.chains)
     for (int i : c.specimens)
@@ -216,14 +254,35 @@ StudyPlan read_study(const std::string& path) {
   for (std::size_t i = 0; i < plan.specimens.size(); ++i)
     if (!chained[i])
       plan.chains.push_back({{static_cast<int>(i)}});
+}
+
+} // namespace
+
+StudyPlan read_study(const std::string& path) {
+  const toml::table root = io::parse_toml_file(path);
+  io::check_sections(root, {"study", "base", "probe", "stiffness", "series"}, path);
+  StudyPlan plan;
+  const StudyDefaults defaults = read_study_table(root, plan);
+  read_measurement_tables(root, plan);
+  const toml::table* base_node = table_at(root, "base");
+  const toml::table base = base_node ? *base_node : toml::table{};
+
+  const toml::array* series = root.get("series") ? root.get("series")->as_array() : nullptr;
+  if (!series || series->empty())
+    throw InputError("series", "a study needs at least one [[series]] (name, sweep, values)");
+  std::set<std::string> names;
+  PlanBuilder builder(plan, base, defaults);
+  for (std::size_t k = 0; k < series->size(); ++k)
+    builder.add_series(read_series((*series)[k], k, defaults, names));
+  add_single_chains(plan);
   for (const SpecimenPlan& sp : plan.specimens)
     check_conditioning(plan.probe.conditioning, sp.input.preparation.probe_friction);
   plan.resolved = {{"name", plan.name},
                    {"file", path},
                    {"specimens", plan.specimens.size()},
-                   {"dense_friction", dense_friction},
-                   {"loose_friction", loose_friction},
-                   {"seeds", study_seeds},
+                   {"dense_friction", defaults.dense_friction},
+                   {"loose_friction", defaults.loose_friction},
+                   {"seeds", defaults.seeds},
                    {"probe_strain_rate_per_s", plan.probe.strain_rate},
                    {"probe_gamma", plan.probe.gamma_levels},
                    {"probe_unload_reload", plan.probe.conditioning.unload_fraction},
