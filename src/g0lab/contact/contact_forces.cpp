@@ -16,7 +16,6 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   const double e_star = specimen.material.effective_young();
   const double g_star = specimen.material.effective_shear();
   const double mu = specimen.material.friction;
-  const double mu_wall = specimen.material.wall_friction;
   deferred_.resize(threads);
   walls_.resize(list.wall_sphere.size());
   if (measure)
@@ -40,54 +39,15 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     const auto [first_row, last_row] = list.thread_rows(t, team);
     const auto [first_clump, end_clump] = list.thread_clumps(t, team);
     Vec3 *force = clumps.force.data(), *torque = clumps.torque.data();
-    // Below direct_from some clump is touched by an earlier row; deferring all of them (one
-    // compare per share, no lookup) keeps each one's order just the same.
-    int direct_from = first_clump;
-    for (int c = first_clump; c < end_clump; ++c) {
-      force[c] = clumps.mass[c] * specimen.gravity;
-      torque[c].setZero();
-      if (measure)
-        clump_force_sum_[c] = 0.0;
-      if (list.first_touching_row(c) < first_row)
-        direct_from = c + 1;
-    }
-    std::vector<DeferredShare>& deferred = deferred_[t];
-    deferred.clear();
-    const auto add = [&](int c, const Vec3& f, const Vec3& moment) {
-      if (c >= direct_from && c < end_clump) {
-        force[c] += f;
-        torque[c] += moment;
-      } else {
-        deferred.push_back({c, f, moment});
-      }
-    };
-    // Magnitudes go to the clump of the row (or of the wall's subsphere): only its owner.
-    const auto add_magnitude = [&](int a, const Vec3& f) {
-      if (measure)
-        clump_force_sum_[a] += f.norm();
-    };
+    deferred_[t].clear();
+    const ThreadShares shares{
+        force,
+        torque,
+        reset_owned_clumps(specimen, list, first_row, first_clump, end_clump, measure),
+        end_clump,
+        &deferred_[t],
+        measure ? clump_force_sum_.data() : nullptr};
 
-    // The scalar law, for the rare pair whose twist is beyond the batch's series.
-    const auto scalar_pair = [&](int i, int j, int e) {
-      const auto g = contact::sphere_pair_geometry(sph, i, j);
-      const int a = sph.clump[i], b = sph.clump[j];
-      const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
-      const double kt = contact::mindlin_stiffness(g_star, normal.contact_radius);
-      const Vec3 wa = clumps.angular_velocity[a], wb = clumps.angular_velocity[b];
-      const Vec3 v_rel =
-          clumps.velocity[a] + wa.cross(g.arm1) - clumps.velocity[b] - wb.cross(g.arm2);
-      const Vec3 du = v_rel * dt;
-      const Vec3 du_t = du - du.dot(g.normal) * g.normal;
-      const double twist = 0.5 * (wa + wb).dot(g.normal) * dt;
-      const auto shear = contact::mindlin_update(
-          contact::carry_shear(list.shear[e], g.normal, twist), du_t, kt, mu, normal.force);
-      list.shear[e] = shear.force;
-      const Vec3 f = shear.force - normal.force * g.normal; // on clump a
-      add(a, f, g.arm1.cross(f));
-      add(b, -f, -g.arm2.cross(f));
-      sliding += shear.sliding;
-      add_magnitude(a, f);
-    };
     contact::PairBatch batch;
     const contact::PairLaw law{e_star, g_star, mu, dt};
     const auto flush = [&] {
@@ -100,16 +60,17 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         }
         ++touching;
         if (batch.large_twist[k] != 0.0) {
-          scalar_pair(batch.i[k], batch.j[k], batch.entry[k]);
+          sliding +=
+              add_scalar_pair(specimen, list, batch.i[k], batch.j[k], batch.entry[k], law, shares);
           continue;
         }
         const int a = batch.a[k], b = batch.b[k];
         list.shear[batch.entry[k]] = Vec3(batch.shear[0][k], batch.shear[1][k], batch.shear[2][k]);
         const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
-        add(a, f, Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]));
-        add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
+        shares.add(a, f, Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]));
+        shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
         sliding += batch.sliding[k] != 0.0;
-        add_magnitude(a, f);
+        shares.add_magnitude(a, f);
       }
       contacts += touching;
       batch.size = 0;
@@ -149,36 +110,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     });
     flush();
 
-    for_each_wall_pair(list, first_row, last_row, [&](int i, int w, int e) {
-      const Wall& wall = specimen.box.walls[w];
-      const auto g = contact::sphere_wall_geometry(sph, i, wall);
-      if (!g.touching()) {
-        walls_[e] = {};
-        list.wall_shear[e] = Vec3::Zero();
-        return;
-      }
-      const int a = sph.clump[i];
-      const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
-      Vec3 shear = Vec3::Zero();
-      if (mu_wall > 0.0) {
-        const double kt = contact::mindlin_stiffness(g_star, normal.contact_radius);
-        const Vec3 wa = clumps.angular_velocity[a];
-        Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1);
-        v_rel[wall.axis] -= wall.velocity;
-        const Vec3 du = v_rel * dt;
-        const Vec3 du_t = du - du.dot(g.normal) * g.normal;
-        const double twist = wa.dot(g.normal) * dt;
-        const auto upd =
-            contact::mindlin_update(contact::carry_shear(list.wall_shear[e], g.normal, twist), du_t,
-                                    kt, mu_wall, normal.force);
-        shear = upd.force;
-      }
-      list.wall_shear[e] = shear;
-      const Vec3 f = shear - normal.force * g.normal;
-      add(a, f, g.arm1.cross(f));
-      add_magnitude(a, f);
-      walls_[e] = {normal.force, normal.stiffness, true};
-    });
+    add_wall_forces(specimen, list, first_row, last_row, law, shares);
     busy_seconds_[t] += wall_clock_seconds() - start;
     if (team > 1) { // the same branch on every thread
 #pragma omp barrier
@@ -191,6 +123,92 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         }
   }
 
+  return finish_step(specimen, list, contacts, sliding, measure);
+}
+
+bool ContactForces::add_scalar_pair(const Specimen& specimen, NeighborList& list, int i, int j,
+                                    int e, const contact::PairLaw& law,
+                                    const ThreadShares& shares) {
+  const auto& clumps = specimen.clumps;
+  const auto& sph = specimen.spheres;
+  const double dt = law.dt;
+  const auto g = contact::sphere_pair_geometry(sph, i, j);
+  const int a = sph.clump[i], b = sph.clump[j];
+  const auto normal = contact::hertz_normal(law.effective_young, g.radius, g.overlap);
+  const double kt = contact::mindlin_stiffness(law.effective_shear, normal.contact_radius);
+  const Vec3 wa = clumps.angular_velocity[a], wb = clumps.angular_velocity[b];
+  const Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1) - clumps.velocity[b] - wb.cross(g.arm2);
+  const Vec3 du = v_rel * dt;
+  const Vec3 du_t = du - du.dot(g.normal) * g.normal;
+  const double twist = 0.5 * (wa + wb).dot(g.normal) * dt;
+  const auto shear = contact::mindlin_update(contact::carry_shear(list.shear[e], g.normal, twist),
+                                             du_t, kt, law.friction, normal.force);
+  list.shear[e] = shear.force;
+  const Vec3 f = shear.force - normal.force * g.normal; // on clump a
+  shares.add(a, f, g.arm1.cross(f));
+  shares.add(b, -f, -g.arm2.cross(f));
+  shares.add_magnitude(a, f);
+  return shear.sliding;
+}
+
+void ContactForces::add_wall_forces(const Specimen& specimen, NeighborList& list, int first_row,
+                                    int last_row, const contact::PairLaw& law,
+                                    const ThreadShares& shares) {
+  const auto& clumps = specimen.clumps;
+  const auto& sph = specimen.spheres;
+  const double mu_wall = specimen.material.wall_friction, dt = law.dt;
+  for_each_wall_pair(list, first_row, last_row, [&](int i, int w, int e) {
+    const Wall& wall = specimen.box.walls[w];
+    const auto g = contact::sphere_wall_geometry(sph, i, wall);
+    if (!g.touching()) {
+      walls_[e] = {};
+      list.wall_shear[e] = Vec3::Zero();
+      return;
+    }
+    const int a = sph.clump[i];
+    const auto normal = contact::hertz_normal(law.effective_young, g.radius, g.overlap);
+    Vec3 shear = Vec3::Zero();
+    if (mu_wall > 0.0) {
+      const double kt = contact::mindlin_stiffness(law.effective_shear, normal.contact_radius);
+      const Vec3 wa = clumps.angular_velocity[a];
+      Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1);
+      v_rel[wall.axis] -= wall.velocity;
+      const Vec3 du = v_rel * dt;
+      const Vec3 du_t = du - du.dot(g.normal) * g.normal;
+      const double twist = wa.dot(g.normal) * dt;
+      const auto upd =
+          contact::mindlin_update(contact::carry_shear(list.wall_shear[e], g.normal, twist), du_t,
+                                  kt, mu_wall, normal.force);
+      shear = upd.force;
+    }
+    list.wall_shear[e] = shear;
+    const Vec3 f = shear - normal.force * g.normal;
+    shares.add(a, f, g.arm1.cross(f));
+    shares.add_magnitude(a, f);
+    walls_[e] = {normal.force, normal.stiffness, true};
+  });
+}
+
+int ContactForces::reset_owned_clumps(Specimen& specimen, const NeighborList& list, int first_row,
+                                      int first_clump, int end_clump, bool measure) {
+  auto& clumps = specimen.clumps;
+  // Below direct_from some clump is touched by an earlier row; deferring all of them (one
+  // compare per share, no lookup) keeps each one's order just the same.
+  int direct_from = first_clump;
+  for (int c = first_clump; c < end_clump; ++c) {
+    clumps.force[c] = clumps.mass[c] * specimen.gravity;
+    clumps.torque[c].setZero();
+    if (measure)
+      clump_force_sum_[c] = 0.0;
+    if (list.first_touching_row(c) < first_row)
+      direct_from = c + 1;
+  }
+  return direct_from;
+}
+
+ForceStats ContactForces::finish_step(Specimen& specimen, NeighborList& list, int contacts,
+                                      int sliding, bool measure) {
+  const int threads = thread_count();
   // The walls and the sums of the magnitudes, in entry and clump order.
   ForceStats stats;
   for (Wall& wall : specimen.box.walls) {

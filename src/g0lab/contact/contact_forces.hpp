@@ -9,6 +9,10 @@
 
 namespace g0lab {
 
+namespace contact {
+struct PairLaw; // contact/pair_batch.hpp
+} // namespace contact
+
 struct ForceStats {
   int contacts = 0; // touching subsphere pairs
   int sliding = 0;  // of which at the Coulomb cap
@@ -38,6 +42,44 @@ private:
     double normal_force = 0.0, stiffness = 0.0;
     bool touching = false;
   };
+  // Where one thread's contact forces go (see compute): straight to its own clumps from
+  // direct_from on, deferred otherwise; |F| to the clump of the row (or of the wall's subsphere),
+  // which only its owner touches, when measuring.
+  struct ThreadShares {
+    Vec3 *force, *torque;
+    int direct_from, end_clump;
+    std::vector<DeferredShare>* deferred;
+    double* magnitude; // null: not measuring
+    void add(int c, const Vec3& f, const Vec3& moment) const {
+      if (c >= direct_from && c < end_clump) {
+        force[c] += f;
+        torque[c] += moment;
+      } else {
+        deferred->push_back({c, f, moment});
+      }
+    }
+    void add_magnitude(int a, const Vec3& f) const {
+      if (magnitude)
+        magnitude[a] += f.norm();
+    }
+  };
+  // The scalar law on subsphere pair (i, j) of list entry e, for the rare pair whose twist is
+  // beyond the batch's series (contact/pair_batch.hpp); returns whether it slides.
+  bool add_scalar_pair(const Specimen& specimen, NeighborList& list, int i, int j, int e,
+                       const contact::PairLaw& law, const ThreadShares& shares);
+  // The sphere-wall contacts of rows [first_row, last_row): Hertz normal force, Mindlin shear
+  // with the wall friction, each wall entry's force and stiffness for finish_step.
+  void add_wall_forces(const Specimen& specimen, NeighborList& list, int first_row, int last_row,
+                       const contact::PairLaw& law, const ThreadShares& shares);
+  // Gravity and no torque on the clumps [first_clump, end_clump) a thread owns (and no measured
+  // sum); returns the first of them that no row before first_row touches.
+  int reset_owned_clumps(Specimen& specimen, const NeighborList& list, int first_row,
+                         int first_clump, int end_clump, bool measure);
+  // After the threads: the walls' forces and stiffnesses in entry order, the step's statistics,
+  // and every rebalance_interval steps a new split of the rows.
+  ForceStats finish_step(Specimen& specimen, NeighborList& list, int contacts, int sliding,
+                         bool measure);
+
   static constexpr int rebalance_interval = 100;     // steps between splits of the rows
   std::vector<std::vector<DeferredShare>> deferred_; // per thread, kept (no allocation per step)
   std::vector<WallMeasure> walls_;                   // per wall-list entry

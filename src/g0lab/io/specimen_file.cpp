@@ -155,7 +155,10 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   write_atomically(path, w.out);
 }
 
-Specimen load_specimen(const std::filesystem::path& path) {
+namespace {
+
+// The file's bytes after its magic, the checksum verified (version 3) or dropped (version 2).
+Reader open_specimen_file(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f)
     throw FileError(fmt::format("cannot open specimen file {}", path.string()));
@@ -179,8 +182,10 @@ Specimen load_specimen(const std::filesystem::path& path) {
     throw FileError(fmt::format("{} is not a g0lab specimen file", path.string()));
   }
   r.at = sizeof(magic);
-  Specimen s;
-  s.material = r.pod<Material>();
+  return r;
+}
+
+void read_templates(Reader& r, Specimen& s) {
   s.templates.resize(r.pod<std::uint64_t>());
   for (auto& t : s.templates) {
     t.name = r.str();
@@ -192,6 +197,10 @@ Specimen load_specimen(const std::filesystem::path& path) {
     t.bounding_radius = r.pod<double>();
     t.volume_relative_error = r.pod<double>();
   }
+}
+
+// The clump arrays, each checked (equal lengths, finite states, known templates), added to s.
+void read_clumps(Reader& r, Specimen& s) {
   ClumpArrays saved;
   r.vec(saved.position);
   r.vec(saved.orientation);
@@ -207,14 +216,14 @@ Specimen load_specimen(const std::filesystem::path& path) {
     if (size != n)
       throw FileError(fmt::format("{}: corrupt specimen file ({} clump positions, but {} entries "
                                   "in another clump array)",
-                                  path.string(), n, size));
+                                  r.file, n, size));
   for (std::size_t k = 0; k < n; ++k) {
     if (!saved.position[k].allFinite() || !saved.orientation[k].coeffs().allFinite() ||
         !saved.velocity[k].allFinite() || !saved.angular_velocity[k].allFinite())
       throw FileError(fmt::format("{}: clump {} has a non-finite position, orientation or velocity",
-                                  path.string(), k));
+                                  r.file, k));
     if (saved.template_id[k] < 0 || saved.template_id[k] >= static_cast<int>(s.templates.size()))
-      throw FileError(fmt::format("{}: corrupt specimen file (template id)", path.string()));
+      throw FileError(fmt::format("{}: corrupt specimen file (template id)", r.file));
     s.add_clump(saved.template_id[k], saved.position[k], saved.orientation[k]);
   }
   // add_clump normalises the quaternion; keep the stored bits.
@@ -223,12 +232,10 @@ Specimen load_specimen(const std::filesystem::path& path) {
   s.clumps.angular_velocity = saved.angular_velocity;
   s.clumps.force = saved.force;
   s.clumps.torque = saved.torque;
-  for (Wall& wall : s.box.walls)
-    wall = r.pod<Wall>();
-  r.item(s.gravity);
-  s.rotation_locked = r.pod<bool>();
-  s.time = r.pod<double>();
-  s.step = r.pod<std::int64_t>();
+}
+
+// The contact histories, each pair's indices in range.
+void read_histories(Reader& r, Specimen& s) {
   r.vec(s.pair_history.pair);
   r.vec(s.pair_history.shear);
   r.vec(s.wall_history.pair);
@@ -236,13 +243,30 @@ Specimen load_specimen(const std::filesystem::path& path) {
   const int spheres = static_cast<int>(s.spheres.size());
   for (const auto& [i, j] : s.pair_history.pair)
     if (i < 0 || j >= spheres || i >= j)
-      throw FileError(fmt::format("{}: corrupt specimen file (contact history)", path.string()));
+      throw FileError(fmt::format("{}: corrupt specimen file (contact history)", r.file));
   for (const auto& [i, w] : s.wall_history.pair)
     if (i < 0 || i >= spheres || w < 0 || w >= 6)
-      throw FileError(fmt::format("{}: corrupt specimen file (wall history)", path.string()));
+      throw FileError(fmt::format("{}: corrupt specimen file (wall history)", r.file));
   if (s.pair_history.pair.size() != s.pair_history.shear.size() ||
       s.wall_history.pair.size() != s.wall_history.shear.size())
-    throw FileError(fmt::format("{}: corrupt specimen file (history counts)", path.string()));
+    throw FileError(fmt::format("{}: corrupt specimen file (history counts)", r.file));
+}
+
+} // namespace
+
+Specimen load_specimen(const std::filesystem::path& path) {
+  Reader r = open_specimen_file(path);
+  Specimen s;
+  s.material = r.pod<Material>();
+  read_templates(r, s);
+  read_clumps(r, s);
+  for (Wall& wall : s.box.walls)
+    wall = r.pod<Wall>();
+  r.item(s.gravity);
+  s.rotation_locked = r.pod<bool>();
+  s.time = r.pod<double>();
+  s.step = r.pod<std::int64_t>();
+  read_histories(r, s);
   s.update_sphere_positions();
   return s;
 }

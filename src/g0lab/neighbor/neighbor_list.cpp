@@ -153,19 +153,25 @@ double NeighborList::closing(const Specimen& specimen) const {
   return std::max(2.0 * max_move, max_move + max_wall_move);
 }
 
-void NeighborList::build(const Specimen& specimen) {
+namespace {
+
+// The partners j > i (other clumps) within contact + skin of each subsphere i, row by row, with
+// each row's work: an entry costs 1, a touching one touching_cost.
+struct PartnerRows {
+  std::vector<int> start, partner;
+  std::vector<int> cost;
+};
+
+PartnerRows find_partners(const Specimen& specimen, double skin) {
   const auto& sph = specimen.spheres;
   const int n = static_cast<int>(sph.size());
-  const std::int64_t steps = specimen.step - step_at_build_;
-  if (adaptive_ && !force_rebuild_ && position_at_build_.size() == sph.size() && steps > 0)
-    skin_ = cheapest_skin(closing(specimen) / steps, n);
   const double max_radius = n > 0 ? *std::max_element(sph.radius.begin(), sph.radius.end()) : 0.0;
-  const CellGrid grid(sph.position, 2.0 * max_radius + skin_);
-
-  // Pass 1: each thread collects the partners of a contiguous block of subspheres.
-  const int threads = thread_count();
-  std::vector<std::vector<int>> local_partner(threads);
-  std::vector<int> count(n, 0), cost(n, 0);
+  const CellGrid grid(sph.position, 2.0 * max_radius + skin);
+  // Each thread collects the partners of a contiguous block of subspheres.
+  std::vector<std::vector<int>> local_partner(thread_count());
+  std::vector<int> count(n, 0);
+  PartnerRows rows;
+  rows.cost.assign(n, 0);
 #pragma omp parallel
   {
     auto& mine = local_partner[thread_id()];
@@ -185,11 +191,11 @@ void NeighborList::build(const Specimen& specimen) {
             const int j = grid.members[m];
             if (j < end_of_clump)
               continue; // j > i only, and no intra-clump contacts
-            const double contact = sph.radius[i] + sph.radius[j], cut = contact + skin_;
+            const double contact = sph.radius[i] + sph.radius[j], cut = contact + skin;
             const double d2 = (sph.position[j] - pi_).squaredNorm();
             if (d2 < cut * cut) {
               mine.push_back(j);
-              cost[i] += d2 < contact * contact ? touching_cost : 1;
+              rows.cost[i] += d2 < contact * contact ? touching_cost : 1;
             }
           }
         }
@@ -197,20 +203,42 @@ void NeighborList::build(const Specimen& specimen) {
       count[i] = static_cast<int>(mine.size() - row_begin);
     }
   }
-  std::vector<int> new_start(n + 1, 0);
-  cost_prefix_.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    new_start[i + 1] = new_start[i] + count[i];
-    cost_prefix_[i + 1] = cost_prefix_[i] + cost[i];
-  }
-  const std::int64_t touching = (cost_prefix_[n] - new_start[n]) / (touching_cost - 1);
-  listed_beyond_touching_ = static_cast<int>(new_start[n] - touching);
-  std::vector<int> new_partner;
-  new_partner.reserve(new_start[n]);
+  rows.start.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i)
+    rows.start[i + 1] = rows.start[i] + count[i];
+  rows.partner.reserve(rows.start[n]);
   for (const auto& block : local_partner)
-    new_partner.insert(new_partner.end(), block.begin(), block.end());
+    rows.partner.insert(rows.partner.end(), block.begin(), block.end());
+  return rows;
+}
 
-  // Pass 2: carry the tangential history of entries that survive.
+} // namespace
+
+void NeighborList::build(const Specimen& specimen) {
+  const auto& sph = specimen.spheres;
+  const int n = static_cast<int>(sph.size());
+  const std::int64_t steps = specimen.step - step_at_build_;
+  if (adaptive_ && !force_rebuild_ && position_at_build_.size() == sph.size() && steps > 0)
+    skin_ = cheapest_skin(closing(specimen) / steps, n);
+  PartnerRows rows = find_partners(specimen, skin_);
+  cost_prefix_.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i)
+    cost_prefix_[i + 1] = cost_prefix_[i] + rows.cost[i];
+  const std::int64_t touching = (cost_prefix_[n] - rows.start[n]) / (touching_cost - 1);
+  listed_beyond_touching_ = static_cast<int>(rows.start[n] - touching);
+  carry_pair_history(n, std::move(rows.start), std::move(rows.partner));
+  build_wall_list(specimen);
+  index_rows(specimen);
+  position_at_build_ = sph.position;
+  step_at_build_ = specimen.step;
+  for (int w = 0; w < 6; ++w)
+    wall_at_build_[w] = specimen.box.walls[w].position;
+  force_rebuild_ = false;
+  ++builds_;
+}
+
+void NeighborList::carry_pair_history(int n, std::vector<int> new_start,
+                                      std::vector<int> new_partner) {
   std::vector<Vec3> new_shear(new_partner.size(), Vec3::Zero());
   // Rows of the old list (a seeded list may have fewer rows than there are subspheres).
   const int old_rows = std::min(n, row_start.empty() ? 0 : static_cast<int>(row_start.size()) - 1);
@@ -224,12 +252,14 @@ void NeighborList::build(const Specimen& specimen) {
   row_start = std::move(new_start);
   partner = std::move(new_partner);
   shear = std::move(new_shear);
+}
 
-  // Wall list: subspheres within radius + skin of an active wall.
+void NeighborList::build_wall_list(const Specimen& specimen) {
+  const auto& sph = specimen.spheres;
   std::vector<int> ws, wi;
   std::vector<Vec3> wsh;
   std::size_t old = 0;
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < static_cast<int>(sph.size()); ++i)
     for (int w = 0; w < 6; ++w) {
       const Wall& wall = specimen.box.walls[w];
       if (!wall.active)
@@ -248,24 +278,21 @@ void NeighborList::build(const Specimen& specimen) {
   wall_sphere = std::move(ws);
   wall_index = std::move(wi);
   wall_shear = std::move(wsh);
+}
 
+void NeighborList::index_rows(const Specimen& specimen) {
+  const auto& sph = specimen.spheres;
   row_clump_ = sph.clump;
   clumps_ = static_cast<int>(specimen.clumps.size());
   first_touching_row_.resize(clumps_);
   for (int c = 0; c < clumps_; ++c)
     first_touching_row_[c] = specimen.clumps.first_sphere[c];
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < static_cast<int>(sph.size()); ++i)
     for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
       int& first = first_touching_row_[sph.clump[partner[e]]];
       first = std::min(first, i);
     }
   ++split_version_;
-  position_at_build_ = sph.position;
-  step_at_build_ = specimen.step;
-  for (int w = 0; w < 6; ++w)
-    wall_at_build_[w] = specimen.box.walls[w].position;
-  force_rebuild_ = false;
-  ++builds_;
 }
 
 void NeighborList::seed_history(const PairHistory& pairs, const WallHistory& walls) {

@@ -65,6 +65,12 @@ private:
   double closing(const Specimen& specimen) const;
   // The skin for the next list, from the fastest closing per step since the last build.
   double cheapest_skin(double closing_per_step, int spheres) const;
+  // The new pair rows, with the tangential history of each pair that stays listed.
+  void carry_pair_history(int spheres, std::vector<int> new_start, std::vector<int> new_partner);
+  // Subspheres within radius + skin of an active wall, with the history of those kept.
+  void build_wall_list(const Specimen& specimen);
+  // Each row's clump and each clump's first row touching it, for the threads' row blocks.
+  void index_rows(const Specimen& specimen);
 
   double skin_;
   double max_skin_;
