@@ -1,7 +1,10 @@
 #include "g0lab/io/measurement_files.hpp"
 
 #include "g0lab/core/axes.hpp"
+#include "g0lab/io/atomic_file.hpp"
 #include "g0lab/io/results.hpp"
+
+#include <fmt/format.h>
 
 namespace g0lab::io {
 
@@ -97,6 +100,17 @@ nlohmann::json to_json(const study::ProbeReport& p) {
                        {"relative_change", c->relative_change},
                        {"quasi_static", c->quasi_static}};
   return j;
+}
+
+void write_probe_csv(const ProbeResult& r, const std::filesystem::path& path) {
+  std::string out = "step,time_s,eps_x,eps_y,eps_z,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,gamma,"
+                    "sliding_fraction,unbalanced_ratio\n";
+  for (const auto& p : r.curve)
+    out += fmt::format("{},{:.9g},{:.9e},{:.9e},{:.9e},{:.9f},{:.9f},{:.9f},{:.9e},{:.5f},{:.4g}\n",
+                       p.step, p.time, p.strain[0], p.strain[1], p.strain[2], p.stress[0] / 1e3,
+                       p.stress[1] / 1e3, p.stress[2] / 1e3, p.gamma, p.sliding_fraction,
+                       p.unbalanced_ratio);
+  write_atomically(path, out);
 }
 
 StoredAnalysis read_analysis_file(const std::filesystem::path& path) {

@@ -1,4 +1,4 @@
-// analysis.json and probe.json: the microstructure of a specimen and its dynamic probe
+// analysis.json, probe.json and probe.csv: the microstructure of a specimen and its dynamic probe
 // (study::AnalysisReport, study::ProbeReport), and what a study reads back from them. The one
 // place that names their keys.
 #pragma once
@@ -23,6 +23,10 @@ nlohmann::json to_json(const study::AnalysisReport& a);
 // "microstructure_start" (with "mobilised_friction_start") of the held state, "conditioning"
 // and "rate_check" where run.
 nlohmann::json to_json(const study::ProbeReport& p);
+
+// probe.csv: the probe curve, a row per record_interval steps (strains, wall stresses in kPa,
+// gamma, the sliding share and the unbalanced ratio).
+void write_probe_csv(const ProbeResult& result, const std::filesystem::path& path);
 
 // What a study reads back from analysis.json.
 struct StoredAnalysis {

@@ -3,7 +3,6 @@
 #include "g0lab/core/axes.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
-#include "g0lab/io/atomic_file.hpp"
 #include "g0lab/io/measurement_files.hpp"
 #include "g0lab/io/preparation_file.hpp"
 #include "g0lab/io/results.hpp"
@@ -35,17 +34,6 @@ ProbeSettings probe_settings(const std::filesystem::path& dir, const ProbeOption
   p.servo.approach_strain_rate = p.servo.max_strain_rate; // no approach phase in a probe
   p.conditioning = o.conditioning;
   return p;
-}
-
-void write_probe_csv(const ProbeResult& r, const std::filesystem::path& path) {
-  std::string out = "step,time_s,eps_x,eps_y,eps_z,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,gamma,"
-                    "sliding_fraction,unbalanced_ratio\n";
-  for (const auto& p : r.curve)
-    out += fmt::format("{},{:.9g},{:.9e},{:.9e},{:.9e},{:.9f},{:.9f},{:.9f},{:.9e},{:.5f},{:.4g}\n",
-                       p.step, p.time, p.strain[0], p.strain[1], p.strain[2], p.stress[0] / 1e3,
-                       p.stress[1] / 1e3, p.stress[2] / 1e3, p.gamma, p.sliding_fraction,
-                       p.unbalanced_ratio);
-  io::write_atomically(path, out);
 }
 
 } // namespace
@@ -113,7 +101,7 @@ ProbeReport probe_directory(const std::filesystem::path& dir, const ProbeOptions
                                    100 * check.relative_change, 100 * o.rate_tolerance));
   }
   const std::string suffix = o.axis == 2 ? "" : fmt::format("_{}", axis_name(o.axis));
-  write_probe_csv(r, dir / ("probe" + suffix + ".csv"));
+  io::write_probe_csv(r, dir / ("probe" + suffix + ".csv"));
   io::write_json(io::to_json(report), dir / ("probe" + suffix + ".json"));
   return report;
 }
