@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -157,11 +158,14 @@ class CorruptedFile : public ::testing::Test {
 protected:
   static void SetUpTestSuite() {
     fs::remove_all(specimen_dir());
-    const fs::path in = write("good.toml", "[specimen]\nparticles = 40\naspect_ratio = 1.0\n");
+    const fs::path in = write("good_" + std::to_string(getpid()) + ".toml",
+                              "[specimen]\nparticles = 40\naspect_ratio = 1.0\n");
     ASSERT_EQ(
         run_g0lab("--threads 1 prepare " + in.string() + " -o " + specimen_dir().string()).code, 0);
   }
-  static fs::path specimen_dir() { return corpus / "good_out"; }
+  static void TearDownTestSuite() { fs::remove_all(specimen_dir()); }
+  // One per process: ctest runs the suite's tests in parallel processes, each preparing it.
+  static fs::path specimen_dir() { return corpus / ("good_out_" + std::to_string(getpid())); }
 
   // A copy of the prepared folder with one byte of `file` flipped.
   static fs::path with_flipped_byte(const std::string& name, const std::string& file) {
