@@ -8,6 +8,37 @@
 
 namespace g0lab {
 
+namespace {
+
+// Pair (i, j) of list entry e, touching at centre distance^2 dist2, into the batch's next lane.
+void gather_pair(contact::PairBatch& batch, const Specimen& specimen, const NeighborList& list,
+                 int i, int j, int e, const Vec3& d, double dist2) {
+  const auto& clumps = specimen.clumps;
+  const auto& sph = specimen.spheres;
+  const int k = batch.size++;
+  const int a = sph.clump[i], b = sph.clump[j];
+  batch.entry[k] = e;
+  batch.i[k] = i;
+  batch.j[k] = j;
+  batch.a[k] = a;
+  batch.b[k] = b;
+  batch.dist2[k] = dist2;
+  batch.ri[k] = sph.radius[i];
+  batch.rj[k] = sph.radius[j];
+  const Vec3 dv = clumps.velocity[a] - clumps.velocity[b];
+  for (int c = 0; c < 3; ++c) {
+    batch.d[c][k] = d[c];
+    batch.arm_i[c][k] = sph.arm[i][c];
+    batch.arm_j[c][k] = sph.arm[j][c];
+    batch.dv[c][k] = dv[c];
+    batch.wa[c][k] = clumps.angular_velocity[a][c];
+    batch.wb[c][k] = clumps.angular_velocity[b][c];
+    batch.shear[c][k] = list.shear[e][c];
+  }
+}
+
+} // namespace
+
 ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt, bool measure) {
   auto& clumps = specimen.clumps;
   const auto& sph = specimen.spheres;
@@ -52,27 +83,9 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     const contact::PairLaw law{e_star, g_star, mu, dt};
     const auto flush = [&] {
       contact::resolve(batch, law);
-      int touching = 0;
-      for (int k = 0; k < batch.size; ++k) {
-        if (batch.touching[k] == 0.0) { // no overlap after all, as sphere_pair_geometry finds
-          list.shear[batch.entry[k]] = Vec3::Zero();
-          continue;
-        }
-        ++touching;
-        if (batch.large_twist[k] != 0.0) {
-          sliding +=
-              add_scalar_pair(specimen, list, batch.i[k], batch.j[k], batch.entry[k], law, shares);
-          continue;
-        }
-        const int a = batch.a[k], b = batch.b[k];
-        list.shear[batch.entry[k]] = Vec3(batch.shear[0][k], batch.shear[1][k], batch.shear[2][k]);
-        const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
-        shares.add(a, f, Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]));
-        shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
-        sliding += batch.sliding[k] != 0.0;
-        shares.add_magnitude(a, f);
-      }
-      contacts += touching;
+      const BatchCounts counts = add_batch_forces(specimen, list, batch, law, shares);
+      contacts += counts.touching;
+      sliding += counts.sliding;
       batch.size = 0;
     };
     // Untouched entries cost one distance test; touching pairs are gathered into batches.
@@ -85,26 +98,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
           list.shear[e] = Vec3::Zero(); // a broken contact forgets its history
         return;
       }
-      const int k = batch.size++;
-      const int a = sph.clump[i], b = sph.clump[j];
-      batch.entry[k] = e;
-      batch.i[k] = i;
-      batch.j[k] = j;
-      batch.a[k] = a;
-      batch.b[k] = b;
-      batch.dist2[k] = dist2;
-      batch.ri[k] = sph.radius[i];
-      batch.rj[k] = sph.radius[j];
-      const Vec3 dv = clumps.velocity[a] - clumps.velocity[b];
-      for (int c = 0; c < 3; ++c) {
-        batch.d[c][k] = d[c];
-        batch.arm_i[c][k] = sph.arm[i][c];
-        batch.arm_j[c][k] = sph.arm[j][c];
-        batch.dv[c][k] = dv[c];
-        batch.wa[c][k] = clumps.angular_velocity[a][c];
-        batch.wb[c][k] = clumps.angular_velocity[b][c];
-        batch.shear[c][k] = list.shear[e][c];
-      }
+      gather_pair(batch, specimen, list, i, j, e, d, dist2);
       if (batch.size == contact::PairBatch::capacity)
         flush();
     });
@@ -124,6 +118,34 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   }
 
   return finish_step(specimen, list, contacts, sliding, measure);
+}
+
+ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& specimen,
+                                                           NeighborList& list,
+                                                           const contact::PairBatch& batch,
+                                                           const contact::PairLaw& law,
+                                                           const ThreadShares& shares) {
+  BatchCounts counts;
+  for (int k = 0; k < batch.size; ++k) {
+    if (batch.touching[k] == 0.0) { // no overlap after all, as sphere_pair_geometry finds
+      list.shear[batch.entry[k]] = Vec3::Zero();
+      continue;
+    }
+    ++counts.touching;
+    if (batch.large_twist[k] != 0.0) {
+      counts.sliding +=
+          add_scalar_pair(specimen, list, batch.i[k], batch.j[k], batch.entry[k], law, shares);
+      continue;
+    }
+    const int a = batch.a[k], b = batch.b[k];
+    list.shear[batch.entry[k]] = Vec3(batch.shear[0][k], batch.shear[1][k], batch.shear[2][k]);
+    const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
+    shares.add(a, f, Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]));
+    shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
+    counts.sliding += batch.sliding[k] != 0.0;
+    shares.add_magnitude(a, f);
+  }
+  return counts;
 }
 
 bool ContactForces::add_scalar_pair(const Specimen& specimen, NeighborList& list, int i, int j,

@@ -10,7 +10,8 @@
 namespace g0lab {
 
 namespace contact {
-struct PairLaw; // contact/pair_batch.hpp
+struct PairBatch; // contact/pair_batch.hpp
+struct PairLaw;
 } // namespace contact
 
 struct ForceStats {
@@ -63,6 +64,14 @@ private:
         magnitude[a] += f.norm();
     }
   };
+  struct BatchCounts {
+    int touching = 0, sliding = 0;
+  };
+  // The forces of a resolved batch to the clumps (and each entry's new shear), the rare pair
+  // with a large twist by the scalar law.
+  BatchCounts add_batch_forces(const Specimen& specimen, NeighborList& list,
+                               const contact::PairBatch& batch, const contact::PairLaw& law,
+                               const ThreadShares& shares);
   // The scalar law on subsphere pair (i, j) of list entry e, for the rare pair whose twist is
   // beyond the batch's series (contact/pair_batch.hpp); returns whether it slides.
   bool add_scalar_pair(const Specimen& specimen, NeighborList& list, int i, int j, int e,
