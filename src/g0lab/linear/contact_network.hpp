@@ -216,15 +216,9 @@ struct Network {
   int dofs() const { return 6 * clumps(); }
 };
 
-Network build_network(const Specimen& s, double skin) {
-  Network net;
-  std::vector<Contact> all = gather_contacts(s, skin);
-  for (const Contact& c : all)
-    if (c.wall >= 0)
-      net.wall_force[c.wall] += c.fn;
-
-  // Peel clumps with fewer than two contacts until none is left: such a clump moves with its one
-  // neighbour and adds nothing, so removing it is exact.
+// Peels clumps with fewer than two contacts until none is left: such a clump moves with its one
+// neighbour and adds nothing, so removing it is exact. The rest go to net (kept, length, contacts).
+void peel_rattlers(const Specimen& s, const std::vector<Contact>& all, Network& net) {
   const int n = static_cast<int>(s.clumps.size());
   std::vector<std::vector<int>> touching(n);
   for (int k = 0; k < static_cast<int>(all.size()); ++k) {
@@ -264,10 +258,11 @@ Network build_network(const Specimen& s, double skin) {
   for (std::size_t k = 0; k < all.size(); ++k)
     if (!contact_gone[k])
       net.contacts.push_back(all[k]);
-  if (net.clumps() == 0)
-    throw RunError("stiffness: no load-bearing contact network (every clump is a rattler)");
+}
 
-  // Blocks: the diagonal one of clump k has id k, then each ordered pair of distinct clumps.
+// The sparsity pattern of the kept clumps' 6x6 blocks and where each contact's blocks start in
+// it: the diagonal block of clump k has id k, then each ordered pair of distinct clumps.
+void number_blocks(Network& net) {
   std::vector<std::pair<int, int>> pairs;
   for (const Contact& c : net.contacts) {
     if (c.wall >= 0)
@@ -320,6 +315,18 @@ Network build_network(const Specimen& s, double skin) {
     const int b = net.kept[c.clump2];
     net.blocks.push_back({a, block_id(a, b), block_id(b, a), b});
   }
+}
+
+Network build_network(const Specimen& s, double skin) {
+  Network net;
+  const std::vector<Contact> all = gather_contacts(s, skin);
+  for (const Contact& c : all)
+    if (c.wall >= 0)
+      net.wall_force[c.wall] += c.fn;
+  peel_rattlers(s, all, net);
+  if (net.clumps() == 0)
+    throw RunError("stiffness: no load-bearing contact network (every clump is a rattler)");
+  number_blocks(net);
   return net;
 }
 

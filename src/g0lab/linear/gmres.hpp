@@ -31,13 +31,82 @@ struct GmresResult {
   double max_residual = 0.0; // largest relative true residual at return
 };
 
+namespace gmres_detail {
+
+// One column's Arnoldi process over a cycle of at most m steps, its Hessenberg matrix kept
+// upper triangular by Givens rotations as it grows.
+struct Arnoldi {
+  Eigen::MatrixXd basis, hessenberg; // n x (m + 1), (m + 1) x m
+  Eigen::MatrixXd preconditioned;    // n x m: M^-1 of the basis vectors
+  Eigen::VectorXd g, cosine, sine;   // rotated residual and the Givens rotations
+  int steps = 0;
+  bool running = false;
+
+  void start(const Eigen::VectorXd& residual, int m) {
+    const double beta = residual.norm();
+    basis.resize(residual.size(), m + 1);
+    preconditioned.resize(residual.size(), m);
+    hessenberg.setZero(m + 1, m);
+    g.setZero(m + 1);
+    cosine.setZero(m);
+    sine.setZero(m);
+    basis.col(0) = residual / beta;
+    g[0] = beta;
+    steps = 0;
+    running = true;
+  }
+
+  // Step k: z = M^-1 v_k and w = A z. Stops the column once the rotated residual is below
+  // `stop` (or the Krylov space is exhausted).
+  void extend(int k, const Eigen::VectorXd& z, Eigen::VectorXd u, double stop) {
+    const int m = static_cast<int>(cosine.size());
+    preconditioned.col(k) = z;
+    // Classical Gram-Schmidt twice: as stable as the modified form, in matrix-vector products.
+    Eigen::VectorXd h = basis.leftCols(k + 1).transpose() * u;
+    u -= basis.leftCols(k + 1) * h;
+    const Eigen::VectorXd h2 = basis.leftCols(k + 1).transpose() * u;
+    u -= basis.leftCols(k + 1) * h2;
+    h += h2;
+    const double norm = u.norm();
+    hessenberg.col(k).head(k + 1) = h;
+    hessenberg(k + 1, k) = norm;
+    for (int r = 0; r < k; ++r) {
+      const double top = hessenberg(r, k), bottom = hessenberg(r + 1, k);
+      hessenberg(r, k) = cosine[r] * top + sine[r] * bottom;
+      hessenberg(r + 1, k) = -sine[r] * top + cosine[r] * bottom;
+    }
+    const double top = hessenberg(k, k), radius = std::hypot(top, norm);
+    cosine[k] = radius > 0.0 ? top / radius : 1.0;
+    sine[k] = radius > 0.0 ? norm / radius : 0.0;
+    hessenberg(k, k) = radius;
+    hessenberg(k + 1, k) = 0.0;
+    g[k + 1] = -sine[k] * g[k];
+    g[k] *= cosine[k];
+    steps = k + 1;
+    if (std::abs(g[k + 1]) <= stop || norm == 0.0)
+      running = false;
+    else if (k + 1 < m)
+      basis.col(k + 1) = u / norm;
+  }
+
+  // The cycle's correction to the column's solution, from the preconditioned vectors.
+  void update(Eigen::Ref<Eigen::VectorXd> x) {
+    const int s = steps;
+    const Eigen::VectorXd y =
+        hessenberg.topLeftCorner(s, s).template triangularView<Eigen::Upper>().solve(g.head(s));
+    x += preconditioned.leftCols(s) * y;
+    running = false;
+  }
+};
+
+} // namespace gmres_detail
+
 // Solves A X = B, starting from X (its size must match B). `apply(Z)` returns A Z and
 // `precondition(Z)` returns M^-1 Z, both for a block of columns.
 template <class Apply, class Precondition>
 GmresResult gmres(const Apply& apply, const Precondition& precondition, const Eigen::MatrixXd& b,
                   Eigen::MatrixXd& x, const GmresOptions& options) {
   using Eigen::MatrixXd;
-  using Eigen::VectorXd;
   const int n = static_cast<int>(b.rows()), columns = static_cast<int>(b.cols());
   const int m = std::max(1, options.restart);
   std::vector<double> scale(columns);
@@ -47,14 +116,7 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
       x.col(j).setZero(); // exact, and the test below never divides by zero
   }
 
-  struct Arnoldi {
-    MatrixXd basis, hessenberg; // n x (m + 1), (m + 1) x m
-    MatrixXd preconditioned;    // n x m: M^-1 of the basis vectors
-    VectorXd g, cosine, sine;   // rotated residual and the Givens rotations
-    int steps = 0;
-    bool running = false;
-  };
-  std::vector<Arnoldi> runs(columns);
+  std::vector<gmres_detail::Arnoldi> runs(columns);
   GmresResult out;
   for (;;) {
     const MatrixXd residual = b - apply(x);
@@ -75,20 +137,8 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
     }
     if (out.iterations >= options.max_iterations)
       return out;
-    for (int j : open) {
-      Arnoldi& a = runs[j];
-      const double beta = residual.col(j).norm();
-      a.basis.resize(n, m + 1);
-      a.preconditioned.resize(n, m);
-      a.hessenberg.setZero(m + 1, m);
-      a.g.setZero(m + 1);
-      a.cosine.setZero(m);
-      a.sine.setZero(m);
-      a.basis.col(0) = residual.col(j) / beta;
-      a.g[0] = beta;
-      a.steps = 0;
-      a.running = true;
-    }
+    for (int j : open)
+      runs[j].start(residual.col(j), m);
     for (int k = 0; k < m && out.iterations < options.max_iterations; ++k) {
       std::vector<int> step;
       for (int j : open)
@@ -102,49 +152,13 @@ GmresResult gmres(const Apply& apply, const Precondition& precondition, const Ei
       const MatrixXd z = precondition(v);
       const MatrixXd w = apply(z);
       ++out.iterations;
-      for (std::size_t i = 0; i < step.size(); ++i) {
-        Arnoldi& a = runs[step[i]];
-        a.preconditioned.col(k) = z.col(i);
-        VectorXd u = w.col(i);
-        // Classical Gram-Schmidt twice: as stable as the modified form, in matrix-vector products.
-        VectorXd h = a.basis.leftCols(k + 1).transpose() * u;
-        u -= a.basis.leftCols(k + 1) * h;
-        const VectorXd h2 = a.basis.leftCols(k + 1).transpose() * u;
-        u -= a.basis.leftCols(k + 1) * h2;
-        h += h2;
-        const double norm = u.norm();
-        a.hessenberg.col(k).head(k + 1) = h;
-        a.hessenberg(k + 1, k) = norm;
-        for (int r = 0; r < k; ++r) {
-          const double top = a.hessenberg(r, k), bottom = a.hessenberg(r + 1, k);
-          a.hessenberg(r, k) = a.cosine[r] * top + a.sine[r] * bottom;
-          a.hessenberg(r + 1, k) = -a.sine[r] * top + a.cosine[r] * bottom;
-        }
-        const double top = a.hessenberg(k, k), radius = std::hypot(top, norm);
-        a.cosine[k] = radius > 0.0 ? top / radius : 1.0;
-        a.sine[k] = radius > 0.0 ? norm / radius : 0.0;
-        a.hessenberg(k, k) = radius;
-        a.hessenberg(k + 1, k) = 0.0;
-        a.g[k + 1] = -a.sine[k] * a.g[k];
-        a.g[k] *= a.cosine[k];
-        a.steps = k + 1;
-        // The rotated residual estimates the true one; the restart checks the latter. Stop a
-        // little below the target so that rounding in the update does not cost a whole cycle.
-        if (std::abs(a.g[k + 1]) <= 0.5 * options.tolerance * scale[step[i]] || norm == 0.0)
-          a.running = false;
-        else if (k + 1 < m)
-          a.basis.col(k + 1) = u / norm;
-      }
+      // The rotated residual estimates the true one; the restart checks the latter. Stop a
+      // little below the target so that rounding in the update does not cost a whole cycle.
+      for (std::size_t i = 0; i < step.size(); ++i)
+        runs[step[i]].extend(k, z.col(i), w.col(i), 0.5 * options.tolerance * scale[step[i]]);
     }
-    for (int j : open) {
-      Arnoldi& a = runs[j];
-      const int s = a.steps;
-      const VectorXd y =
-          a.hessenberg.topLeftCorner(s, s).template triangularView<Eigen::Upper>().solve(
-              a.g.head(s));
-      x.col(j) += a.preconditioned.leftCols(s) * y;
-      a.running = false;
-    }
+    for (int j : open)
+      runs[j].update(x.col(j));
   }
 }
 
