@@ -8,10 +8,38 @@
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace g0lab::cli {
+
+namespace {
+
+// The ratio against the peer code depends on the CPU (docs/performance.md): each line names it
+// and the vector instructions this binary was built for.
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos)
+      return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+constexpr const char* built_simd() {
+#if defined(__AVX512F__)
+  return "avx512";
+#elif defined(__AVX2__)
+  return "avx2";
+#elif defined(__AVX__)
+  return "avx";
+#else
+  return "sse2 or none";
+#endif
+}
+
+} // namespace
 
 Command bench_command(CLI::App& app, int& threads) {
   struct Options {
@@ -46,6 +74,7 @@ Command bench_command(CLI::App& app, int& threads) {
                                : io::load_specimen(o->settled_file);
             if (!o->save_settled_file.empty())
               io::save_specimen(packing, o->save_settled_file);
+            const std::string cpu = cpu_model();
             for (const auto& r : time_pour(packing, o->name, o->timed_steps, o->threads)) {
               const nlohmann::json j = {
                   {"code", "g0lab"},
@@ -60,7 +89,9 @@ Command bench_command(CLI::App& app, int& threads) {
                   {"neighbours_per_sphere", r.neighbours_per_sphere},
                   {"settle_steps", r.settle_steps},
                   {"settled_energy_J", r.settled_energy},
-                  {"kinetic_energy_J", r.kinetic_energy}};
+                  {"kinetic_energy_J", r.kinetic_energy},
+                  {"cpu", cpu},
+                  {"simd", built_simd()}};
               fmt::print("{}\n", j.dump());
               std::fflush(stdout);
             }

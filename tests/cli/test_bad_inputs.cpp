@@ -1,14 +1,13 @@
 // The command line on a corpus of bad inputs and corrupted files, as a user meets them: for each
 // case the exit code (README: 2 bad input or usage, 3 run failure, 4 file error), a message that
 // names the culprit, and an output folder left without a result file.
+#include "../support/command_line.hpp"
+
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -16,22 +15,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code = -1;
-  std::string output; // stdout and stderr
-};
-
-Outcome run_g0lab(const std::string& arguments) {
-  const std::string command = std::string(G0LAB_BINARY) + " " + arguments + " 2>&1";
-  Outcome o;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe))
-    o.output += buffer.data();
-  const int status = pclose(pipe);
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
+using g0lab::test::Outcome;
+using g0lab::test::run_g0lab;
 
 const fs::path corpus = fs::temp_directory_path() / "g0lab_bad_inputs";
 

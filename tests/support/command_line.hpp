@@ -1,0 +1,28 @@
+// The real command line, run as a user runs it: its exit code and what it printed.
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+namespace g0lab::test {
+
+struct Outcome {
+  int code = -1;
+  std::string output; // stdout and stderr
+};
+
+inline Outcome run_g0lab(const std::string& arguments) {
+  const std::string command = std::string(G0LAB_BINARY) + " " + arguments + " 2>&1";
+  Outcome o;
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe))
+    o.output += buffer.data();
+  const int status = pclose(pipe);
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+} // namespace g0lab::test
