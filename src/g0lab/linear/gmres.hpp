@@ -42,7 +42,7 @@ struct Arnoldi {
   int steps = 0;
   bool running = false;
 
-  void start(const Eigen::VectorXd& residual, int m) {
+  void start(const Eigen::Ref<const Eigen::VectorXd>& residual, int m) {
     const double beta = residual.norm();
     basis.resize(residual.size(), m + 1);
     preconditioned.resize(residual.size(), m);
@@ -56,9 +56,9 @@ struct Arnoldi {
     running = true;
   }
 
-  // Step k: z = M^-1 v_k and w = A z. Stops the column once the rotated residual is below
-  // `stop` (or the Krylov space is exhausted).
-  void extend(int k, const Eigen::VectorXd& z, Eigen::VectorXd u, double stop) {
+  // Step k: z = M^-1 v_k and u = A z (orthogonalised in place). Stops the column once the
+  // rotated residual is below `stop` (or the Krylov space is exhausted).
+  void extend(int k, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd u, double stop) {
     const int m = static_cast<int>(cosine.size());
     preconditioned.col(k) = z;
     // Classical Gram-Schmidt twice: as stable as the modified form, in matrix-vector products.
