@@ -8,38 +8,8 @@
 
 namespace g0lab {
 
-namespace {
-
-// Pair (i, j) of list entry e, touching at centre distance^2 dist2, into the batch's next lane.
-void gather_pair(contact::PairBatch& batch, const Specimen& specimen, const NeighborList& list,
-                 int i, int j, int e, const Vec3& d, double dist2) {
-  const auto& clumps = specimen.clumps;
-  const auto& sph = specimen.spheres;
-  const int k = batch.size++;
-  const int a = sph.clump[i], b = sph.clump[j];
-  batch.entry[k] = e;
-  batch.i[k] = i;
-  batch.j[k] = j;
-  batch.a[k] = a;
-  batch.b[k] = b;
-  batch.dist2[k] = dist2;
-  batch.ri[k] = sph.radius[i];
-  batch.rj[k] = sph.radius[j];
-  const Vec3 dv = clumps.velocity[a] - clumps.velocity[b];
-  for (int c = 0; c < 3; ++c) {
-    batch.d[c][k] = d[c];
-    batch.arm_i[c][k] = sph.arm[i][c];
-    batch.arm_j[c][k] = sph.arm[j][c];
-    batch.dv[c][k] = dv[c];
-    batch.wa[c][k] = clumps.angular_velocity[a][c];
-    batch.wb[c][k] = clumps.angular_velocity[b][c];
-    batch.shear[c][k] = list.shear[e][c];
-  }
-}
-
-} // namespace
-
-ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt, bool measure) {
+ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt, bool measure,
+                                  const OwnClumpPass& then_own_clumps) {
   auto& clumps = specimen.clumps;
   const auto& sph = specimen.spheres;
   const int nc = static_cast<int>(clumps.size());
@@ -81,27 +51,59 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
 
     contact::PairBatch batch;
     const contact::PairLaw law{e_star, g_star, mu, dt};
+    static_assert(sizeof(Vec3) == 3 * sizeof(double), "resolve reads vectors as 3 doubles");
+    const auto doubles = [](const std::vector<Vec3>& v) {
+      return reinterpret_cast<const double*>(v.data());
+    };
+    const contact::PairSources sources{sph.radius.data(), doubles(sph.arm),
+                                       doubles(clumps.velocity), doubles(clumps.angular_velocity),
+                                       doubles(list.shear)};
     const auto flush = [&] {
-      contact::resolve(batch, law);
+      contact::resolve(batch, law, sources);
       const BatchCounts counts = add_batch_forces(specimen, list, batch, law, shares);
       contacts += counts.touching;
       sliding += counts.sliding;
       batch.size = 0;
     };
-    // Untouched entries cost one distance test; touching pairs are gathered into batches.
-    for_each_pair(list, [&](int i, int j, int e) {
-      const Vec3 d = sph.position[j] - sph.position[i];
-      const double reach = sph.radius[i] + sph.radius[j];
-      const double dist2 = d.squaredNorm();
-      if (dist2 >= reach * reach) {
-        if (list.shear[e][0] != 0.0 || list.shear[e][1] != 0.0 || list.shear[e][2] != 0.0)
-          list.shear[e] = Vec3::Zero(); // a broken contact forgets its history
-        return;
+    // Untouched entries cost one distance test; a touching pair goes to the batch's next
+    // lane, and a broken contact forgets its history (one that touched since the last build).
+    const Vec3* position = sph.position.data();
+    const double* radius = sph.radius.data();
+    const int* row_start = list.row_start.data();
+    const int* partner = list.partner.data();
+    Vec3* shear = list.shear.data();
+    std::uint8_t* may_hold_shear = list.may_hold_shear.data();
+    const int* clump = sph.clump.data();
+    for (int i = first_row; i < last_row; ++i) {
+      const Vec3 xi = position[i];
+      const double ri = radius[i];
+      const int clump_of_row = clump[i];
+      for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
+        const int j = partner[e];
+        const Vec3 d = position[j] - xi;
+        const double reach = ri + radius[j];
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= reach * reach) {
+          if (may_hold_shear[e]) {
+            shear[e] = Vec3::Zero();
+            may_hold_shear[e] = 0;
+          }
+          continue;
+        }
+        may_hold_shear[e] = 1; // its shear is written below
+        const int k = batch.size++;
+        batch.entry[k] = e;
+        batch.i[k] = i;
+        batch.j[k] = j;
+        batch.a[k] = clump_of_row;
+        batch.b[k] = clump[j];
+        batch.dist2[k] = dist2;
+        for (int c = 0; c < 3; ++c)
+          batch.d[c][k] = d[c];
+        if (batch.size == contact::PairBatch::capacity)
+          flush();
       }
-      gather_pair(batch, specimen, list, i, j, e, d, dist2);
-      if (batch.size == contact::PairBatch::capacity)
-        flush();
-    });
+    }
     flush();
 
     add_wall_forces(specimen, list, first_row, last_row, law, shares);
@@ -115,6 +117,11 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
           force[share.clump] += share.force;
           torque[share.clump] += share.torque;
         }
+    if (then_own_clumps) { // this thread's clumps are complete; no other thread writes them
+      const double resumed = wall_clock_seconds();
+      then_own_clumps(first_clump, end_clump);
+      busy_seconds_[t] += wall_clock_seconds() - resumed;
+    }
   }
 
   return finish_step(specimen, list, contacts, sliding, measure);
@@ -126,6 +133,18 @@ ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& speci
                                                            const contact::PairLaw& law,
                                                            const ThreadShares& shares) {
   BatchCounts counts;
+  // Consecutive pairs share their row's clump a: its force and torque are held in registers
+  // from their stored values on, the same additions in the same order as a store and a reload
+  // per pair (which stall on store forwarding). b is never a, so nothing else touches them.
+  int held = -1;
+  Vec3 held_force = Vec3::Zero(), held_torque = Vec3::Zero();
+  const auto release = [&] {
+    if (held >= 0) {
+      shares.force[held] = held_force;
+      shares.torque[held] = held_torque;
+      held = -1;
+    }
+  };
   for (int k = 0; k < batch.size; ++k) {
     if (batch.touching[k] == 0.0) { // no overlap after all, as sphere_pair_geometry finds
       list.shear[batch.entry[k]] = Vec3::Zero();
@@ -133,6 +152,7 @@ ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& speci
     }
     ++counts.touching;
     if (batch.large_twist[k] != 0.0) {
+      release();
       counts.sliding +=
           add_scalar_pair(specimen, list, batch.i[k], batch.j[k], batch.entry[k], law, shares);
       continue;
@@ -140,11 +160,24 @@ ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& speci
     const int a = batch.a[k], b = batch.b[k];
     list.shear[batch.entry[k]] = Vec3(batch.shear[0][k], batch.shear[1][k], batch.shear[2][k]);
     const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
-    shares.add(a, f, Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]));
+    const Vec3 torque_a(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]);
+    if (shares.owns_directly(a)) {
+      if (a != held) {
+        release();
+        held = a;
+        held_force = shares.force[a];
+        held_torque = shares.torque[a];
+      }
+      held_force += f;
+      held_torque += torque_a;
+    } else {
+      shares.add(a, f, torque_a);
+    }
     shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
     counts.sliding += batch.sliding[k] != 0.0;
     shares.add_magnitude(a, f);
   }
+  release();
   return counts;
 }
 

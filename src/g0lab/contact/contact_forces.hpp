@@ -5,6 +5,7 @@
 #include "g0lab/neighbor/neighbor_list.hpp"
 #include "g0lab/state/specimen.hpp"
 
+#include <functional>
 #include <vector>
 
 namespace g0lab {
@@ -31,7 +32,12 @@ public:
   // Advances the tangential history by one step of length dt using the leapfrog velocities
   // (the motion over the last step), then accumulates forces, torques and gravity. `measure`
   // also sums |F| for the mean contact force (the unbalanced ratio needs it only now and then).
-  ForceStats compute(Specimen& specimen, NeighborList& list, double dt, bool measure = true);
+  // `then_own_clumps(first, end)`, if given, runs on each thread for the clumps it owns as soon
+  // as their forces are complete, in the same parallel region (the integrator: one fork and
+  // join per step, and the split balances the threads' forces and integration together).
+  using OwnClumpPass = std::function<void(int first_clump, int end_clump)>;
+  ForceStats compute(Specimen& specimen, NeighborList& list, double dt, bool measure = true,
+                     const OwnClumpPass& then_own_clumps = {});
 
 private:
   // A force (and torque) to add to a clump after the loops, in the order it was found.
@@ -51,8 +57,9 @@ private:
     int direct_from, end_clump;
     std::vector<DeferredShare>* deferred;
     double* magnitude; // null: not measuring
+    bool owns_directly(int c) const { return c >= direct_from && c < end_clump; }
     void add(int c, const Vec3& f, const Vec3& moment) const {
-      if (c >= direct_from && c < end_clump) {
+      if (owns_directly(c)) {
         force[c] += f;
         torque[c] += moment;
       } else {
@@ -93,7 +100,7 @@ private:
   std::vector<std::vector<DeferredShare>> deferred_; // per thread, kept (no allocation per step)
   std::vector<WallMeasure> walls_;                   // per wall-list entry
   std::vector<double> clump_force_sum_;              // sum of |F| of each clump's rows and walls
-  std::vector<double> busy_seconds_;                 // per thread, since the last split
+  std::vector<double> busy_seconds_; // per thread, since the last split (waits excluded)
   int timed_calls_ = 0;
 };
 

@@ -18,55 +18,67 @@ struct PairLaw {
 struct PairBatch {
   static constexpr int capacity = 64;
   int size = 0;
-  // Per pair, gathered by the caller: list entry and clumps, the centre distance vector
-  // d = x_j - x_i with dist2 = |d|^2 < (r_i + r_j)^2, radii, the arms of the subsphere
-  // centres, the clumps' velocity difference v_a - v_b and spins, the stored shear force.
+  // Per pair, staged by the caller: list entry, subspheres and clumps, the centre distance
+  // vector d = x_j - x_i with dist2 = |d|^2 < (r_i + r_j)^2.
   int entry[capacity], i[capacity], j[capacity], a[capacity], b[capacity];
-  alignas(64) double d[3][capacity], dist2[capacity], ri[capacity], rj[capacity];
-  alignas(64) double arm_i[3][capacity], arm_j[3][capacity];
-  alignas(64) double dv[3][capacity], wa[3][capacity], wb[3][capacity];
+  alignas(64) double d[3][capacity], dist2[capacity];
+  // Results: the new shear force, force on clump a, the torques about each clump's centroid
+  // (on a: arm1 x f; on b: -arm2 x f, stored as arm2 x f), sliding.
   alignas(64) double shear[3][capacity];
-  // Results: the new shear force (in `shear`), force on clump a, the torques about each
-  // clump's centroid (on a: arm1 x f; on b: -arm2 x f, stored as arm2 x f), |f|, sliding.
   alignas(64) double force[3][capacity], torque_a[3][capacity], torque_b[3][capacity];
-  alignas(64) double magnitude[capacity];
   alignas(64) double sliding[capacity];     // 1 at the Coulomb cap
   alignas(64) double large_twist[capacity]; // 1 where the series below is not exact
   alignas(64) double touching[capacity];    // 0 where sqrt(dist2) rounded up to the reach
 };
 
-inline void resolve(PairBatch& p, const PairLaw& law) {
+// The state resolve() reads for a batch's pairs, straight from the specimen and the list (no
+// copy): indexed by the batch's subspheres, clumps and entries; a vector is three doubles.
+struct PairSources {
+  const double* radius;   // per subsphere
+  const double* arm;      // per subsphere: centre minus its clump's centroid
+  const double* velocity; // per clump
+  const double* spin;     // per clump, world frame
+  const double* shear;    // per list entry: the stored tangential force
+};
+
+inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
   const int n = p.size;
 #pragma omp simd
   for (int k = 0; k < n; ++k) {
+    const int i = 3 * p.i[k], j = 3 * p.j[k], a = 3 * p.a[k], b = 3 * p.b[k];
+    const double ri = from.radius[p.i[k]], rj = from.radius[p.j[k]];
     // Geometry (sphere_pair_geometry).
-    const double reach = p.ri[k] + p.rj[k];
+    const double reach = ri + rj;
     const double dist = std::sqrt(p.dist2[k]);
     const double inv = 1.0 / dist;
     const double nx = p.d[0][k] * inv, ny = p.d[1][k] * inv, nz = p.d[2][k] * inv;
     const double overlap = reach - dist;
     p.touching[k] = overlap > 0.0 ? 1.0 : 0.0;
-    const double radius = p.ri[k] * p.rj[k] / reach;
-    const double lever_i = p.ri[k] - 0.5 * overlap, lever_j = p.rj[k] - 0.5 * overlap;
-    const double a1x = p.arm_i[0][k] + lever_i * nx, a1y = p.arm_i[1][k] + lever_i * ny,
-                 a1z = p.arm_i[2][k] + lever_i * nz;
-    const double a2x = p.arm_j[0][k] - lever_j * nx, a2y = p.arm_j[1][k] - lever_j * ny,
-                 a2z = p.arm_j[2][k] - lever_j * nz;
+    const double radius = ri * rj / reach;
+    const double lever_i = ri - 0.5 * overlap, lever_j = rj - 0.5 * overlap;
+    const double a1x = from.arm[i] + lever_i * nx, a1y = from.arm[i + 1] + lever_i * ny,
+                 a1z = from.arm[i + 2] + lever_i * nz;
+    const double a2x = from.arm[j] - lever_j * nx, a2y = from.arm[j + 1] - lever_j * ny,
+                 a2z = from.arm[j + 2] - lever_j * nz;
     // Hertz normal force and Mindlin stiffness.
     const double contact_radius = std::sqrt(radius * overlap);
     const double normal_force = (4.0 / 3.0) * law.effective_young * contact_radius * overlap;
     const double kt = 8.0 * law.effective_shear * contact_radius;
     // Relative displacement over the step at the contact point, and its tangential part.
-    const double wax = p.wa[0][k], way = p.wa[1][k], waz = p.wa[2][k];
-    const double wbx = p.wb[0][k], wby = p.wb[1][k], wbz = p.wb[2][k];
-    const double dux = (p.dv[0][k] + (way * a1z - waz * a1y) - (wby * a2z - wbz * a2y)) * law.dt;
-    const double duy = (p.dv[1][k] + (waz * a1x - wax * a1z) - (wbz * a2x - wbx * a2z)) * law.dt;
-    const double duz = (p.dv[2][k] + (wax * a1y - way * a1x) - (wbx * a2y - wby * a2x)) * law.dt;
+    const double wax = from.spin[a], way = from.spin[a + 1], waz = from.spin[a + 2];
+    const double wbx = from.spin[b], wby = from.spin[b + 1], wbz = from.spin[b + 2];
+    const double dvx = from.velocity[a] - from.velocity[b],
+                 dvy = from.velocity[a + 1] - from.velocity[b + 1],
+                 dvz = from.velocity[a + 2] - from.velocity[b + 2];
+    const double dux = (dvx + (way * a1z - waz * a1y) - (wby * a2z - wbz * a2y)) * law.dt;
+    const double duy = (dvy + (waz * a1x - wax * a1z) - (wbz * a2x - wbx * a2z)) * law.dt;
+    const double duz = (dvz + (wax * a1y - way * a1x) - (wbx * a2y - wby * a2x)) * law.dt;
     const double du_n = dux * nx + duy * ny + duz * nz;
     const double dtx = dux - du_n * nx, dty = duy - du_n * ny, dtz = duz - du_n * nz;
     const double twist = 0.5 * ((wax + wbx) * nx + (way + wby) * ny + (waz + wbz) * nz) * law.dt;
     // carry_shear: into the new tangent plane with the magnitude kept, then turned by twist.
-    const double s0x = p.shear[0][k], s0y = p.shear[1][k], s0z = p.shear[2][k];
+    const int e = 3 * p.entry[k];
+    const double s0x = from.shear[e], s0y = from.shear[e + 1], s0z = from.shear[e + 2];
     const double along = s0x * nx + s0y * ny + s0z * nz;
     double sx = s0x - along * nx, sy = s0y - along * ny, sz = s0z - along * nz;
     const double tangential2 = sx * sx + sy * sy + sz * sz;
@@ -109,7 +121,6 @@ inline void resolve(PairBatch& p, const PairLaw& law) {
     p.torque_b[0][k] = a2y * Fz - a2z * Fy;
     p.torque_b[1][k] = a2z * Fx - a2x * Fz;
     p.torque_b[2][k] = a2x * Fy - a2y * Fx;
-    p.magnitude[k] = std::sqrt(Fx * Fx + Fy * Fy + Fz * Fz);
   }
 }
 

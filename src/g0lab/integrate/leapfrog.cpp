@@ -72,71 +72,74 @@ void rotate_free_body(Quat& orientation, Vec3& l_body, const Vec3& inverse_inert
 }
 
 void advance_clumps(Specimen& specimen, double dt, const TeamShares& shares) {
+  const int n = static_cast<int>(specimen.clumps.size());
+#pragma omp parallel
+  {
+    const auto [first, last] = shares.mine(n);
+    advance_clump_range(specimen, dt, first, last);
+  }
+}
+
+void advance_clump_range(Specimen& specimen, double dt, int first, int last) {
   auto& c = specimen.clumps;
   const double alpha = specimen.material.local_damping;
   const bool locked = specimen.rotation_locked;
   const Vec3 gravity = specimen.gravity;
-  const int n = static_cast<int>(c.size());
   // Cost per clump: ~60 flops for translation and damping, one sincos-free rotation for
-  // spheres or five axis rotations for clumps, then its subspheres are placed (fused so each
-  // clump's pose is read once).
-#pragma omp parallel
-  {
-    const auto [first, last] = shares.mine(n);
-    for (int k = first; k < last; ++k) {
-      // The new pose is built in registers and stored once: reading back a just-stored Vec3
-      // (for the subsphere placement) would stall on store forwarding.
-      const Vec3 force = c.force[k];
-      const Vec3 velocity =
-          c.velocity[k] + local_damping(force, force - c.mass[k] * gravity, c.velocity[k], alpha) *
-                              (dt * c.inverse_mass[k]);
-      const Vec3 position = c.position[k] + velocity * dt;
-      c.velocity[k] = velocity;
-      c.position[k] = position;
-      if (locked) {
-        c.angular_velocity[k].setZero();
-      } else {
-        const Vec3 torque = local_damping(c.torque[k], c.torque[k], c.angular_velocity[k], alpha);
-        const Vec3& inertia = c.inertia[k];
-        const Vec3& inverse_inertia = c.inverse_inertia[k];
-        if (inertia[0] == inertia[1] && inertia[1] == inertia[2]) {
-          c.angular_velocity[k] += torque * (dt * inverse_inertia[0]);
-          if (c.is_sphere[k]) { // spin without orientation: see ClumpArrays::is_sphere
-            specimen.spheres.position[c.first_sphere[k]] = position;
-            continue;
-          }
-          rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);
-        } else if (const int axis = symmetry_axis(inertia); axis >= 0) {
-          // Exact free motion of an axisymmetric body: two rotations, not five.
-          const double axial_inverse = inverse_inertia[axis];
-          const double transverse_inverse = inverse_inertia[(axis + 1) % 3];
-          const Vec3 w = c.angular_velocity[k];
-          const Vec3 old_axis = c.orientation[k].toRotationMatrix().col(axis);
-          const double w_axial = w.dot(old_axis);
-          // L = I_t w + (I_a - I_t) (w . n) n, then the torque's kick.
-          const Vec3 l_world =
-              (w + (transverse_inverse / axial_inverse - 1.0) * w_axial * old_axis) /
-                  transverse_inverse +
-              torque * dt;
-          rotate_symmetric_top(c.orientation[k], old_axis, l_world, axial_inverse,
-                               transverse_inverse, axis, dt);
-          const Vec3 new_axis = c.orientation[k].toRotationMatrix().col(axis);
-          c.angular_velocity[k] =
-              transverse_inverse * l_world +
-              (l_world.dot(new_axis) * (axial_inverse - transverse_inverse)) * new_axis;
-        } else {
-          const Mat3 rotation = c.orientation[k].toRotationMatrix();
-          Vec3 l_body = inertia.cwiseProduct(rotation.transpose() * c.angular_velocity[k]) +
-                        rotation.transpose() * torque * dt;
-          rotate_free_body(c.orientation[k], l_body, inverse_inertia, dt);
-          c.angular_velocity[k] = c.orientation[k] * l_body.cwiseProduct(inverse_inertia);
+  // spheres or two axis rotations for axisymmetric clumps, then its subspheres are placed
+  // (fused so each clump's pose is read once).
+  for (int k = first; k < last; ++k) {
+    // The new pose is built in registers and stored once: reading back a just-stored Vec3
+    // (for the subsphere placement) would stall on store forwarding.
+    const Vec3 force = c.force[k];
+    const Vec3 velocity =
+        c.velocity[k] + local_damping(force, force - c.mass[k] * gravity, c.velocity[k], alpha) *
+                            (dt * c.inverse_mass[k]);
+    const Vec3 position = c.position[k] + velocity * dt;
+    c.velocity[k] = velocity;
+    c.position[k] = position;
+    if (locked) {
+      c.angular_velocity[k].setZero();
+    } else {
+      const Vec3 torque = local_damping(c.torque[k], c.torque[k], c.angular_velocity[k], alpha);
+      const Vec3& inertia = c.inertia[k];
+      const Vec3& inverse_inertia = c.inverse_inertia[k];
+      if (inertia[0] == inertia[1] && inertia[1] == inertia[2]) {
+        c.angular_velocity[k] += torque * (dt * inverse_inertia[0]);
+        if (c.is_sphere[k]) { // spin without orientation: see ClumpArrays::is_sphere
+          specimen.spheres.position[c.first_sphere[k]] = position;
+          continue;
         }
-        // First-order renormalisation: the rotations are unit to rounding, so this suffices.
-        Quat& q = c.orientation[k];
-        q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
+        rotate_isotropic(c.orientation[k], c.angular_velocity[k], dt);
+      } else if (const int axis = symmetry_axis(inertia); axis >= 0) {
+        // Exact free motion of an axisymmetric body: two rotations, not five.
+        const double axial_inverse = inverse_inertia[axis];
+        const double transverse_inverse = inverse_inertia[(axis + 1) % 3];
+        const Vec3 w = c.angular_velocity[k];
+        const Vec3 old_axis = c.orientation[k].toRotationMatrix().col(axis);
+        const double w_axial = w.dot(old_axis);
+        // L = I_t w + (I_a - I_t) (w . n) n, then the torque's kick.
+        const Vec3 l_world = (w + (transverse_inverse / axial_inverse - 1.0) * w_axial * old_axis) /
+                                 transverse_inverse +
+                             torque * dt;
+        rotate_symmetric_top(c.orientation[k], old_axis, l_world, axial_inverse, transverse_inverse,
+                             axis, dt);
+        const Vec3 new_axis = c.orientation[k].toRotationMatrix().col(axis);
+        c.angular_velocity[k] =
+            transverse_inverse * l_world +
+            (l_world.dot(new_axis) * (axial_inverse - transverse_inverse)) * new_axis;
+      } else {
+        const Mat3 rotation = c.orientation[k].toRotationMatrix();
+        Vec3 l_body = inertia.cwiseProduct(rotation.transpose() * c.angular_velocity[k]) +
+                      rotation.transpose() * torque * dt;
+        rotate_free_body(c.orientation[k], l_body, inverse_inertia, dt);
+        c.angular_velocity[k] = c.orientation[k] * l_body.cwiseProduct(inverse_inertia);
       }
-      specimen.place_spheres(k);
+      // First-order renormalisation: the rotations are unit to rounding, so this suffices.
+      Quat& q = c.orientation[k];
+      q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
     }
+    specimen.place_spheres(k);
   }
 }
 

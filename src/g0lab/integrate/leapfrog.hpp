@@ -48,6 +48,9 @@ void rotate_symmetric_top(Quat& orientation, const Vec3& axis, const Vec3& l_wor
 // rotation is locked. Subsphere world positions are refreshed afterwards. Thread t advances
 // the clumps of its share (equal shares by default).
 void advance_clumps(Specimen& specimen, double dt, const TeamShares& shares = {});
+// The same step for the clumps [first, last) alone, on the calling thread: for the time stepper,
+// which runs it for each thread's own clumps in the parallel region of the forces.
+void advance_clump_range(Specimen& specimen, double dt, int first, int last);
 
 // Rayleigh time step of the smallest subsphere at the scaled density; callers take a fraction.
 double rayleigh_time_step(const Specimen& specimen);

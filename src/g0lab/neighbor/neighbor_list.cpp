@@ -252,6 +252,7 @@ void NeighborList::carry_pair_history(int n, std::vector<int> new_start,
   row_start = std::move(new_start);
   partner = std::move(new_partner);
   shear = std::move(new_shear);
+  may_hold_shear.assign(partner.size(), 1);
 }
 
 void NeighborList::build_wall_list(const Specimen& specimen) {

@@ -54,6 +54,10 @@ public:
   std::vector<int> row_start;
   std::vector<int> partner;
   std::vector<Vec3> shear; // tangential force on i, one per entry
+  // 0 where shear is known to be zero: the force loop then tests a pair that does not touch
+  // without reading its shear (a byte instead of 24 per entry, most of a clump packing's list).
+  // A build sets every entry to 1; whoever writes a shear sets its entry to 1.
+  std::vector<std::uint8_t> may_hold_shear;
 
   // Wall list, sorted by subsphere then wall.
   std::vector<int> wall_sphere;

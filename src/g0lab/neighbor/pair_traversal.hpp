@@ -1,6 +1,6 @@
-// The pair loops, written once and kept apart from the physics: a visitor gets the indices of
-// each listed entry and does the work. Inside a parallel region each thread takes its share,
-// the rows of NeighborList::thread_rows (outside one, the caller does all of it).
+// The wall-pair loop, kept apart from the physics: a visitor gets the indices of each listed
+// subsphere-wall entry of a block of rows and does the work. (The subsphere-pair pass is
+// ContactForces::compute's own: it stages touching pairs for the batched law.)
 #pragma once
 
 #include "g0lab/core/parallel.hpp"
@@ -9,14 +9,6 @@
 #include <algorithm>
 
 namespace g0lab {
-
-// visit(i, j, entry) for every listed subsphere pair, i < j.
-template <class Visitor> void for_each_pair(const NeighborList& list, Visitor&& visit) {
-  const auto [first, last] = list.thread_rows(thread_id(), team_size());
-  for (int i = first; i < last; ++i)
-    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e)
-      visit(i, list.partner[e], e);
-}
 
 // visit(sphere, wall, entry) for every listed subsphere-wall pair of the subspheres in rows
 // [first_row, last_row) (the wall list is sorted by subsphere).

@@ -36,11 +36,14 @@ void Simulation::step(bool measure) {
           t < threads ? list_.thread_clumps(t, threads).first : specimen_.clumps.size();
   }
   // The tangential history advances over the last move, made with the step length it had.
-  stats_ = forces_.compute(specimen_, list_, time_step(), measure);
   if (relaxer) {
+    stats_ = forces_.compute(specimen_, list_, time_step(), measure);
     specimen_.time += relaxer->advance(specimen_, drives, servo, clump_shares_);
   } else {
-    advance_clumps(specimen_, dt_, clump_shares_);
+    // Each thread integrates its own clumps as soon as their forces are summed.
+    stats_ = forces_.compute(specimen_, list_, dt_, measure, [this](int first, int end) {
+      advance_clump_range(specimen_, dt_, first, end);
+    });
     drive_walls(specimen_.box, drives, servo, dt_);
     specimen_.time += dt_;
   }
