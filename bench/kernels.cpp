@@ -9,20 +9,24 @@
 
 #include <benchmark/benchmark.h>
 
+#include <fstream>
 #include <random>
+
+#include <unistd.h>
 
 namespace {
 
-// 4000 spheres or AR 1.5 clumps placed at solid fraction 0.3, then pulled towards the centre
+// 4000 spheres or AR 1.5 clumps (or `particles` of them) placed at the generation's solid
+// fraction, then pulled towards the centre
 // until a subsphere has about as many touching partners as in the settled pour (~2.7 per
 // sphere in the half list for spheres). Small random velocities and spins make the signs that
 // damping and sliding branch on as unpredictable as in a resting packing.
-g0lab::Specimen packed_clumps(const benchmark::State& state) {
+g0lab::Specimen packed_clumps(const benchmark::State& state, int particles = 4000) {
   g0lab::Specimen s;
   const bool spheres = state.range(0) == 1;
   s.templates.push_back(g0lab::shape::protocol_template(spheres ? 1.0 : 1.5));
   g0lab::GenerationSettings g;
-  g.particles = 4000;
+  g.particles = particles;
   g0lab::generate_specimen(s, g);
   const g0lab::Vec3 centre = 0.5 * g0lab::Vec3::Constant(s.box.length(0));
   const double pull = spheres ? 0.74 : 0.88;
@@ -92,6 +96,44 @@ void BM_CheckState(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * s.clumps.size());
 }
 BENCHMARK(BM_CheckState)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+// Resident memory of the process, bytes (Linux), for the memory a step's data takes.
+double resident_bytes() {
+  std::ifstream status("/proc/self/statm");
+  long pages = 0, resident = 0;
+  status >> pages >> resident;
+  return static_cast<double>(resident) * sysconf(_SC_PAGESIZE);
+}
+
+// A step against the number of particles (argument 2): its cost per subsphere should not grow
+// with N while the data is sorted in space (generation stores clumps in cell order). Memory:
+// what the packing, its neighbour list and the stepper's buffers add to the process.
+void BM_StepSize(benchmark::State& state) {
+  const double before = resident_bytes();
+  auto s = packed_clumps(state, static_cast<int>(state.range(1)));
+  g0lab::Simulation sim(s, 0.1e-3, 1e-9);
+  sim.step();
+  const double memory = resident_bytes() - before;
+  for (auto _ : state)
+    sim.step();
+  state.counters["bytes_per_particle"] = memory / s.clumps.size();
+  state.counters["entries_per_sphere"] = double(sim.neighbors().pair_entries()) / s.spheres.size();
+  state.counters["ns_per_sphere_step"] =
+      benchmark::Counter(double(state.iterations()) * s.spheres.size() * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_StepSize)
+    ->Args({1, 4000})
+    ->Args({1, 16000})
+    ->Args({1, 64000})
+    ->Args({1, 256000})
+    ->Args({2, 4000})
+    ->Args({2, 16000})
+    ->Args({2, 64000})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 } // namespace
 
