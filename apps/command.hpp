@@ -18,10 +18,13 @@ struct Command {
   std::function<int()> run; // the exit code
 };
 
-// Options more than one command takes: the thread count (also before the command) and the
-// checkpoint interval of a preparation.
+// Options more than one command takes: the thread count (also before the command), the
+// checkpoint interval of a preparation and the interval of progress lines in a log.
 void add_threads_option(CLI::App& app, int& threads);
 void add_checkpoint_option(CLI::App& app, double& interval_s);
+// The interval of the plain progress lines where stderr is not a terminal (TerminalReporter).
+constexpr double default_progress_interval_s = 30.0;
+void add_progress_option(CLI::App& app, double& interval_s);
 
 Command prepare_command(CLI::App& app, int& threads);
 Command probe_command(CLI::App& app, int& threads);

@@ -15,4 +15,11 @@ void add_checkpoint_option(CLI::App& app, double& interval_s) {
       ->check(CLI::Range(0.0, 1e9));
 }
 
+void add_progress_option(CLI::App& app, double& interval_s) {
+  app.add_option("--progress-interval", interval_s,
+                 "seconds between the progress lines of a running stage where the output is not a "
+                 "terminal, as in a job's log (default 30)")
+      ->check(CLI::Range(0.0, 1e9));
+}
+
 } // namespace g0lab::cli

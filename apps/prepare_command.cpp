@@ -12,6 +12,7 @@ namespace g0lab::cli {
 
 Command prepare_command(CLI::App& app, int& threads) {
   struct Options {
+    double progress_interval = default_progress_interval_s;
     std::string file, dir;
     double checkpoint_interval = study::default_checkpoint_interval_s;
   };
@@ -20,10 +21,11 @@ Command prepare_command(CLI::App& app, int& threads) {
   sub->add_option("SPECIMEN", o->file, "specimen TOML file")->required()->check(CLI::ExistingFile);
   sub->add_option("-o,--output", o->dir, "result folder (rerun to resume)")->required();
   add_checkpoint_option(*sub, o->checkpoint_interval);
+  add_progress_option(*sub, o->progress_interval);
   add_threads_option(*sub, threads);
   return {sub, [o] {
             const auto input = io::read_specimen_file(o->file);
-            TerminalReporter reporter(true);
+            TerminalReporter reporter(true, o->progress_interval);
             const study::PreparationReport r = study::prepare_to_directory(
                 input, o->dir, "prepare", reporter, {}, o->checkpoint_interval);
             fmt::print("prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, "

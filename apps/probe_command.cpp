@@ -12,6 +12,7 @@ namespace g0lab::cli {
 
 Command probe_command(CLI::App& app, int& threads) {
   struct Options {
+    double progress_interval = default_progress_interval_s;
     std::string dir, axis = "z";
     study::ProbeOptions probe;
   };
@@ -42,10 +43,11 @@ Command probe_command(CLI::App& app, int& threads) {
   sub->add_option("--conditioning-steps", o->probe.conditioning.steps,
                   "steps of each conditioning phase (default 20000)")
       ->check(CLI::Range(1, 100000000));
+  add_progress_option(*sub, o->progress_interval);
   add_threads_option(*sub, threads);
   return {sub, [o] {
             o->probe.axis = axis_index(o->axis);
-            TerminalReporter reporter(true);
+            TerminalReporter reporter(true, o->progress_interval);
             const study::ProbeReport p = study::probe_directory(o->dir, o->probe, reporter);
             const ProbeResult& r = p.result;
             fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "

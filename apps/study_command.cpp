@@ -12,6 +12,7 @@ namespace g0lab::cli {
 
 Command study_command(CLI::App& app, int& threads) {
   struct Options {
+    double progress_interval = default_progress_interval_s;
     std::string file, dir;
     study::StudyRunOptions run;
   };
@@ -29,11 +30,12 @@ Command study_command(CLI::App& app, int& threads) {
   sub->add_flag("--collect", o->run.collect_only,
                 "run nothing: results, fits, figures and report from the specimen folders");
   add_checkpoint_option(*sub, o->run.checkpoint_interval_s);
+  add_progress_option(*sub, o->progress_interval);
   add_threads_option(*sub, threads);
   return {sub, [o] {
             if (o->run.chain && o->run.collect_only)
               throw InputError("--collect", "runs nothing; it cannot be given with --chain");
-            TerminalReporter reporter(false);
+            TerminalReporter reporter(false, o->progress_interval);
             const study::StudyOutcome outcome = study::run_study(o->file, o->dir, o->run, reporter);
             TerminalReporter::print_outcome(outcome);
             return outcome.failed == 0 ? 0 : exit_run_failed;

@@ -1,20 +1,35 @@
 #include "terminal_reporter.hpp"
 
+#include "g0lab/core/parallel.hpp"
 #include "g0lab/protocol/stage.hpp"
 
 #include <cstdio>
+#include <ctime>
 #include <fmt/format.h>
 #include <unistd.h>
 
 namespace g0lab::cli {
 
-TerminalReporter::TerminalReporter(bool show_stages)
-    : stage_line_(show_stages && ::isatty(::fileno(stderr)) != 0) {}
+namespace {
+
+double mean_stress_kpa(const HistoryRow& row) {
+  return (row.wall_stress[0] + row.wall_stress[1] + row.wall_stress[2]) / 3e3;
+}
+
+} // namespace
+
+TerminalReporter::TerminalReporter(bool show_stages, double progress_interval_s)
+    : terminal_(::isatty(::fileno(stderr)) != 0), stage_line_(show_stages && terminal_),
+      progress_interval_s_(progress_interval_s) {}
 
 void TerminalReporter::stage_row(const std::string& task, const HistoryRow& row) {
+  if (!terminal_) {
+    log_line(task, row);
+    return;
+  }
   if (!stage_line_)
     return;
-  const double p = (row.wall_stress[0] + row.wall_stress[1] + row.wall_stress[2]) / 3e3;
+  const double p = mean_stress_kpa(row);
   const std::lock_guard lock(mutex_);
   std::fprintf(stderr,
                "\r\033[K%s %-16s step %9lld  p %9.2f kPa  e %.4f  ratio %.2e  %6.0f steps/s",
@@ -23,11 +38,29 @@ void TerminalReporter::stage_row(const std::string& task, const HistoryRow& row)
   std::fflush(stderr);
 }
 
-void TerminalReporter::task_done(const std::string&) {
-  if (!stage_line_)
-    return;
+void TerminalReporter::log_line(const std::string& task, const HistoryRow& row) {
+  const double now = wall_clock_seconds();
   const std::lock_guard lock(mutex_);
-  std::fprintf(stderr, "\n");
+  Logged& last = logged_[task];
+  if (row.stage == last.stage && now - last.at < progress_interval_s_)
+    return;
+  last = {row.stage, now};
+  const std::time_t clock = std::time(nullptr);
+  std::tm local{};
+  ::localtime_r(&clock, &local);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S", &local);
+  std::fprintf(stderr, "%s %s: %s step %lld, p %.2f kPa, e %.4f, ratio %.2e, %.0f steps/s\n", stamp,
+               task.c_str(), row.stage.c_str(), static_cast<long long>(row.step),
+               mean_stress_kpa(row), row.void_ratio, row.unbalanced_ratio, row.steps_per_second);
+  std::fflush(stderr);
+}
+
+void TerminalReporter::task_done(const std::string& task) {
+  const std::lock_guard lock(mutex_);
+  logged_.erase(task);
+  if (stage_line_)
+    std::fprintf(stderr, "\n");
 }
 
 void TerminalReporter::warning(const std::string& text) {
