@@ -140,7 +140,7 @@ def sweep_rows(rows, sweep, key):
 
 
 def new_figure(panels=1, title=None):
-    fig = Figure(figsize=(6.4 if panels == 1 else 10.0, 4.8), layout="constrained")
+    fig = Figure(figsize=(6.4 if panels == 1 else 10.0, 6.0), layout="constrained")
     axes = [fig.add_subplot(1, panels, i + 1) for i in range(panels)]
     if title:
         fig.suptitle(title)
@@ -181,11 +181,20 @@ def draw_fit(ax, fit, xs, measurement, colour, prefix=""):
 
 
 
+def legend_beside(ax):
+    """The legend below the axes, never over the data (the constrained layout makes room for
+    it); markers in two columns, the long fit labels one per line."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                  ncols=1 if max(len(t) for t in labels) > 40 else 2, frameon=False)
+
+
 def finish_axes(ax, xlabel, ylabel):
     """Axis labels, legend and grid shared by every single-panel figure."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.legend(fontsize=8)
+    legend_beside(ax)
     ax.grid(True, alpha=0.3)
 
 def mean_and_std(values):
@@ -257,7 +266,7 @@ def plot_g0_vs_p0(study):
     ax.set_yscale("log")
     ax.set_xlabel(P0_LABEL)
     ax.set_ylabel(G0_LABEL)
-    ax.legend(fontsize=8)
+    legend_beside(ax)
     ax.grid(True, which="both", alpha=0.3)
     return fig
 

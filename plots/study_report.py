@@ -165,13 +165,43 @@ CLAIM_COLUMNS = ("claim", "finding of the reference study", "measure", "value in
 
 
 def study_rows(study):
-    """(key, value) of the study inputs; structured values as compact JSON."""
+    """(key, value) of the study inputs, nested tables flattened to dotted keys
+    (base.preparation.friction), lists as comma-separated values."""
     rows = []
+
+    def add(prefix, value):
+        if isinstance(value, dict):
+            for key in sorted(value):
+                add(f"{prefix}.{key}" if prefix else key, value[key])
+            return
+        if isinstance(value, list):
+            value = ", ".join(MISSING if v is None else str(v) for v in value)
+        rows.append((prefix, MISSING if value is None else str(value)))
+
     for key, value in study.items():
-        if isinstance(value, (dict, list)):
-            value = json.dumps(value, separators=(", ", ": "))
-        rows.append((key, MISSING if value is None else str(value)))
+        add(key, value)
     return rows
+
+
+def overview(results):
+    """The paragraph a reader needs first: what was run, with how many seeds, what failed, and
+    how long it took."""
+    study, rows = results.get("study", {}), results.get("rows", [])
+    specimens = sorted({r.get("specimen") for r in rows if r.get("specimen")})
+    failed = sorted({r.get("specimen") for r in rows if r.get("error")})
+    series = sorted({r.get("series") for r in rows if r.get("series")})
+    measurements = sorted({r.get("measurement") for r in rows if r.get("measurement")})
+    seeds = study.get("seeds")
+    seeds_text = (f"seeds {', '.join(str(s) for s in seeds)}" if isinstance(seeds, list)
+                  else "one seed")
+    particles = sorted({r.get("particles") for r in rows if r.get("particles")})
+    size = (f" of {', '.join(str(p) for p in particles)} clumps" if particles else "")
+    failures = (f"{len(failed)} failed ({', '.join(failed)})" if failed
+                else "none failed")
+    return (f"Study '{study.get('name', 'unnamed study')}' ({study.get('file', MISSING)}): "
+            f"{len(specimens)} specimens{size} in the series {', '.join(series) or MISSING}, "
+            f"{seeds_text}, measured by {', '.join(measurements) or MISSING} "
+            f"({len(rows)} rows); {failures}. {wall_times(results)}")
 
 
 def fit_rows(fits):
@@ -337,28 +367,44 @@ def html_table(header, rows):
     return f"<table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n{body}</tbody>\n</table>"
 
 
-def markdown(results, figure_list):
-    study, rows = results.get("study", {}), with_probe_linear_gaps(results.get("rows", []))
-    table = [[cell(row) for _, cell in ROW_COLUMNS] for row in rows]
-    parts = [f"# g0lab study report: {study.get('name', 'unnamed study')}",
-             "## Study inputs", md_table(("input", "value"), study_rows(study)),
-             wall_times(results),
-             f"## Results ({len(rows)} rows)", md_table([h for h, _ in ROW_COLUMNS], table),
-             "## Summary over seeds", SUMMARY_NOTE,
-             md_table(SUMMARY_COLUMNS, summary_rows(results)),
-             "## Contacts at the Coulomb limit", LIMIT_NOTE,
-             md_table(LIMIT_COLUMNS, limit_rows(rows)),
-             "## Claims of the reference study", CLAIMS_NOTE,
-             md_table(CLAIM_COLUMNS, claim_rows(results)),
-             "## Fits"]
+def sections(results, figure_list):
+    """The report's sections in the order a reader wants them: the claims, the figures, the
+    summary over seeds and the fits, then the per-realization rows and the inputs. Each is
+    (anchor, title, note, content): content is (header, rows) of a table, "figures", or text."""
+    rows = with_probe_linear_gaps(results.get("rows", []))
     fits = fit_rows(results.get("fits") or {})
-    parts.append(md_table(FIT_COLUMNS, fits) if fits else "No fits in results.json.")
-    parts.append("## Figures")
-    for name, caption, _ in figure_list:
-        parts.append(f"### {caption}\n\n![{caption}](figures/{name}.png)\n\n"
-                     f"[SVG](figures/{name}.svg)")
-    if not figure_list:
-        parts.append("No figures: run plots/study_figures.py on this folder first.")
+    return [
+        ("claims", "Claims of the reference study", CLAIMS_NOTE,
+         (CLAIM_COLUMNS, claim_rows(results))),
+        ("figures", "Figures", "", "figures" if figure_list else
+         "No figures: run plots/study_figures.py on this folder first."),
+        ("summary", "Summary over seeds", SUMMARY_NOTE,
+         (SUMMARY_COLUMNS, summary_rows(results))),
+        ("fits", "Fits", "", (FIT_COLUMNS, fits) if fits else "No fits in results.json."),
+        ("limit", "Contacts at the Coulomb limit", LIMIT_NOTE, (LIMIT_COLUMNS, limit_rows(rows))),
+        ("rows", f"Results per realization ({len(rows)} rows)", "",
+         ([h for h, _ in ROW_COLUMNS], [[cell(row) for _, cell in ROW_COLUMNS] for row in rows])),
+        ("inputs", "Study inputs", "", (("input", "value"), study_rows(results.get("study", {})))),
+    ]
+
+
+def markdown(results, figure_list):
+    study = results.get("study", {})
+    parts = [f"# g0lab study report: {study.get('name', 'unnamed study')}", overview(results)]
+    listed = sections(results, figure_list)
+    parts.append("\n".join(f"- [{title}](#{anchor})" for anchor, title, _, _ in listed))
+    for anchor, title, note, content in listed:
+        parts.append(f"<a id=\"{anchor}\"></a>\n\n## {title}")
+        if note:
+            parts.append(note)
+        if content == "figures":
+            for name, caption, _ in figure_list:
+                parts.append(f"### {caption}\n\n![{caption}](figures/{name}.png)\n\n"
+                             f"[SVG](figures/{name}.svg)")
+        elif isinstance(content, str):
+            parts.append(content)
+        else:
+            parts.append(md_table(*content))
     return "\n\n".join(parts) + "\n"
 
 
@@ -371,38 +417,37 @@ tbody tr:nth-child(even) { background: #f8f8f8; }
 figure { margin: 1.5em 0; }
 img { max-width: 100%; }
 figcaption { font-style: italic; }
+p.overview { font-size: 1.05em; max-width: 60em; }
+nav ol { columns: 2; max-width: 40em; }
 """
 
 
 def html_report(results, figure_list):
-    study, rows = results.get("study", {}), with_probe_linear_gaps(results.get("rows", []))
+    study = results.get("study", {})
     title = html.escape(f"g0lab study report: {study.get('name', 'unnamed study')}")
-    table = [[cell(row) for _, cell in ROW_COLUMNS] for row in rows]
-    fits = fit_rows(results.get("fits") or {})
+    listed = sections(results, figure_list)
+    contents = "".join(f"<li><a href=\"#{anchor}\">{html.escape(name)}</a></li>"
+                       for anchor, name, _, _ in listed)
     parts = [f"<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
              f"<title>{title}</title>\n<style>{STYLE}</style>\n</head>\n<body>",
              f"<h1>{title}</h1>",
-             "<h2>Study inputs</h2>", html_table(("input", "value"), study_rows(study)),
-             f"<p>{html.escape(wall_times(results))}</p>",
-             f"<h2>Results ({len(rows)} rows)</h2>",
-             html_table([h for h, _ in ROW_COLUMNS], table),
-             "<h2>Summary over seeds</h2>", f"<p>{html.escape(SUMMARY_NOTE)}</p>",
-             html_table(SUMMARY_COLUMNS, summary_rows(results)),
-             "<h2>Contacts at the Coulomb limit</h2>", f"<p>{html.escape(LIMIT_NOTE)}</p>",
-             html_table(LIMIT_COLUMNS, limit_rows(rows)),
-             "<h2>Claims of the reference study</h2>", f"<p>{html.escape(CLAIMS_NOTE)}</p>",
-             html_table(CLAIM_COLUMNS, claim_rows(results)),
-             "<h2>Fits</h2>",
-             html_table(FIT_COLUMNS, fits) if fits else "<p>No fits in results.json.</p>",
-             "<h2>Figures</h2>"]
-    for _, caption, path in figure_list:
-        with open(path, "rb") as f:
-            data = base64.b64encode(f.read()).decode("ascii")
-        caption = html.escape(caption)
-        parts.append(f"<figure><img src=\"data:image/png;base64,{data}\" alt=\"{caption}\">"
-                     f"<figcaption>{caption}</figcaption></figure>")
-    if not figure_list:
-        parts.append("<p>No figures: run plots/study_figures.py on this folder first.</p>")
+             f"<p class=\"overview\">{html.escape(overview(results))}</p>",
+             f"<nav><h2>Contents</h2><ol>{contents}</ol></nav>"]
+    for anchor, name, note, content in listed:
+        parts.append(f"<h2 id=\"{anchor}\">{html.escape(name)}</h2>")
+        if note:
+            parts.append(f"<p>{html.escape(note)}</p>")
+        if content == "figures":
+            for _, caption, path in figure_list:
+                with open(path, "rb") as f:
+                    data = base64.b64encode(f.read()).decode("ascii")
+                caption = html.escape(caption)
+                parts.append(f"<figure><img src=\"data:image/png;base64,{data}\" "
+                             f"alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>")
+        elif isinstance(content, str):
+            parts.append(f"<p>{html.escape(content)}</p>")
+        else:
+            parts.append(html_table(*content))
     parts.append("</body>\n</html>\n")
     return "\n".join(parts)
 

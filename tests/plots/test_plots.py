@@ -193,7 +193,7 @@ class FullStudy(unittest.TestCase):
         for r in self.results["rows"]:
             prefix = f"| {r['specimen']} | {r['series']} | {r['measurement']} |"
             self.assertEqual(sum(line.startswith(prefix) for line in lines), 1, prefix)
-        self.assertIn(f"## Results ({len(self.results['rows'])} rows)", self.md)
+        self.assertIn(f"## Results per realization ({len(self.results['rows'])} rows)", self.md)
         flagged = [line for line in lines if "(not small-strain)" in line]
         self.assertEqual(len(flagged), 1)
         self.assertTrue(flagged[0].startswith(f"| {self.results['rows'][0]['specimen']} |"))
@@ -221,6 +221,30 @@ class FullStudy(unittest.TestCase):
             self.assertTrue(line.startswith(f"| p0-dense-p1000-ar1.5-None | p0_series | "
                                             f"{measurement} |"), line)
         self.assertEqual(self.html.count(mark), 2)
+
+    def test_reports_lead_with_what_was_run_then_claims_figures_and_summary(self):
+        # A reader comes for the findings: the rows and the inputs come last.
+        order = ["## Claims of the reference study", "## Figures", "## Summary over seeds",
+                 "## Fits", "## Contacts at the Coulomb limit", "## Results per realization",
+                 "## Study inputs"]
+        at = [self.md.index(h) for h in order]
+        self.assertEqual(at, sorted(at))
+        overview = self.md.split("\n\n")[1]
+        self.assertTrue(overview.startswith("Study 'synthetic' (studies/synthetic.toml): 44 "
+                                            "specimens of 500 clumps"), overview)
+        self.assertIn("none failed", overview)
+        self.assertIn("Total wall time: 1234.5 s", overview)
+        for anchor in ("claims", "figures", "summary", "fits", "limit", "rows", "inputs"):
+            self.assertIn(f'<a href="#{anchor}">', self.html)
+            self.assertIn(f'<h2 id="{anchor}">', self.html)
+            self.assertIn(f"(#{anchor})", self.md)
+
+    def test_inputs_are_a_table_of_dotted_keys(self):
+        report = load("study_report")
+        rows = report.study_rows({"seeds": [1, 2], "base": {"preparation": {"friction": 0.5},
+                                                            "specimen": {"particles": 300}}})
+        self.assertEqual(rows, [("seeds", "1, 2"), ("base.preparation.friction", "0.5"),
+                                ("base.specimen.particles", "300")])
 
     def test_reports_show_inputs_fits_and_wall_time(self):
         for report in (self.md, self.html):
