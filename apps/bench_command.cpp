@@ -87,6 +87,8 @@ Command bench_command(CLI::App& app, int& threads) {
                   {"steps_per_s", std::round(r.steps_per_second * 10) / 10},
                   {"sphere_steps_per_s", std::round(r.sphere_steps_per_second)},
                   {"neighbours_per_sphere", r.neighbours_per_sphere},
+                  {"contacts_per_sphere", r.contacts_per_sphere},
+                  {"wall_contacts", r.wall_contacts},
                   {"settle_steps", r.settle_steps},
                   {"settled_energy_J", r.settled_energy},
                   {"kinetic_energy_J", r.kinetic_energy},

@@ -30,6 +30,10 @@ TEST(BenchCommand, PrintsOneJsonLinePerThreadCountWithTheMachine) {
     EXPECT_EQ(j.at("spheres"), 4000); // shared/bench: 4000 spheres
     EXPECT_EQ(j.at("steps"), 20);
     EXPECT_GT(j.at("steps_per_s").get<double>(), 0.0);
+    // A fresh pour at rest in the air: listed neighbours, hardly any of them touching yet.
+    EXPECT_GE(j.at("neighbours_per_sphere").get<double>(),
+              j.at("contacts_per_sphere").get<double>());
+    EXPECT_GE(j.at("wall_contacts").get<double>(), 0.0);
     EXPECT_FALSE(j.at("cpu").get<std::string>().empty());
     const std::string simd = j.at("simd");
     EXPECT_TRUE(simd == "avx512" || simd == "avx2" || simd == "avx" || simd == "sse2 or none")

@@ -92,6 +92,8 @@ std::vector<PourBenchmarkResult> time_pour(Specimen& s, const std::string& name,
     r.steps_per_second = timed_steps / seconds;
     r.sphere_steps_per_second = r.steps_per_second * r.spheres;
     r.neighbours_per_sphere = static_cast<double>(sim.neighbors().pair_entries()) / r.spheres;
+    r.contacts_per_sphere = static_cast<double>(sim.stats().contacts) / r.spheres;
+    r.wall_contacts = sim.stats().wall_contacts;
     r.kinetic_energy = kinetic_energy(s);
     r.threads = thread_count();
     results.push_back(r);

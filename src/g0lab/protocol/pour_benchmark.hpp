@@ -19,6 +19,8 @@ struct PourBenchmarkResult {
   double steps_per_second = 0.0;
   double sphere_steps_per_second = 0.0;
   double neighbours_per_sphere = 0.0; // half-list entries per subsphere
+  double contacts_per_sphere = 0.0;   // touching subsphere pairs (last step) per subsphere
+  double wall_contacts = 0.0;         // touching subsphere-wall pairs (last step)
   std::int64_t settle_steps = 0;      // steps actually taken to settle
   double settled_energy = 0.0;        // J, kinetic energy when timing started
   double kinetic_energy = 0.0;        // J, after the timed stretch

@@ -4,6 +4,7 @@
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/core/shell.hpp"
 #include "g0lab/io/atomic_file.hpp"
+#include "g0lab/io/folder_lock.hpp"
 #include "g0lab/io/measurement_files.hpp"
 #include "g0lab/io/preparation_file.hpp"
 #include "g0lab/io/results.hpp"
@@ -21,6 +22,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -424,6 +426,37 @@ int collect_results(const StudyPlan& plan, const StudyPlan& full, const fs::path
 
 } // namespace
 
+namespace {
+
+// One writer per folder: a chain task holds its chain's lock; a whole run (or --series) holds
+// the study's and every chain's, so that it meets a cluster task running there too; --collect
+// holds the study's.
+std::vector<std::unique_ptr<io::FolderLock>> lock_folder(const fs::path& out, const StudyPlan& plan,
+                                                         const StudyRunOptions& options,
+                                                         StudyReporter& reporter) {
+  std::vector<std::unique_ptr<io::FolderLock>> locks;
+  const auto take = [&](const std::string& name) {
+    std::string taken_over;
+    locks.push_back(std::make_unique<io::FolderLock>(out / name, taken_over));
+    if (!taken_over.empty())
+      reporter.warning(fmt::format("{}: took over the lock of a run that stopped without "
+                                   "releasing it ({})",
+                                   (out / name).string(), taken_over));
+  };
+  const auto chain_lock = [](int k) { return fmt::format("chain-{}.lock", k); };
+  if (options.chain) {
+    take(chain_lock(*options.chain));
+    return locks;
+  }
+  take("study.lock");
+  if (!options.collect_only)
+    for (int k = 0; k < static_cast<int>(plan.chains.size()); ++k)
+      take(chain_lock(k));
+  return locks;
+}
+
+} // namespace
+
 StudyOutcome run_study(const std::string& study_file, const fs::path& out,
                        const StudyRunOptions& options, StudyReporter& reporter) {
   const auto start = std::chrono::steady_clock::now();
@@ -436,6 +469,7 @@ StudyOutcome run_study(const std::string& study_file, const fs::path& out,
     throw InputError("--chain", fmt::format("study '{}' has chains 0 to {}; got {}", plan.name,
                                             plan.chains.size() - 1, *options.chain));
   io::prepare_output_folder(out);
+  const auto locks = lock_folder(out, plan, options, reporter);
   fs::create_directories(out / "specimens");
   StudyOutcome outcome;
   outcome.name = plan.name;
