@@ -44,6 +44,12 @@ target_link_libraries(g0lab_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplu
 # No errno from sqrt and friends (nothing reads it): a square root is then one instruction, and
 # loops over contacts can run it in SIMD lanes.
 target_compile_options(g0lab_core PUBLIC -Wall -Wextra -fno-math-errno)
+# No floating-point traps in the pair kernel (nothing enables them): without masked arithmetic
+# (AVX2) the compiler turns the branches of the batched pair law into selects only if it may
+# compute both sides, and otherwise left that loop scalar on every AVX2 build (57 % of a
+# pour-spheres step). Only this file: elsewhere the option moves result bits.
+set_source_files_properties(src/g0lab/contact/contact_forces.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)
 if(G0LAB_WERROR)
   target_compile_options(g0lab_core PUBLIC -Werror)
 endif()
