@@ -19,7 +19,11 @@ def main():
         r = json.loads(line)
         case = r["case"]
         code = r["code"] if r["code"] == "g0lab" else r["code"].split()[0].split("-")[0]
-        key = f"{code}-{r['threads']}" if code == "g0lab" else code
+        if code == "g0lab":  # a "binary" field tells builds apart (compared side by side)
+            code = f"g0lab[{r['binary']}]" if "binary" in r else "g0lab"
+            key = f"{code}-{r['threads']}"
+        else:
+            key = code
         rounds = runs.setdefault(case, [{}])
         if key in rounds[-1]:
             rounds.append({})
@@ -29,14 +33,19 @@ def main():
         codes = sorted({k for r in rounds for k in r})
         for code in codes:
             print(f"  {code:10s}", ", ".join(str(r.get(code, "-")) for r in rounds))
-        for peer in (c for c in codes if not c.startswith("g0lab")):
-            ratios = [r["g0lab-1"] / r[peer] for r in rounds if peer in r and "g0lab-1" in r]
-            if ratios:
-                print(f"  g0lab/{peer} (1 thread): " + ", ".join(f"{x:.2f}" for x in ratios) +
-                      f"; median {statistics.median(ratios):.2f}x")
-        scaling = [r["g0lab-2"] / r["g0lab-1"] for r in rounds if "g0lab-1" in r and "g0lab-2" in r]
-        if scaling:
-            print(f"  2-thread scaling: median {statistics.median(scaling):.2f}x")
+        builds = sorted({c[:-2] for c in codes if c.startswith("g0lab") and c.endswith("-1")})
+        peers = [c for c in codes if not c.startswith("g0lab")]
+        for build in builds:
+            one, two = f"{build}-1", f"{build}-2"
+            for peer in peers:
+                ratios = [r[one] / r[peer] for r in rounds if peer in r and one in r]
+                if ratios:
+                    print(f"  {build}/{peer} (1 thread): " + ", ".join(f"{x:.2f}" for x in ratios)
+                          + f"; median {statistics.median(ratios):.2f}x")
+            scaling = [r[two] / r[one] for r in rounds if one in r and two in r]
+            if scaling:
+                print(f"  {build} 2-thread scaling: " + ", ".join(f"{x:.2f}" for x in scaling)
+                      + f"; median {statistics.median(scaling):.2f}x")
 
 
 if __name__ == "__main__":
