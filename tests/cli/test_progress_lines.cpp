@@ -17,13 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_folder(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / (name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 // The stage lines of a run's output: (task, stage) of each.
 std::vector<std::pair<std::string, std::string>> stage_lines(const std::string& output) {
   static const std::regex line(
