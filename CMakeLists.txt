@@ -51,7 +51,10 @@ target_compile_options(g0lab_core PUBLIC -Wall -Wextra -fno-math-errno)
 set_source_files_properties(src/g0lab/contact/contact_forces.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
 if(G0LAB_WERROR)
-  target_compile_options(g0lab_core PUBLIC -Werror)
+  # GCC 12 reports -Wmaybe-uninitialized inside its own AVX-512 intrinsics (the `__Y = __Y` of
+  # _mm512_undefined_pd) wherever Eigen's AVX-512 kernels inline them, so on an AVX-512 build
+  # machine that warning stays a warning.
+  target_compile_options(g0lab_core PUBLIC -Werror -Wno-error=maybe-uninitialized)
 endif()
 if(G0LAB_NATIVE)
   target_compile_options(g0lab_core PUBLIC -march=native)
