@@ -133,18 +133,6 @@ ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& speci
                                                            const contact::PairLaw& law,
                                                            const ThreadShares& shares) {
   BatchCounts counts;
-  // Consecutive pairs share their row's clump a: its force and torque are held in registers
-  // from their stored values on, the same additions in the same order as a store and a reload
-  // per pair (which stall on store forwarding). b is never a, so nothing else touches them.
-  int held = -1;
-  Vec3 held_force = Vec3::Zero(), held_torque = Vec3::Zero();
-  const auto release = [&] {
-    if (held >= 0) {
-      shares.force[held] = held_force;
-      shares.torque[held] = held_torque;
-      held = -1;
-    }
-  };
   for (int k = 0; k < batch.size; ++k) {
     if (batch.touching[k] == 0.0) { // no overlap after all, as sphere_pair_geometry finds
       list.shear[batch.entry[k]] = Vec3::Zero();
@@ -152,7 +140,6 @@ ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& speci
     }
     ++counts.touching;
     if (batch.large_twist[k] != 0.0) {
-      release();
       counts.sliding +=
           add_scalar_pair(specimen, list, batch.i[k], batch.j[k], batch.entry[k], law, shares);
       continue;
@@ -160,24 +147,11 @@ ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& speci
     const int a = batch.a[k], b = batch.b[k];
     list.shear[batch.entry[k]] = Vec3(batch.shear[0][k], batch.shear[1][k], batch.shear[2][k]);
     const Vec3 f(batch.force[0][k], batch.force[1][k], batch.force[2][k]);
-    const Vec3 torque_a(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]);
-    if (shares.owns_directly(a)) {
-      if (a != held) {
-        release();
-        held = a;
-        held_force = shares.force[a];
-        held_torque = shares.torque[a];
-      }
-      held_force += f;
-      held_torque += torque_a;
-    } else {
-      shares.add(a, f, torque_a);
-    }
+    shares.add(a, f, Vec3(batch.torque_a[0][k], batch.torque_a[1][k], batch.torque_a[2][k]));
     shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
     counts.sliding += batch.sliding[k] != 0.0;
     shares.add_magnitude(a, f);
   }
-  release();
   return counts;
 }
 

@@ -57,9 +57,8 @@ private:
     int direct_from, end_clump;
     std::vector<DeferredShare>* deferred;
     double* magnitude; // null: not measuring
-    bool owns_directly(int c) const { return c >= direct_from && c < end_clump; }
     void add(int c, const Vec3& f, const Vec3& moment) const {
-      if (owns_directly(c)) {
+      if (c >= direct_from && c < end_clump) {
         force[c] += f;
         torque[c] += moment;
       } else {
