@@ -463,7 +463,9 @@ def html_table(header, rows):
     head = "".join(f"<th>{html.escape(str(h))}</th>" for h in header)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in row) + "</tr>\n"
                    for row in rows)
-    return f"<table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n{body}</tbody>\n</table>"
+    # A wide table scrolls in its own box, so the page stays as wide as the screen.
+    return (f"<div class=\"table-box\"><table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n"
+            f"{body}</tbody>\n</table></div>")
 
 
 def sections(results, figure_list):
@@ -515,6 +517,7 @@ def markdown(results, figure_list):
 
 STYLE = """
 body { font-family: sans-serif; margin: 2em; color: #222; }
+.table-box { overflow-x: auto; max-width: 100%; }
 table { border-collapse: collapse; margin: 1em 0; font-size: 0.85em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: left; }
 th { background: #eee; }

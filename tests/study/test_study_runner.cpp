@@ -1,6 +1,7 @@
 // The study runner end to end on a two-specimen study: results, fits and figures consistent with
 // the per-specimen JSON; a kill -9 in the middle loses nothing and recomputes nothing finished;
 // malformed study files stop with the key.
+#include "../support/command_line.hpp"
 #include "../support/errors.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/results.hpp"
@@ -169,6 +170,16 @@ TEST(StudyRunner, TwoSpecimenStudyEndToEndThenKilledAndResumed) {
   for (const char* f :
        {"figures/g0_vs_p0.png", "figures/g0_vs_p0.svg", "report.html", "report.md", "results.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
+  // The report as a reader sees it in a browser (Debian's headless Chromium): every figure the
+  // study drew loads, every internal link resolves, no browser error, the claims on the first
+  // screen.
+  int figures = 0;
+  for (const auto& e : fs::directory_iterator(out / "figures"))
+    figures += e.path().extension() == ".png";
+  const test::Outcome browser =
+      test::run_command("/usr/bin/python3 " G0LAB_SOURCE_DIR "/tests/plots/report_in_browser.py " +
+                        (out / "report.html").string() + " --figures " + std::to_string(figures));
+  EXPECT_EQ(browser.code, 0) << browser.output;
 
   // kill -9 a fresh run as soon as its first specimen is prepared (its measurements and the
   // second specimen still to come), then resume.

@@ -15,8 +15,9 @@ struct Outcome {
   std::string output; // stdout and stderr
 };
 
-inline Outcome run_g0lab(const std::string& arguments) {
-  const std::string command = std::string(G0LAB_BINARY) + " " + arguments + " 2>&1";
+// A shell command line: its exit code and what it printed.
+inline Outcome run_command(const std::string& command_line) {
+  const std::string command = command_line + " 2>&1";
   Outcome o;
   FILE* pipe = popen(command.c_str(), "r");
   std::array<char, 4096> buffer{};
@@ -25,6 +26,10 @@ inline Outcome run_g0lab(const std::string& arguments) {
   const int status = pclose(pipe);
   o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return o;
+}
+
+inline Outcome run_g0lab(const std::string& arguments) {
+  return run_command(std::string(G0LAB_BINARY) + " " + arguments);
 }
 
 // An empty folder under the temporary directory, named for this process (ctest runs a suite's
