@@ -557,6 +557,66 @@ def plot_g0norm_vs_cn_by_limit(study):
     return fig
 
 
+SIZE_QUANTITIES = (("e0", E0_LABEL), ("cn_particle", CN_LABELS["cn_particle"]),
+                   ("cn_sphere", CN_LABELS["cn_sphere"]), ("G0_MPa", G0_LABEL),
+                   ("nu0", NU0_LABEL))
+
+
+RATIO_NAMES = {"G0_MPa": "G0", "cn_particle": "CN-particle", "nu0": "nu0"}
+
+
+def plot_size_effect(study):
+    """e0, the CNs, G0 and nu0 against the number of clumps (means over seeds with their
+    scatter), and each mean as a ratio to its value at the largest N, per density and
+    measurement. A particles sweep may be split over several series (one per N)."""
+    rows = sweep_rows(study.measured, "particles", "particles")
+    if len({num(r, "particles") for r in rows}) < 2:
+        raise Skip("the particles sweep has fewer than 2 sizes")
+    fig = Figure(figsize=(12.0, 7.5), layout="constrained")
+    fig.suptitle(f"Specimen size: AR {values_text(rows, 'aspect_ratio')}, "
+                 f"p0 {values_text(rows, 'p0_kPa', ' kPa')}")
+    axes = [fig.add_subplot(2, 3, k + 1) for k in range(6)]
+    ratio_ax = axes[-1]
+    sizes = sorted({num(r, "particles") for r in rows})
+    for ax, (key, label) in zip(axes, SIZE_QUANTITIES):
+        # e0 and the CNs are the specimen's, the same for every measurement: drawn once.
+        by_measurement = key in ("G0_MPa", "nu0")
+        plot_lines(ax, study, rows if by_measurement else
+                   [r for r in rows if measurement_of(r) == measurement_of(rows[0])],
+                   "particles", lambda r, k=key: num(r, k), by_measurement)
+        ax.set_ylabel(label)
+    for density, measurement, group in grouped(rows):
+        s = style(density, measurement)
+        for key, label in SIZE_QUANTITIES:
+            if key in ("e0", "cn_sphere") or (key != "G0_MPa" and measurement != "probe"):
+                continue  # the ratio panel: G0 per measurement, CN-particle and nu0 of the probe
+            means = {n: mean_and_std(ys)[0] for n, ys in
+                     by_value([(num(r, "particles"), num(r, key)) for r in group
+                               if num(r, key) is not None])}
+            largest = max(means) if means else None
+            if largest is None or not means[largest]:
+                continue
+            ns = sorted(means)
+            ratio_ax.plot(ns, [means[n] / means[largest] for n in ns],
+                          linestyle={"G0_MPa": "-", "cn_particle": "--", "nu0": ":"}[key],
+                          **s, label=f"{study.label(density, measurement)}: "
+                                     f"{RATIO_NAMES[key]}")
+    ratio_ax.axhline(1.0, color="black", linewidth=0.6)
+    ratio_ax.set_ylabel(f"mean / mean at N = {sizes[-1]:g} (-)")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_xticks(sizes, [f"{n:g}" for n in sizes])
+        ax.minorticks_off()
+        ax.set_xlabel("clumps N (-)")
+        ax.grid(True, alpha=0.3)
+    for ax in axes[:-1]:
+        handles, labels = ax.get_legend_handles_labels()
+        if handles:
+            ax.legend(fontsize=7)
+    ratio_ax.legend(fontsize=6.5, ncols=2, loc="best")
+    return fig
+
+
 FIGURES = (
     ("g0_vs_p0", plot_g0_vs_p0),
     ("g0_vs_e0", plot_g0_vs_e0),
@@ -571,6 +631,7 @@ FIGURES = (
     ("orientation_density", plot_orientation_density),
     ("mobilised_friction", plot_mobilised_friction),
     ("g0norm_vs_cn_particle_by_limit", plot_g0norm_vs_cn_by_limit),
+    ("size_effect", plot_size_effect),
 )
 
 

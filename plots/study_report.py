@@ -34,6 +34,8 @@ FIGURE_CAPTIONS = (
     ("mobilised_friction", "Mobilised friction |Ft|/(mu Fn) of the contacts, per density"),
     ("g0norm_vs_cn_particle_by_limit",
      "Probe G0/p0^(1/3) versus CN-particle, coloured by the share of contacts at the limit"),
+    ("size_effect", "e0, CNs, G0 and nu0 versus the number of clumps, and their ratios to the "
+                    "largest specimen"),
 )
 
 FIT_TITLES = (
@@ -367,6 +369,48 @@ def summary_rows(results):
     return table
 
 
+SIZE_COLUMNS = ("density", "measurement", "clumps N", "n", "e0", "CN-particle", "CN-sphere",
+                "G0 (MPa)", "nu0")
+SIZE_QUANTITIES = (("e0", ".4f"), ("cn_particle", ".3f"), ("cn_sphere", ".3f"),
+                   ("G0_MPa", ".1f"), ("nu0", ".4f"))
+SIZE_NOTE = ("The particles sweep, over its series: per density and measurement, each mean over "
+             "the seeds ± its standard error, and in brackets its ratio to the mean at the largest "
+             "N ± the ratio's standard error (the two means' relative errors added in quadrature: "
+             "independent specimens).")
+
+
+def size_rows(results):
+    """Per density, measurement and N of the particles sweep (which may span several series):
+    the means with their standard errors and the ratio of each to its value at the largest N."""
+    conditions = {}
+    for c in results.get("summary") or []:
+        if c.get("sweep") == "particles" and num(c, "value") is not None:
+            conditions[(c.get("density", MISSING), c.get("measurement", MISSING),
+                        num(c, "value"))] = c.get("statistics", {})
+    table = []
+    for density, measurement, n in sorted(conditions):
+        largest = max(v for d, m, v in conditions if (d, m) == (density, measurement))
+        stats, reference = conditions[(density, measurement, n)], \
+            conditions[(density, measurement, largest)]
+
+        def cell(key, spec):
+            mean, sem = num(stats.get(key, {}), "mean"), num(stats.get(key, {}), "sem")
+            ref, ref_sem = (num(reference.get(key, {}), k) for k in ("mean", "sem"))
+            if mean is None:
+                return MISSING
+            text = format(mean, spec) + ("" if sem is None else " ± " + format(sem, spec))
+            if n == largest or not ref:
+                return text
+            ratio = mean / ref
+            relative = [e / v for e, v in ((sem, mean), (ref_sem, ref)) if e is not None and v]
+            error = ratio * math.sqrt(sum(r * r for r in relative)) if relative else None
+            return text + f" ({ratio:.3f}" + ("" if error is None else f" ± {error:.3f}") + ")"
+
+        table.append([density, measurement, f"{n:g}", stats.get("G0_MPa", {}).get("n", 0)]
+                     + [cell(key, spec) for key, spec in SIZE_QUANTITIES])
+    return table
+
+
 def claim_rows(results):
     return [[c.get("id", MISSING), c.get("claim", MISSING), c.get("measure", MISSING),
              c.get("value", MISSING), c.get("verdict", MISSING), c.get("rule", MISSING)]
@@ -481,6 +525,8 @@ def sections(results, figure_list):
          "No figures: run plots/study_figures.py on this folder first."),
         ("summary", "Summary over seeds", SUMMARY_NOTE,
          (SUMMARY_COLUMNS, summary_rows(results))),
+        *([("size", "Specimen size", SIZE_NOTE, (SIZE_COLUMNS, size_rows(results)))]
+          if size_rows(results) else []),
         ("fits", "Fits", "", (FIT_COLUMNS, fits) if fits else "No fits in results.json."),
         ("limit", "Contacts at the Coulomb limit", LIMIT_NOTE, (LIMIT_COLUMNS, limit_rows(rows))),
         ("reference", "Reference data", REFERENCE_NOTE,

@@ -18,7 +18,7 @@ sys.path.insert(0, PLOTS)  # the scripts import their shared module (empirical.p
 FIGURES = ("g0_vs_p0", "g0_vs_e0", "g0_vs_deposition_angle", "g0_vs_aspect_ratio",
            "cn_vs_deposition_angle", "cn_vs_aspect_ratio", "g0norm_vs_cn_particle",
            "g0norm_vs_cn_sphere", "nu0_vs_cn_particle", "nu0_vs_g0norm", "orientation_density",
-           "mobilised_friction", "g0norm_vs_cn_particle_by_limit")
+           "mobilised_friction", "g0norm_vs_cn_particle_by_limit", "size_effect")
 HAVE_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
 
 # Synthetic material laws, loosely those of dense and loose AR 1.5 specimens.
@@ -39,17 +39,17 @@ def histogram(angle):
 
 
 def row(sweep, density, p0=500.0, ar=1.5, angle=None, orientation="random",
-        friction=None, measurement="probe", name=None):
+        friction=None, measurement="probe", name=None, particles=500, series=None):
     law = LAWS.get(density, {"A": 16.0, "n": 0.5, "e0": 0.63, "cn": 5.1})
     cn = law["cn"] + 0.3 * (ar - 1.5) + 0.2 * math.log10(p0 / 500)
     g0 = law["A"] * p0 ** law["n"] * {"linear": 1.02, "elastic": 1.04}.get(measurement, 1.0)
     specimen = name or f"{sweep}-{density}-p{p0:g}-ar{ar:g}-{angle}"
-    return {"specimen": specimen, "series": sweep + "_series", "sweep": sweep,
+    return {"specimen": specimen, "series": series or sweep + "_series", "sweep": sweep,
             "measurement": measurement, "density": density, "aspect_ratio": ar,
             "orientation": orientation, "deposition_angle_deg": angle,
             "friction_prep": 0.0 if density == "dense" else 0.5 if friction is None
             else friction,
-            "p0_kPa": p0, "particles": 500, "seed": 1, "e0": law["e0"],
+            "p0_kPa": p0, "particles": particles, "seed": 1, "e0": law["e0"],
             "cn_particle": cn, "cn_sphere": 2.1 * cn, "cn_particle_mech": cn + 0.2,
             "cn_sphere_mech": 2.1 * cn + 0.3, "G0_MPa": g0,
             "nu0": 0.05 + 0.02 * (6 - cn), "orientation_anisotropy": 0.1,
@@ -80,6 +80,12 @@ def synthetic_rows():
         rows.append(row("deposition_angle", density))
         for ar in (1.0, 1.25, 1.5, 1.75, 2.0, 2.5):
             rows.append(row("aspect_ratio", density, ar=ar))
+        # A particles sweep split in two series, the largest size on its own.
+        for n in (500, 1000, 4000):
+            r = row("particles", density, particles=n, name=f"size-{density}-{n}",
+                    series="size-4000" if n == 4000 else "size")
+            r["G0_MPa"] *= 1 - 100 / n
+            rows.append(r)
     for i, friction in enumerate((0.0, 0.1, 0.2, 0.3, 0.4, 0.525)):
         density = "dense" if i == 0 else "loose" if friction >= 0.5 else "intermediate"
         r = row("friction", density, friction=friction, name=f"friction-{friction:g}")
@@ -233,8 +239,8 @@ class FullStudy(unittest.TestCase):
         at = [self.md.index(h) for h in order]
         self.assertEqual(at, sorted(at))
         overview = self.md.split("\n\n")[1]
-        self.assertTrue(overview.startswith("Study 'synthetic' (studies/synthetic.toml): 44 "
-                                            "specimens of 500 clumps"), overview)
+        self.assertTrue(overview.startswith("Study 'synthetic' (studies/synthetic.toml): 50 "
+                                            "specimens of 500, 1000, 4000 clumps"), overview)
         self.assertIn("none failed", overview)
         self.assertIn("Total wall time: 1234.5 s", overview)
         for anchor in ("claims", "figures", "summary", "fits", "limit", "rows", "inputs"):
@@ -443,6 +449,63 @@ class Seeds(unittest.TestCase):
         self.assertIn("## Claims of the reference study", md)
         self.assertIn("| 4a | dense: G0 levels off | d1 against d2 | d1 = 50 ± 8 | contradicted |",
                       md)
+
+
+@unittest.skipUnless(HAVE_MATPLOTLIB, f"{sys.executable} has no matplotlib")
+class SpecimenSize(unittest.TestCase):
+    """A particles sweep split over two series: one figure of every quantity against N with the
+    ratios to the largest N, and a report table of the means with their ratios."""
+
+    @staticmethod
+    def size_rows():
+        rows = []
+        for series, n, g0 in (("size", 500, 240.0), ("size", 2000, 285.0),
+                              ("size-4000", 4000, 300.0)):
+            for seed, scale in ((1, 0.98), (2, 1.0), (3, 1.02)):
+                r = row("particles", "dense", particles=n, series=series,
+                        name=f"n{n}-s{seed}")
+                r["seed"], r["G0_MPa"] = seed, g0 * scale
+                rows.append(r)
+        return rows
+
+    def test_the_figure_draws_each_quantity_and_the_ratios(self):
+        figures = load("study_figures")
+        fig = figures.plot_size_effect(figures.Study({"rows": self.size_rows()}))
+        self.assertEqual(len(fig.axes), 6)
+        g0_axes = fig.axes[3]
+        bars = [c for c in g0_axes.containers if type(c).__name__ == "ErrorbarContainer"]
+        self.assertEqual(len(bars), 1)
+        self.assertEqual(list(bars[0].lines[0].get_xdata()), [500.0, 2000.0, 4000.0])
+        self.assertEqual([round(y, 9) for y in bars[0].lines[0].get_ydata()],
+                         [240.0, 285.0, 300.0])
+        ratio = next(line for line in fig.axes[5].lines if line.get_label().endswith(": G0"))
+        self.assertEqual([round(y, 9) for y in ratio.get_ydata()], [0.8, 0.95, 1.0])
+
+    def test_one_size_is_not_a_figure(self):
+        figures = load("study_figures")
+        rows = [r for r in self.size_rows() if r["particles"] == 4000]
+        with self.assertRaises(figures.Skip):
+            figures.plot_size_effect(figures.Study({"rows": rows}))
+
+    def test_the_report_gives_means_and_ratios_to_the_largest_size(self):
+        report = load("study_report")
+        def condition(series, n, mean, sem):
+            return {"series": series, "sweep": "particles", "density": "dense",
+                    "measurement": "probe", "value": n, "label": f"{n}",
+                    "statistics": {"G0_MPa": {"n": 3, "mean": mean, "std": sem * 3 ** 0.5,
+                                              "sem": sem}}}
+        results = {"study": {"name": "size"}, "rows": [],
+                   "summary": [condition("size", 500, 240.0, 3.0),
+                               condition("size-4000", 4000, 300.0, 4.0)]}
+        table = report.size_rows(results)
+        self.assertEqual([r[:4] for r in table], [["dense", "probe", "500", 3],
+                                                  ["dense", "probe", "4000", 3]])
+        # 240/300 = 0.8 with 0.8 sqrt((3/240)^2 + (4/300)^2) = 0.0146.
+        self.assertEqual(table[0][7], "240.0 ± 3.0 (0.800 ± 0.015)")
+        self.assertEqual(table[1][7], "300.0 ± 4.0")
+        md = report.markdown(results, [])
+        self.assertIn("## Specimen size", md)
+        self.assertNotIn("## Specimen size", report.markdown({"rows": [], "summary": []}, []))
 
 
 if __name__ == "__main__":
