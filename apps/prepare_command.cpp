@@ -26,7 +26,7 @@ Command prepare_command(CLI::App& app, int& threads) {
   return {sub, [o] {
             const auto input = io::read_specimen_file(o->file);
             TerminalReporter reporter(true, o->progress_interval);
-            const study::PreparationReport r = study::prepare_to_directory(
+            const PreparationReport r = study::prepare_to_directory(
                 input, o->dir, "prepare", reporter, {}, o->checkpoint_interval);
             fmt::print("prepared {} clumps: e0 {:.4f}, p {:.1f} kPa, CN-particle {:.3f}, "
                        "CN-sphere {:.3f}, {} steps in {:.1f} s -> {}\n",

@@ -53,7 +53,7 @@ Command probe_command(CLI::App& app, int& threads) {
             o->probe.axis = axis_index(o->axis);
             o->probe.probe_creeping = o->creep == "probe";
             TerminalReporter reporter(true, o->progress_interval);
-            const study::ProbeReport p = study::probe_directory(o->dir, o->probe, reporter);
+            const ProbeReport p = study::probe_directory(o->dir, o->probe, reporter);
             const ProbeResult& r = p.result;
             fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "
                        "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",

@@ -60,7 +60,7 @@ void expect_same(const MobilisedFriction& a, const MobilisedFriction& b) {
 }
 
 TEST(ResultFiles, ProbeJsonReadsBackWhatTheReportSays) {
-  study::ProbeReport p;
+  ProbeReport p;
   p.settings.strain_rate = 2.5e-4;
   p.settings.gamma_levels = {3e-7, 1e-6};
   p.settings.conditioning.unload_fraction = 0.02;
@@ -78,7 +78,7 @@ TEST(ResultFiles, ProbeJsonReadsBackWhatTheReportSays) {
   p.start->friction = some_friction(0.002);
   p.linearity_deviation = 0.0044;
   p.small_strain = true;
-  p.rate_check = study::RateCheck{{1.01e-6, 147.89e6, 0.204, 148.0e6, 0.2}, 0.00085, true};
+  p.rate_check = RateCheck{{1.01e-6, 147.89e6, 0.204, 148.0e6, 0.2}, 0.00085, true};
   const fs::path file = scratch("probe.json");
   write_json(to_json(p), file);
 
@@ -115,7 +115,7 @@ TEST(ResultFiles, ProbeJsonReadsBackWhatTheReportSays) {
 }
 
 TEST(ResultFiles, AnalysisAndSummaryJsonReadBackWhatTheReportsSay) {
-  study::AnalysisReport a;
+  AnalysisReport a;
   a.prepared.state = some_state(0.0);
   a.prepared.orientation.angle_to_x = {1, 2, 3, 4, 5, 6, 7, 8, 9};
   a.prepared.orientation.xz_projection = std::vector<int>(18, 2);
@@ -128,7 +128,7 @@ TEST(ResultFiles, AnalysisAndSummaryJsonReadBackWhatTheReportsSay) {
   ASSERT_TRUE(sa.friction);
   expect_same(*sa.friction, *a.prepared.friction);
 
-  study::PreparationReport r;
+  PreparationReport r;
   r.state = some_state(0.0);
   r.confining_pressure = 250e3;
   r.method = PreparationMethod::fire;

@@ -2,6 +2,7 @@
 // and scatter are known: seed s of a condition carries a deviation of (s - 2) times an amplitude
 // (seeds 1, 2, 3), so the mean is the condition's value exactly and the standard deviation is the
 // amplitude.
+#include "g0lab/io/result_rows.hpp"
 #include "g0lab/study/claims.hpp"
 #include "g0lab/study/summary.hpp"
 
@@ -91,7 +92,8 @@ struct Synthetic {
   }
 };
 
-std::map<std::string, Claim> by_id(const json& rows) {
+std::map<std::string, Claim> by_id(const json& json_rows) {
+  const std::vector<io::ResultRow> rows = io::result_rows_from_json(json_rows);
   std::map<std::string, Claim> out;
   for (auto& c : check_claims(rows, summarise(rows)))
     out[c.id] = c;
@@ -100,7 +102,7 @@ std::map<std::string, Claim> by_id(const json& rows) {
 
 TEST(Summary, MeanStandardDeviationAndStandardErrorOverSeeds) {
   const json rows = Synthetic{}.rows();
-  const auto conditions = summarise(rows);
+  const auto conditions = summarise(io::result_rows_from_json(rows));
   const Condition* c = find_condition(conditions, "pressure", "dense", "probe", 500.0);
   ASSERT_NE(c, nullptr);
   EXPECT_EQ(c->realizations, 3);
@@ -123,7 +125,7 @@ TEST(Summary, OneRealizationHasNoScatterAndFailuresAreCounted) {
   json rows = Synthetic{{1}}.rows();
   rows[0]["error"] = "probe failed";
   rows[0]["G0_MPa"] = nullptr;
-  const auto conditions = summarise(rows);
+  const auto conditions = summarise(io::result_rows_from_json(rows));
   const Condition& c = conditions.front();
   EXPECT_EQ(c.failed, 1);
   EXPECT_EQ(c.statistics.at("G0_MPa").n, 0);

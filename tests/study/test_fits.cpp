@@ -1,6 +1,7 @@
 #include "g0lab/study/fits.hpp"
 
 #include "g0lab/core/error.hpp"
+#include "g0lab/io/result_rows.hpp"
 
 #include <gtest/gtest.h>
 
@@ -122,6 +123,11 @@ TEST(FitPower, RejectsDataThatCannotBeFitted) {
       "not finite");
 }
 
+// The fits of rows as results.json holds them.
+json fits_of_json(const json& rows) {
+  return study_fits(io::result_rows_from_json(rows));
+}
+
 // Synthetic rows built from known laws: G0 = A p0^n per density over the p0 sweep,
 // G0/p0^(1/3) = 20 CN_particle - 30 = 8 CN_sphere - 50 and nu0 = 0.9 CN_particle^-0.7 everywhere.
 json synthetic_row(const std::string& sweep, const std::string& density, double p0, double g0,
@@ -161,7 +167,7 @@ json synthetic_rows() {
 }
 
 TEST(StudyFits, RecoversTheLawsOfSyntheticRows) {
-  const json fits = study_fits(synthetic_rows());
+  const json fits = fits_of_json(synthetic_rows());
   EXPECT_EQ(fits["measurement"], "probe");
   EXPECT_FALSE(fits.contains("by_measurement"));
 
@@ -216,9 +222,9 @@ TEST(StudyFits, CountsASpecimenSharedBySeriesOnce) {
   json off_law = synthetic_row("aspect_ratio", "medium", 500, 300);
   off_law["G0_MPa"] = 400.0; // off the CN law: it would move the slope if counted twice
   rows.push_back(off_law);
-  const json once = study_fits(rows);
+  const json once = fits_of_json(rows);
   rows.push_back(off_law);
-  const json twice = study_fits(rows);
+  const json twice = fits_of_json(rows);
   EXPECT_EQ(once["G0norm_vs_cn_particle"]["points"], 12);
   EXPECT_EQ(once["G0norm_vs_cn_particle"], twice["G0norm_vs_cn_particle"]);
   EXPECT_EQ(once["nu0_vs_G0norm"], twice["nu0_vs_G0norm"]);
@@ -229,7 +235,7 @@ TEST(StudyFits, FitsEachMeasurementSeparately) {
   json rows = synthetic_rows();
   for (double p : {100.0, 200.0, 500.0, 1000.0})
     rows.push_back(synthetic_row("p0", "dense", p, 21 * std::pow(p, 0.5), "linear"));
-  const json fits = study_fits(rows);
+  const json fits = fits_of_json(rows);
   EXPECT_EQ(fits["measurement"], "probe");
   EXPECT_NEAR(fits["G0_vs_p0"]["dense"]["coefficient"].get<double>(), 20, 1e-10);
   EXPECT_EQ(fits["G0norm_vs_cn_particle"]["points"], 11);
@@ -245,7 +251,7 @@ TEST(StudyFits, FitsEachMeasurementSeparately) {
 }
 
 TEST(StudyFits, ReportsFitsThatCannotBeMade) {
-  const json fits = study_fits(json::array());
+  const json fits = fits_of_json(json::array());
   EXPECT_EQ(fits["measurement"], "probe");
   EXPECT_EQ(fits["G0_vs_p0"]["error"], "G0_vs_p0: no rows with sweep \"p0\"");
   for (const char* name :
@@ -256,7 +262,7 @@ TEST(StudyFits, ReportsFitsThatCannotBeMade) {
   json same =
       json::array({synthetic_row("p0", "dense", 500, 200), synthetic_row("p0", "dense", 500, 200)});
   same[1]["specimen"] = "p0-dense-500-seed-2";
-  const json fits_same = study_fits(same);
+  const json fits_same = fits_of_json(same);
   EXPECT_NE(fits_same["G0_vs_p0"]["dense"]["error"].get<std::string>().find("x values are equal"),
             std::string::npos);
   EXPECT_NE(fits_same["G0norm_vs_cn_sphere"]["error"].get<std::string>().find(
@@ -266,14 +272,14 @@ TEST(StudyFits, ReportsFitsThatCannotBeMade) {
   json all_negative = same;
   for (json& row : all_negative)
     row["nu0"] = -0.1;
-  const json nu = study_fits(all_negative)["nu0_vs_cn_particle"];
+  const json nu = fits_of_json(all_negative)["nu0_vs_cn_particle"];
   EXPECT_TRUE(nu.contains("error"));
   EXPECT_EQ(nu["skipped"], 2);
 }
 
 TEST(StudyFits, RejectsRowsThatAreNotAnArrayOfObjects) {
-  expect_run_error([] { study_fits(json::object()); }, "array");
-  expect_run_error([] { study_fits(json::array({1, 2})); }, "object");
+  expect_run_error([] { fits_of_json(json::object()); }, "array");
+  expect_run_error([] { fits_of_json(json::array({1, 2})); }, "object");
 }
 
 } // namespace

@@ -47,14 +47,14 @@ nlohmann::json to_json(const Microstructure& m) {
   return j;
 }
 
-nlohmann::json to_json(const study::AnalysisReport& a) {
+nlohmann::json to_json(const AnalysisReport& a) {
   nlohmann::json j = to_json(a.prepared);
   j["clumps"] = a.clumps;
   j["subspheres"] = a.subspheres;
   return j;
 }
 
-nlohmann::json to_json(const study::ProbeReport& p) {
+nlohmann::json to_json(const ProbeReport& p) {
   const ProbeSettings& settings = p.settings;
   const ProbeResult& r = p.result;
   nlohmann::json j;

@@ -1,9 +1,10 @@
 // analysis.json, probe.json and probe.csv: the microstructure of a specimen and its dynamic probe
-// (study::AnalysisReport, study::ProbeReport), and what a study reads back from them. The one
-// place that names their keys.
+// (AnalysisReport, ProbeReport), and what a study reads back from them. The one place that names
+// their keys.
 #pragma once
 
-#include "g0lab/study/measure_jobs.hpp"
+#include "g0lab/report/analysis_report.hpp"
+#include "g0lab/report/probe_report.hpp"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -17,12 +18,12 @@ namespace g0lab::io {
 nlohmann::json to_json(const Microstructure& m);
 nlohmann::json to_json(const OrientationHistogram& h);
 // analysis.json: the microstructure as prepared, "clumps", "subspheres".
-nlohmann::json to_json(const study::AnalysisReport& a);
+nlohmann::json to_json(const AnalysisReport& a);
 // probe.json: the last level's "G0_MPa", "nu0" (and "_secant"), every level, the probe's
 // settings and record (drift, sliding, steps), "microstructure" as prepared and
 // "microstructure_start" (with "mobilised_friction_start") of the held state, "conditioning"
 // and "rate_check" where run.
-nlohmann::json to_json(const study::ProbeReport& p);
+nlohmann::json to_json(const ProbeReport& p);
 
 // probe.csv: the probe curve, a row per record_interval steps (strains, wall stresses in kPa,
 // gamma, the sliding share and the unbalanced ratio).

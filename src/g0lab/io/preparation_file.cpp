@@ -5,7 +5,7 @@
 
 namespace g0lab::io {
 
-nlohmann::json to_json(const study::PreparationReport& r) {
+nlohmann::json to_json(const PreparationReport& r) {
   nlohmann::json j = to_json(r.state);
   j["clumps"] = r.clumps;
   j["subspheres"] = r.subspheres;

@@ -1,8 +1,8 @@
-// summary.json: a prepared specimen (study::PreparationReport) with its state measures, and what
-// the probe and a study read back from it. The one place that names its keys.
+// summary.json: a prepared specimen (PreparationReport) with its state measures, and what the
+// probe and a study read back from it. The one place that names its keys.
 #pragma once
 
-#include "g0lab/study/specimen_job.hpp"
+#include "g0lab/report/preparation_report.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -13,7 +13,7 @@ namespace g0lab::io {
 
 // The state measures (io/results.hpp), the specimen's identification (clumps, template, seed,
 // frictions, p0_kPa, orientation), and the preparation's steps, stages, time step and wall time.
-nlohmann::json to_json(const study::PreparationReport& report);
+nlohmann::json to_json(const PreparationReport& report);
 
 // What the probe and a study read back from summary.json.
 struct StoredPreparation {

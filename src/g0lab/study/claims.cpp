@@ -1,6 +1,5 @@
 #include "g0lab/study/claims.hpp"
 
-#include "g0lab/core/error.hpp"
 #include "g0lab/study/fits.hpp"
 
 #include <algorithm>
@@ -30,16 +29,6 @@ constexpr double linear_r2 = 0.80;
 constexpr double nu0_power_r2 = 0.5;
 constexpr double near_minus_one = 0.25;
 constexpr int bootstrap_resamples = 2000;
-
-double number_at(const json& row, const char* key) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_number() ? it->get<double>() : std::nan("");
-}
-
-std::string text_at(const json& row, const char* key) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_string() ? it->get<std::string>() : std::string();
-}
 
 std::string show(Estimate e) {
   if (!std::isfinite(e.value))
@@ -73,15 +62,15 @@ Estimate ratio(Estimate a, Estimate b) {
 
 // What a claim is checked on: the primary measurement's rows and conditions.
 struct Data {
-  const json& rows;
+  const std::vector<io::ResultRow>& rows;
   const std::vector<Condition>& conditions;
   std::string measurement;
 
   // The first series of the study with this sweep, or "".
   std::string series_of(const std::string& sweep) const {
-    for (const json& row : rows)
-      if (text_at(row, "sweep") == sweep)
-        return text_at(row, "series");
+    for (const io::ResultRow& row : rows)
+      if (row.sweep == sweep)
+        return row.series;
     return {};
   }
 
@@ -107,11 +96,11 @@ struct Data {
                                                              const char* x, const char* y,
                                                              double min_x = -INFINITY) const {
     std::vector<double> xs, ys;
-    for (const json& row : rows) {
-      if (text_at(row, "series") != series || text_at(row, "measurement") != measurement ||
-          (!density.empty() && text_at(row, "density") != density))
+    for (const io::ResultRow& row : rows) {
+      if (row.series != series || row.measurement != measurement ||
+          (!density.empty() && row.density != density))
         continue;
-      const double xv = number_at(row, x), yv = number_at(row, y);
+      const double xv = io::number(row, x), yv = io::number(row, y);
       if (std::isfinite(xv) && std::isfinite(yv) && xv >= min_x) {
         xs.push_back(xv);
         ys.push_back(yv);
@@ -427,8 +416,8 @@ Claim g0norm_linear_in_cn(const Data& d) {
                 "R^2 of the linear fits of G0/p0^(1/3) against CN-particle and against CN-sphere "
                 "over every specimen; their difference, with a bootstrap standard error");
   std::vector<double> cp, cs, g;
-  for (const json* row : specimen_rows(d.rows, d.measurement)) {
-    const double p = number_at(*row, "cn_particle"), s = number_at(*row, "cn_sphere"),
+  for (const io::ResultRow* row : specimen_rows(d.rows, d.measurement)) {
+    const double p = io::number(*row, "cn_particle"), s = io::number(*row, "cn_sphere"),
                  y = g0_norm(*row);
     if (std::isfinite(p) && std::isfinite(s) && std::isfinite(y)) {
       cp.push_back(p);
@@ -481,9 +470,9 @@ Claim nu0_power_law(const Data& d, bool against_g0norm) {
                      : "exponent and R^2 of the power fit of nu0 against CN-particle over every "
                        "specimen");
   std::vector<double> xs, ys;
-  for (const json* row : specimen_rows(d.rows, d.measurement)) {
-    const double x = against_g0norm ? g0_norm(*row) : number_at(*row, "cn_particle");
-    const double y = number_at(*row, "nu0");
+  for (const io::ResultRow* row : specimen_rows(d.rows, d.measurement)) {
+    const double x = against_g0norm ? g0_norm(*row) : io::number(*row, "cn_particle");
+    const double y = io::number(*row, "nu0");
     if (std::isfinite(x) && std::isfinite(y) && x > 0 && y > 0) {
       xs.push_back(x);
       ys.push_back(y);
@@ -562,9 +551,8 @@ Verdict all_of(const std::vector<Verdict>& parts) {
   return every ? Verdict::supported : Verdict::inconclusive;
 }
 
-std::vector<Claim> check_claims(const json& rows, const std::vector<Condition>& conditions) {
-  if (!rows.is_array())
-    throw RunError("study claims: the result rows must be a JSON array");
+std::vector<Claim> check_claims(const std::vector<io::ResultRow>& rows,
+                                const std::vector<Condition>& conditions) {
   const Data d{rows, conditions, primary_measurement(rows)};
   return {power_law_in_p0(d),
           linear_in_e0(d),

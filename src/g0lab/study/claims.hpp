@@ -44,7 +44,7 @@ struct Claim {
 
 // Claims from the result rows (results.json "rows") and their summary over seeds. The rows of
 // the primary measurement decide (the probe when there is one).
-std::vector<Claim> check_claims(const nlohmann::json& rows,
+std::vector<Claim> check_claims(const std::vector<io::ResultRow>& rows,
                                 const std::vector<Condition>& conditions);
 
 nlohmann::json claims_json(const std::vector<Claim>& claims);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -74,41 +75,35 @@ LinearFit least_squares(const std::vector<double>& xs, const std::vector<double>
   return result;
 }
 
-// Numeric field of a row; NaN when it is missing or null (e.g. a measurement that failed).
-double field(const json& row, const char* key) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_number() ? it->get<double>() : std::nan("");
+using io::ResultRow;
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+// NaN where the row has no such number (a measurement that failed, no summary.json).
+double p0(const ResultRow& row) {
+  return row.p0_kPa;
+}
+double g0(const ResultRow& row) {
+  return row.g0_mpa.value_or(nan);
+}
+double nu0(const ResultRow& row) {
+  return row.nu0.value_or(nan);
+}
+double cn_particle(const ResultRow& row) {
+  return row.prepared ? row.prepared->cn_particle : nan;
+}
+double cn_sphere(const ResultRow& row) {
+  return row.prepared ? row.prepared->cn_sphere : nan;
 }
 
-std::string text(const json& row, const char* key, const std::string& fallback) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_string() ? it->get<std::string>() : fallback;
-}
-
-double p0(const json& row) {
-  return field(row, "p0_kPa");
-}
-double g0(const json& row) {
-  return field(row, "G0_MPa");
-}
-double nu0(const json& row) {
-  return field(row, "nu0");
-}
-double cn_particle(const json& row) {
-  return field(row, "cn_particle");
-}
-double cn_sphere(const json& row) {
-  return field(row, "cn_sphere");
-}
-
-using Getter = double (*)(const json&);
+using Getter = double (*)(const ResultRow&);
 
 // Rows grouped by a label, groups in order of first appearance.
 struct Groups {
   std::vector<std::string> labels;
-  std::vector<std::vector<const json*>> rows;
+  std::vector<std::vector<const ResultRow*>> rows;
 
-  void add(const std::string& label, const json* row) {
+  void add(const std::string& label, const ResultRow* row) {
     std::size_t i = 0;
     while (i < labels.size() && labels[i] != label)
       ++i;
@@ -127,9 +122,10 @@ struct Series {
 
 // Points of the rows that have both values; with skip_nonpositive_y, rows whose y is not positive
 // cannot enter a log-space fit and are counted instead.
-Series collect(const std::vector<const json*>& rows, Getter x, Getter y, bool skip_nonpositive_y) {
+Series collect(const std::vector<const ResultRow*>& rows, Getter x, Getter y,
+               bool skip_nonpositive_y) {
   Series series;
-  for (const json* row : rows) {
+  for (const ResultRow* row : rows) {
     const double xv = x(*row), yv = y(*row);
     if (std::isnan(xv) || std::isnan(yv))
       continue;
@@ -190,11 +186,11 @@ json power_json(const Series& s, const std::string& name, const std::string& y_n
   return result;
 }
 
-json g0_vs_p0(const std::vector<const json*>& rows) {
+json g0_vs_p0(const std::vector<const ResultRow*>& rows) {
   Groups densities;
-  for (const json* row : rows)
-    if (text(*row, "sweep", "") == "p0")
-      densities.add(text(*row, "density", "unlabelled"), row);
+  for (const ResultRow* row : rows)
+    if (row->sweep == "p0")
+      densities.add(row->density.empty() ? "unlabelled" : row->density, row);
   if (densities.labels.empty())
     return {{"error", "G0_vs_p0: no rows with sweep \"p0\""}};
   json result = json::object();
@@ -209,22 +205,21 @@ json g0_vs_p0(const std::vector<const json*>& rows) {
 // One row per specimen (the first): series that share a specimen (the base specimen of the
 // shape, density and deposition sweeps) list it once each, and counting it once per series
 // would weight it in the fits across the study.
-std::vector<const json*> one_per_specimen(const std::vector<const json*>& rows) {
-  std::vector<const json*> unique;
+std::vector<const ResultRow*> one_per_specimen(const std::vector<const ResultRow*>& rows) {
+  std::vector<const ResultRow*> unique;
   std::set<std::string> seen;
-  for (const json* row : rows) {
-    const std::string specimen = text(*row, "specimen", "");
-    if (specimen.empty() || seen.insert(specimen).second)
+  for (const ResultRow* row : rows) {
+    if (row->specimen.empty() || seen.insert(row->specimen).second)
       unique.push_back(row);
   }
   return unique;
 }
 
-json fits_of(const std::vector<const json*>& all_rows) {
+json fits_of(const std::vector<const ResultRow*>& all_rows) {
   const std::string norm_units = "G0/p0^(1/3) in MPa/kPa^(1/3)";
   json fits;
   fits["G0_vs_p0"] = g0_vs_p0(all_rows); // the p0 sweep's own rows
-  const std::vector<const json*> rows = one_per_specimen(all_rows);
+  const std::vector<const ResultRow*> rows = one_per_specimen(all_rows);
   fits["G0norm_vs_cn_particle"] =
       linear_json(collect(rows, cn_particle, g0_norm, false), "G0norm_vs_cn_particle",
                   "G0/p0^(1/3)", "CN_particle", norm_units);
@@ -240,27 +235,27 @@ json fits_of(const std::vector<const json*>& all_rows) {
 
 } // namespace
 
-double g0_norm(const json& row) {
+double g0_norm(const ResultRow& row) {
   const double p = p0(row);
   return p > 0 ? g0(row) / std::cbrt(p) : std::nan("");
 }
 
-std::vector<const json*> specimen_rows(const json& rows, const std::string& measurement) {
-  std::vector<const json*> of_measurement;
-  for (const json& row : rows)
-    if (text(row, "measurement", "probe") == measurement)
+std::vector<const ResultRow*> specimen_rows(const std::vector<ResultRow>& rows,
+                                            const std::string& measurement) {
+  std::vector<const ResultRow*> of_measurement;
+  for (const ResultRow& row : rows)
+    if (row.measurement == measurement)
       of_measurement.push_back(&row);
   return one_per_specimen(of_measurement);
 }
 
-std::string primary_measurement(const json& rows) {
+std::string primary_measurement(const std::vector<ResultRow>& rows) {
   std::string first;
-  for (const json& row : rows) {
-    const std::string m = text(row, "measurement", "probe");
-    if (m == "probe")
-      return m;
+  for (const ResultRow& row : rows) {
+    if (row.measurement == "probe")
+      return row.measurement;
     if (first.empty())
-      first = m;
+      first = row.measurement;
   }
   return first.empty() ? "probe" : first;
 }
@@ -302,16 +297,10 @@ PowerFit fit_power(const std::vector<double>& xs, const std::vector<double>& ys)
   return result;
 }
 
-json study_fits(const json& rows) {
-  if (!rows.is_array())
-    throw RunError("study fits: the result rows must be a JSON array");
+json study_fits(const std::vector<ResultRow>& rows) {
   Groups measurements;
-  for (const json& row : rows) {
-    if (!row.is_object())
-      throw RunError("study fits: every result row must be a JSON object");
-    // The dynamic probe is the protocol's measurement, so an unnamed one is a probe.
-    measurements.add(text(row, "measurement", "probe"), &row);
-  }
+  for (const ResultRow& row : rows)
+    measurements.add(row.measurement, &row);
   if (measurements.labels.empty()) {
     json result = fits_of({});
     result["measurement"] = "probe";

@@ -2,6 +2,8 @@
 // linear fits of G0/p0^(1/3) against the coordination numbers, power fits of nu0.
 #pragma once
 
+#include "g0lab/io/result_rows.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <string>
@@ -35,21 +37,21 @@ PowerFit fit_power(const std::vector<double>& xs, const std::vector<double>& ys)
 
 // The rows of one measurement that the fits across a study use: one per specimen (the first),
 // since series that share a specimen list it once each.
-std::vector<const nlohmann::json*> specimen_rows(const nlohmann::json& rows,
-                                                 const std::string& measurement);
+std::vector<const io::ResultRow*> specimen_rows(const std::vector<io::ResultRow>& rows,
+                                                const std::string& measurement);
 
 // The measurement the top-level fits use: "probe" when the rows hold one, else the first named.
-std::string primary_measurement(const nlohmann::json& rows);
+std::string primary_measurement(const std::vector<io::ResultRow>& rows);
 
 // G0 / p0^(1/3) of a row in MPa / kPa^(1/3); NaN when G0 or p0 is missing.
-double g0_norm(const nlohmann::json& row);
+double g0_norm(const io::ResultRow& row);
 
-// The protocol's fits from result rows (the "rows" array of results.json). Returns an object with
+// The protocol's fits from result rows (the "rows" of results.json). Returns an object with
 // "G0_vs_p0" (per density), "G0norm_vs_cn_particle", "G0norm_vs_cn_sphere", "nu0_vs_cn_particle"
 // and "nu0_vs_G0norm"; a fit that cannot be made is {"error": "..."}. Rows of one measurement are
 // fitted together: the top-level fits use "measurement" (probe when present, else the first
 // measurement found), and when rows hold several measurements "by_measurement" has the fits of
-// each. Throws RunError only when rows is not an array of objects.
-nlohmann::json study_fits(const nlohmann::json& rows);
+// each.
+nlohmann::json study_fits(const std::vector<io::ResultRow>& rows);
 
 } // namespace g0lab::study

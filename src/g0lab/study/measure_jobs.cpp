@@ -5,6 +5,7 @@
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/io/measurement_files.hpp"
 #include "g0lab/io/preparation_file.hpp"
+#include "g0lab/io/prepare_input.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/specimen_file.hpp"
 #include "g0lab/io/stiffness_file.hpp"

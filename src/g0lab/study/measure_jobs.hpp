@@ -3,13 +3,13 @@
 // DIR/summary.json and DIR/input.json and write their JSON atomically beside them.
 #pragma once
 
-#include "g0lab/analysis/microstructure.hpp"
 #include "g0lab/core/reporter.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/protocol/probe.hpp"
+#include "g0lab/report/analysis_report.hpp"
+#include "g0lab/report/probe_report.hpp"
 
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,35 +31,6 @@ struct ProbeOptions {
   // (ProbeSettings::probe_creeping), or fail the probe.
   bool probe_creeping = true;
   ProbeConditioning conditioning; // off: the reference protocol
-};
-
-struct AnalysisReport {
-  Microstructure prepared; // the specimen as prepared
-  std::size_t clumps = 0, subspheres = 0;
-};
-
-// The probe repeated at half the rate (ProbeOptions::check_rate).
-struct RateCheck {
-  LevelResult half_rate;
-  double relative_change = 0.0; // of G0
-  bool quasi_static = true;     // relative_change within ProbeOptions::rate_tolerance
-};
-
-struct ProbeReport {
-  ProbeSettings settings; // as run: the options and what the preparation fixed (p0, time step)
-  ProbeResult result;
-  Microstructure prepared;
-  // The held state the probe started from (and the linear solve measures): a conditioning
-  // changes the packing, so it goes beside the prepared one.
-  std::optional<Microstructure> start;
-  // |secant / least-squares G0 - 1| at the last level: a response that leaves the small-strain
-  // range (many contacts sliding, a collapsing fabric) shows there, whatever gamma says.
-  double linearity_deviation = 0.0;
-  bool small_strain = true; // linearity_deviation within ProbeOptions::linearity_tolerance
-  std::optional<RateCheck> rate_check;
-  int threads = 1;
-
-  const LevelResult& answer() const { return result.levels.back(); }
 };
 
 // Microstructure of the specimen as prepared -> DIR/analysis.json.

@@ -8,6 +8,7 @@
 #include "g0lab/io/folder_lock.hpp"
 #include "g0lab/io/measurement_files.hpp"
 #include "g0lab/io/preparation_file.hpp"
+#include "g0lab/io/result_rows.hpp"
 #include "g0lab/io/results.hpp"
 #include "g0lab/io/stiffness_file.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
@@ -95,73 +96,55 @@ void run_specimen(const StudyPlan& plan, const SpecimenPlan& sp, const fs::path&
   }
 }
 
-// The mobilised-friction columns of a specimen's rows ("limit_state" says which state they
-// describe); nothing for a frictionless state.
-void add_mobilised_friction(nlohmann::json& row, const std::optional<MobilisedFriction>& friction,
-                            const char* state) {
-  if (!friction)
-    return;
-  const nlohmann::json m = io::to_json(*friction);
-  row["limit_state"] = state;
-  row["mobilised_friction_mean"] = m.at("mean");
-  row["mobilised_friction_bin_edges"] = m.at("bin_edges");
-  row["mobilised_friction_histogram"] = m.at("histogram");
-  for (std::size_t k = 0; k < MobilisedFriction::tolerances.size(); ++k)
-    for (const std::string name : {"near_limit_", "near_limit_kt_"}) {
-      const std::string column = name + io::near_limit_suffix(k);
-      row[column] = m.at(column);
-    }
-}
-
 // The columns every row of a specimen shares: its input, the prepared state (summary.json,
 // analysis.json) and the held state the probe started from; `probe` gets the probe's file.
-nlohmann::json specimen_columns(const SpecimenPlan& sp, const fs::path& dir,
-                                std::optional<io::StoredProbe>& probe) {
+io::ResultRow specimen_columns(const SpecimenPlan& sp, const fs::path& dir,
+                               std::optional<io::StoredProbe>& probe) {
   const auto& g = sp.input.specimen.generation;
-  nlohmann::json common = {
-      {"specimen", sp.id},
-      {"aspect_ratio", sp.input.specimen.aspect_ratio},
-      {"orientation", g.deposition_angle ? "deposition" : "random"},
-      {"deposition_angle_deg", g.deposition_angle ? nlohmann::json(*g.deposition_angle * 180 / pi)
-                                                  : nlohmann::json(nullptr)},
-      {"friction_prep", sp.input.preparation.friction},
-      {"p0_kPa", sp.input.preparation.confining_pressure / 1e3},
-      {"particles", g.particles},
-      {"seed", g.seed}};
+  io::ResultRow common;
+  common.specimen = sp.id;
+  common.aspect_ratio = sp.input.specimen.aspect_ratio;
+  if (g.deposition_angle)
+    common.deposition_angle_deg = *g.deposition_angle * 180 / pi;
+  common.friction_prep = sp.input.preparation.friction;
+  common.p0_kPa = sp.input.preparation.confining_pressure / 1e3;
+  common.particles = g.particles;
+  common.seed = g.seed;
   if (fs::exists(dir / failed_file))
-    common["error"] = io::read_json(dir / failed_file).at("error");
+    common.error = io::read_json(dir / failed_file).at("error").get<std::string>();
   if (fs::exists(dir / "summary.json")) {
     const io::StoredPreparation p = io::read_preparation_file(dir / "summary.json");
-    common["e0"] = p.e0;
-    common["cn_particle"] = p.cn_particle;
-    common["cn_sphere"] = p.cn_sphere;
-    common["cn_particle_mech"] = p.cn_particle_mech;
-    common["cn_sphere_mech"] = p.cn_sphere_mech;
-    common["orientation_anisotropy"] = p.orientation_anisotropy;
-    common["contact_normal_anisotropy"] = p.contact_normal_anisotropy;
-    common["steps"] = p.steps;
-    common["preparation_method"] = p.method;
-    common["prepare_wall_time_s"] = p.wall_time_s;
-    if (!p.continued_from.empty())
-      common["continued_from"] = p.continued_from;
+    common.prepared = io::PreparedColumns{.e0 = p.e0,
+                                          .cn_particle = p.cn_particle,
+                                          .cn_sphere = p.cn_sphere,
+                                          .cn_particle_mech = p.cn_particle_mech,
+                                          .cn_sphere_mech = p.cn_sphere_mech,
+                                          .orientation_anisotropy = p.orientation_anisotropy,
+                                          .contact_normal_anisotropy = p.contact_normal_anisotropy,
+                                          .steps = p.steps,
+                                          .method = p.method,
+                                          .wall_time_s = p.wall_time_s,
+                                          .continued_from = p.continued_from};
   }
   if (fs::exists(dir / "analysis.json")) {
     const io::StoredAnalysis analysis = io::read_analysis_file(dir / "analysis.json");
-    common["orientation_histogram"] = analysis.orientation_histogram;
-    add_mobilised_friction(common, analysis.friction, "specimen");
+    common.orientation_histogram = analysis.orientation_histogram;
+    if (analysis.friction)
+      common.friction = io::FrictionColumns{"specimen", *analysis.friction};
   }
   // The contacts the measurements start from: the probe's held state where there is one.
   if (fs::exists(dir / "probe.json")) {
     probe = io::read_probe_file(dir / "probe.json");
-    add_mobilised_friction(common, probe->friction_start, "probe_start");
+    if (probe->friction_start)
+      common.friction = io::FrictionColumns{"probe_start", *probe->friction_start};
+    io::HeldColumns& held = common.held.emplace();
     // The held state still crept: the probe's G0 carries the creep's uncertainty, and the linear
     // solve measures that state without creep.
-    common["crept_per_s"] = probe->crept ? nlohmann::json(probe->drift_rate) : nullptr;
-    if (probe->e0_start) {
-      common["e0_start"] = *probe->e0_start;
-      common["cn_particle_start"] = *probe->cn_particle_start;
-      common["cn_sphere_start"] = *probe->cn_sphere_start;
-    }
+    if (probe->crept)
+      held.crept_per_s = probe->drift_rate;
+    if (probe->e0_start)
+      held.start =
+          io::StartColumns{*probe->e0_start, *probe->cn_particle_start, *probe->cn_sphere_start};
   }
   return common;
 }
@@ -169,14 +152,10 @@ nlohmann::json specimen_columns(const SpecimenPlan& sp, const fs::path& dir,
 // The rows of one measurement of a specimen: its answer where it is measured, else G0 and nu0
 // null; the linear solve's elastic answer (no Coulomb limit) is a measurement of its own, so
 // that the summary, the fits and the figures carry it beside the probe and the Coulomb path.
-std::vector<nlohmann::json> measured_rows(nlohmann::json row, const std::string& m,
-                                          const fs::path& dir,
-                                          const std::optional<io::StoredProbe>& probe) {
-  row["measurement"] = m;
-  row["G0_MPa"] = nullptr;
-  row["nu0"] = nullptr;
-  row["not_elastic"] = nullptr;
-  std::vector<nlohmann::json> measured = {row};
+std::vector<io::ResultRow> measured_rows(io::ResultRow row, const std::string& m,
+                                         const fs::path& dir,
+                                         const std::optional<io::StoredProbe>& probe) {
+  row.measurement = m;
   std::optional<io::StoredStiffness> stiffness;
   if (fs::exists(dir / "stiffness.json"))
     stiffness = io::read_stiffness_file(dir / "stiffness.json");
@@ -186,135 +165,67 @@ std::vector<nlohmann::json> measured_rows(nlohmann::json row, const std::string&
     r.nu0 = nu0;
     return r;
   };
-  const auto check = [&](nlohmann::json& one, MeasuredResponse measured_response) {
+  const auto check = [&](io::ResultRow& one, MeasuredResponse measured_response) {
     if (stiffness && stiffness->elastic_mpa)
       measured_response.elastic_g0 = stiffness->elastic_mpa->g0 * 1e6;
     const std::string reason = not_elastic_reason(measured_response);
     if (!reason.empty())
-      one["not_elastic"] = reason;
+      one.not_elastic = reason;
   };
   if (m == "probe" && probe) {
-    row["G0_MPa"] = probe->g0_mpa;
-    row["nu0"] = probe->nu0;
-    row["measure_wall_time_s"] = probe->wall_time_s;
-    row["sliding_fraction"] = probe->sliding_fraction;
-    row["G0_secant_MPa"] = probe->g0_secant_mpa;
-    row["small_strain"] = probe->small_strain;
-    row["drift_holds"] = probe->drift_holds;
-    row["G0_creep_uncertainty_MPa"] =
-        probe->crept ? nlohmann::json(probe->creep_uncertainty * probe->g0_mpa) : nullptr;
-    if (probe->rate_change)
-      row["rate_change"] = *probe->rate_change;
+    row.g0_mpa = probe->g0_mpa;
+    row.nu0 = probe->nu0;
+    row.measure_wall_time_s = probe->wall_time_s;
+    io::ProbeColumns& p = row.probe.emplace();
+    p.sliding_fraction = probe->sliding_fraction;
+    p.g0_secant_mpa = probe->g0_secant_mpa;
+    p.small_strain = probe->small_strain;
+    p.drift_holds = probe->drift_holds;
+    if (probe->crept)
+      p.g0_creep_uncertainty_mpa = probe->creep_uncertainty * probe->g0_mpa;
+    p.rate_change = probe->rate_change;
     check(row, {probe->g0_mpa * 1e6,
                 probe->nu0,
                 {},
                 probe->linearity_deviation,
                 ProbeOptions{}.linearity_tolerance});
-    measured = {row};
   }
   if (m == "linear" && stiffness) {
     const io::StoredStiffness& r = *stiffness;
-    row["G0_MPa"] = r.g0_mpa;
-    row["nu0"] = r.nu0;
-    row["measure_wall_time_s"] = r.solve_time_s;
-    row["state"] = r.state;
-    row["slip_converged"] = r.slip_converged;
-    if (r.prestress_mpa) {
-      row["G0_prestress_MPa"] = r.prestress_mpa->g0;
-      row["nu0_prestress"] = r.prestress_mpa->nu0;
-    }
+    row.g0_mpa = r.g0_mpa;
+    row.nu0 = r.nu0;
+    row.measure_wall_time_s = r.solve_time_s;
+    row.solve = io::SolveColumns{r.state, r.slip_converged, r.prestress_mpa};
     check(row, response(r.g0_mpa * 1e6, r.nu0));
-    measured = {row};
     if (r.elastic_mpa) {
-      nlohmann::json elastic = row;
-      elastic["measurement"] = "elastic";
-      elastic["G0_MPa"] = r.elastic_mpa->g0;
-      elastic["nu0"] = r.elastic_mpa->nu0;
-      elastic["not_elastic"] = nullptr;
+      io::ResultRow elastic = row;
+      elastic.measurement = "elastic";
+      elastic.g0_mpa = r.elastic_mpa->g0;
+      elastic.nu0 = r.elastic_mpa->nu0;
+      elastic.not_elastic.reset();
       check(elastic, response(r.elastic_mpa->g0 * 1e6, r.elastic_mpa->nu0));
-      measured.push_back(elastic);
+      return {row, elastic};
     }
   }
-  return measured;
+  return {row};
 }
 
-nlohmann::json result_rows(const StudyPlan& plan, const fs::path& root) {
-  nlohmann::json rows = nlohmann::json::array();
+std::vector<io::ResultRow> result_rows(const StudyPlan& plan, const fs::path& root) {
+  std::vector<io::ResultRow> rows;
   for (const SpecimenPlan& sp : plan.specimens) {
     const fs::path dir = root / "specimens" / sp.id;
     std::optional<io::StoredProbe> probe;
-    const nlohmann::json common = specimen_columns(sp, dir, probe);
+    const io::ResultRow common = specimen_columns(sp, dir, probe);
     for (const auto& m : sp.measurements)
-      for (nlohmann::json& one : measured_rows(common, m, dir, probe))
+      for (io::ResultRow& one : measured_rows(common, m, dir, probe))
         for (const RowSpec& spec : sp.rows) {
-          one["series"] = spec.series;
-          one["sweep"] = spec.sweep;
-          one["density"] = spec.density;
+          one.series = spec.series;
+          one.sweep = spec.sweep;
+          one.density = spec.density;
           rows.push_back(one);
         }
   }
   return rows;
-}
-
-void write_results_csv(const nlohmann::json& rows, const fs::path& path) {
-  const std::vector<std::string> columns = {"series",
-                                            "sweep",
-                                            "density",
-                                            "measurement",
-                                            "specimen",
-                                            "aspect_ratio",
-                                            "orientation",
-                                            "deposition_angle_deg",
-                                            "friction_prep",
-                                            "preparation_method",
-                                            "p0_kPa",
-                                            "particles",
-                                            "seed",
-                                            "e0",
-                                            "cn_particle",
-                                            "cn_sphere",
-                                            "cn_particle_mech",
-                                            "cn_sphere_mech",
-                                            "orientation_anisotropy",
-                                            "e0_start",
-                                            "cn_particle_start",
-                                            "cn_sphere_start",
-                                            "G0_MPa",
-                                            "nu0",
-                                            "G0_prestress_MPa",
-                                            "nu0_prestress",
-                                            "small_strain",
-                                            "crept_per_s",
-                                            "G0_creep_uncertainty_MPa",
-                                            "not_elastic",
-                                            "sliding_fraction",
-                                            "limit_state",
-                                            "mobilised_friction_mean",
-                                            "near_limit_0.1pct",
-                                            "near_limit_1pct",
-                                            "near_limit_5pct",
-                                            "near_limit_kt_0.1pct",
-                                            "near_limit_kt_1pct",
-                                            "near_limit_kt_5pct",
-                                            "prepare_wall_time_s",
-                                            "measure_wall_time_s",
-                                            "error"};
-  std::string out;
-  for (std::size_t c = 0; c < columns.size(); ++c)
-    out += (c ? "," : "") + columns[c];
-  out += "\n";
-  for (const auto& row : rows) {
-    for (std::size_t c = 0; c < columns.size(); ++c) {
-      if (c)
-        out += ",";
-      if (!row.contains(columns[c]) || row[columns[c]].is_null())
-        continue;
-      const auto& v = row[columns[c]];
-      out += v.is_string() ? io::csv_field(v.get<std::string>()) : v.dump();
-    }
-    out += "\n";
-  }
-  io::write_atomically(path, out);
 }
 
 std::string python() {
@@ -338,10 +249,10 @@ void build_report(const fs::path& out) {
   // study asks for all (its include_not_elastic).
   const bool include_all =
       results.value("study", nlohmann::json::object()).value("include_not_elastic", false);
-  nlohmann::json rows = nlohmann::json::array();
-  for (const nlohmann::json& row : results["rows"])
-    if (include_all || row.value("not_elastic", nlohmann::json()).is_null())
-      rows.push_back(row);
+  std::vector<io::ResultRow> rows;
+  for (io::ResultRow& row : io::result_rows_from_json(results["rows"]))
+    if (include_all || !row.not_elastic)
+      rows.push_back(std::move(row));
   results["fits"] = study_fits(rows);
   const std::vector<Condition> conditions = summarise(rows);
   results["summary"] = summary_json(conditions);
@@ -487,10 +398,11 @@ int collect_results(const StudyPlan& plan, const StudyPlan& full, const fs::path
     const fs::path dir = out / "specimens" / sp.id;
     return !fs::exists(dir / "summary.json") && !fs::exists(dir / failed_file);
   });
-  results["rows"] = result_rows(reported, out);
+  const std::vector<io::ResultRow> rows = result_rows(reported, out);
+  results["rows"] = io::to_json(rows);
   results["reference"] = to_json(full.reference);
   io::write_json(results, out / "results.json");
-  write_results_csv(results["rows"], out / "results.csv");
+  io::write_results_csv(rows, out / "results.csv");
   build_report(out);
   int unfinished = 0;
   for (const auto& sp : plan.specimens)

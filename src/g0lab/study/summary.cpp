@@ -1,6 +1,5 @@
 #include "g0lab/study/summary.hpp"
 
-#include "g0lab/core/error.hpp"
 #include "g0lab/io/results.hpp"
 
 #include <cmath>
@@ -14,20 +13,18 @@ using nlohmann::json;
 namespace {
 
 // The value of the row's swept parameter, by the sweep's name (see study_plan.cpp).
-std::optional<double> sweep_value(const json& row) {
+std::optional<double> sweep_value(const io::ResultRow& row) {
   static const std::map<std::string, std::string> key_of = {
       {"p0", "p0_kPa"},
       {"friction", "friction_prep"},
       {"deposition_angle", "deposition_angle_deg"},
       {"aspect_ratio", "aspect_ratio"},
       {"particles", "particles"}};
-  const auto key = key_of.find(row.value("sweep", std::string()));
+  const auto key = key_of.find(row.sweep);
   if (key == key_of.end())
     return std::nullopt;
-  const auto it = row.find(key->second);
-  if (it == row.end() || !it->is_number())
-    return std::nullopt;
-  return it->get<double>();
+  const double value = io::number(row, key->second);
+  return std::isnan(value) ? std::nullopt : std::optional(value);
 }
 
 std::string label_of(const std::string& sweep, std::optional<double> value) {
@@ -74,19 +71,15 @@ const std::vector<std::string>& summary_quantities() {
   return names;
 }
 
-std::vector<Condition> summarise(const json& rows) {
-  if (!rows.is_array())
-    throw RunError("study summary: the result rows must be a JSON array");
+std::vector<Condition> summarise(const std::vector<io::ResultRow>& rows) {
   std::vector<Condition> conditions;
   std::vector<std::map<std::string, std::vector<double>>> values;
-  for (const json& row : rows) {
-    if (!row.is_object())
-      throw RunError("study summary: every result row must be a JSON object");
+  for (const io::ResultRow& row : rows) {
     Condition key;
-    key.series = row.value("series", std::string());
-    key.sweep = row.value("sweep", std::string());
-    key.density = row.value("density", std::string());
-    key.measurement = row.value("measurement", std::string("probe"));
+    key.series = row.series;
+    key.sweep = row.sweep;
+    key.density = row.density;
+    key.measurement = row.measurement;
     key.value = sweep_value(row);
     std::size_t i = 0;
     while (i < conditions.size() &&
@@ -100,11 +93,11 @@ std::vector<Condition> summarise(const json& rows) {
     }
     Condition& c = conditions[i];
     ++c.realizations;
-    c.failed += row.contains("error");
-    c.seeds.push_back(row.value("seed", std::nan("")));
+    c.failed += row.error.has_value();
+    c.seeds.push_back(static_cast<double>(row.seed));
     for (const auto& q : summary_quantities())
-      if (const auto it = row.find(q); it != row.end() && it->is_number())
-        values[i][q].push_back(it->get<double>());
+      if (const double v = io::number(row, q); !std::isnan(v))
+        values[i][q].push_back(v);
   }
   for (std::size_t i = 0; i < conditions.size(); ++i)
     for (const auto& q : summary_quantities())

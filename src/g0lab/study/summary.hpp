@@ -3,6 +3,8 @@
 // deviation and standard error of the mean.
 #pragma once
 
+#include "g0lab/io/result_rows.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <map>
@@ -21,7 +23,7 @@ struct Statistic {
 
 Statistic statistic_of(const std::vector<double>& values);
 
-// The quantities summarised for every condition, as named in the result rows.
+// The quantities summarised for every condition, by their column names (io::number).
 const std::vector<std::string>& summary_quantities();
 
 struct Condition {
@@ -37,9 +39,8 @@ struct Condition {
   std::map<std::string, Statistic> statistics; // by quantity
 };
 
-// Conditions in order of first appearance in the rows. Throws RunError when rows is not an array
-// of objects.
-std::vector<Condition> summarise(const nlohmann::json& rows);
+// Conditions in order of first appearance in the rows.
+std::vector<Condition> summarise(const std::vector<io::ResultRow>& rows);
 
 // The condition whose series, density and measurement match, with the given sweep value (none for
 // random/base/seed); nullptr when the study has no such condition.
