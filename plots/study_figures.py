@@ -562,7 +562,8 @@ SIZE_QUANTITIES = (("e0", E0_LABEL), ("cn_particle", CN_LABELS["cn_particle"]),
                    ("nu0", NU0_LABEL))
 
 
-RATIO_NAMES = {"G0_MPa": "G0", "cn_particle": "CN-particle", "nu0": "nu0"}
+RATIO_LINES = {"G0_MPa": ("-", "o", "G0"), "e0": ("-.", "^", "e0"),
+               "cn_particle": ("--", "s", "CN-particle"), "nu0": (":", "x", "nu0")}
 
 
 def plot_size_effect(study):
@@ -585,22 +586,21 @@ def plot_size_effect(study):
                    [r for r in rows if measurement_of(r) == measurement_of(rows[0])],
                    "particles", lambda r, k=key: num(r, k), by_measurement)
         ax.set_ylabel(label)
+    # The ratios of the probe's rows (the linear G0 lies on the probe's, the elastic one is drawn
+    # against N in its own panel): colour by density, line by quantity.
     for density, measurement, group in grouped(rows):
-        s = style(density, measurement)
-        for key, label in SIZE_QUANTITIES:
-            if key in ("e0", "cn_sphere") or (key != "G0_MPa" and measurement != "probe"):
-                continue  # the ratio panel: G0 per measurement, CN-particle and nu0 of the probe
+        if measurement != "probe":
+            continue
+        colour = style(density, measurement)["color"]
+        for key, line in RATIO_LINES.items():
             means = {n: mean_and_std(ys)[0] for n, ys in
                      by_value([(num(r, "particles"), num(r, key)) for r in group
                                if num(r, key) is not None])}
-            largest = max(means) if means else None
-            if largest is None or not means[largest]:
+            if not means or not means[max(means)]:
                 continue
             ns = sorted(means)
-            ratio_ax.plot(ns, [means[n] / means[largest] for n in ns],
-                          linestyle={"G0_MPa": "-", "cn_particle": "--", "nu0": ":"}[key],
-                          **s, label=f"{study.label(density, measurement)}: "
-                                     f"{RATIO_NAMES[key]}")
+            ratio_ax.plot(ns, [means[n] / means[ns[-1]] for n in ns], color=colour,
+                          linestyle=line[0], marker=line[1], label=f"{density}: {line[2]}")
     ratio_ax.axhline(1.0, color="black", linewidth=0.6)
     ratio_ax.set_ylabel(f"mean / mean at N = {sizes[-1]:g} (-)")
     for ax in axes:

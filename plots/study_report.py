@@ -388,7 +388,9 @@ def size_rows(results):
             conditions[(c.get("density", MISSING), c.get("measurement", MISSING),
                         num(c, "value"))] = c.get("statistics", {})
     table = []
-    for density, measurement, n in sorted(conditions):
+    order = {"probe": 0, "linear": 1, "elastic": 2}
+    for density, measurement, n in sorted(conditions, key=lambda k: (k[0], order.get(k[1], 3),
+                                                                    k[1], k[2])):
         largest = max(v for d, m, v in conditions if (d, m) == (density, measurement))
         stats, reference = conditions[(density, measurement, n)], \
             conditions[(density, measurement, largest)]

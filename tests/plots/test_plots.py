@@ -478,7 +478,7 @@ class SpecimenSize(unittest.TestCase):
         self.assertEqual(list(bars[0].lines[0].get_xdata()), [500.0, 2000.0, 4000.0])
         self.assertEqual([round(y, 9) for y in bars[0].lines[0].get_ydata()],
                          [240.0, 285.0, 300.0])
-        ratio = next(line for line in fig.axes[5].lines if line.get_label().endswith(": G0"))
+        ratio = next(line for line in fig.axes[5].lines if line.get_label() == "dense: G0")
         self.assertEqual([round(y, 9) for y in ratio.get_ydata()], [0.8, 0.95, 1.0])
 
     def test_one_size_is_not_a_figure(self):
