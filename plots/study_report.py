@@ -413,6 +413,50 @@ def size_rows(results):
     return table
 
 
+WALL_LAYER_COLUMNS = ("density", "quantity", "bulk value X∞", "slope a", "R²", "points",
+                      "X(N) / X∞ at the sweep's sizes")
+WALL_LAYER_NOTE = ("A wall disturbs the packing within a few particles of it, so a walled "
+                   "specimen's mean is X(N) = X∞ + a N^(-1/3) if that layer keeps its thickness: "
+                   "the wall's share of the volume goes as N^(-1/3). Least squares over every "
+                   "probe realization of the particles sweep (at least 3 sizes), with standard "
+                   "errors; X∞ is the extrapolation to a specimen without walls, and holds only "
+                   "as far as the points lie on the line (see R²).")
+
+
+def wall_layer_rows(results):
+    """Per density and quantity, X = X_inf + a N^(-1/3) fitted to the particles sweep's probe
+    rows, and the ratio of the fitted value at each size to X_inf."""
+    rows = [r for r in results.get("rows") or [] if r.get("sweep") == "particles"
+            and (r.get("measurement") or "probe") == "probe" and not r.get("not_elastic")
+            and num(r, "particles")]
+    table = []
+    for density in sorted({r.get("density") or MISSING for r in rows}):
+        mine = [r for r in rows if (r.get("density") or MISSING) == density]
+        sizes = sorted({num(r, "particles") for r in mine})
+        if len(sizes) < 3:
+            continue
+        for key, spec in SIZE_QUANTITIES:
+            points = [(num(r, "particles") ** (-1 / 3), num(r, key)) for r in mine
+                      if num(r, key) is not None]
+            n = len(points)
+            if n < 3:
+                continue
+            mx, my = sum(x for x, _ in points) / n, sum(y for _, y in points) / n
+            sxx = sum((x - mx) ** 2 for x, _ in points)
+            slope = sum((x - mx) * (y - my) for x, y in points) / sxx
+            bulk = my - slope * mx
+            residual = sum((y - bulk - slope * x) ** 2 for x, y in points)
+            total = sum((y - my) ** 2 for _, y in points)
+            s2 = residual / (n - 2)
+            bulk_se, slope_se = math.sqrt(s2 * (1 / n + mx * mx / sxx)), math.sqrt(s2 / sxx)
+            ratios = ", ".join(f"{size:g}: {(bulk + slope * size ** (-1 / 3)) / bulk:.3f}"
+                               for size in sizes) if bulk else MISSING
+            table.append([density, key, f"{format(bulk, spec)} ± {format(bulk_se, spec)}",
+                          f"{slope:.4g} ± {slope_se:.2g}",
+                          f"{1 - residual / total:.3f}" if total > 0 else MISSING, n, ratios])
+    return table
+
+
 def claim_rows(results):
     return [[c.get("id", MISSING), c.get("claim", MISSING), c.get("measure", MISSING),
              c.get("value", MISSING), c.get("verdict", MISSING), c.get("rule", MISSING)]
@@ -529,6 +573,8 @@ def sections(results, figure_list):
          (SUMMARY_COLUMNS, summary_rows(results))),
         *([("size", "Specimen size", SIZE_NOTE, (SIZE_COLUMNS, size_rows(results)))]
           if size_rows(results) else []),
+        *([("wall-layer", "Wall layer", WALL_LAYER_NOTE,
+            (WALL_LAYER_COLUMNS, wall_layer_rows(results)))] if wall_layer_rows(results) else []),
         ("fits", "Fits", "", (FIT_COLUMNS, fits) if fits else "No fits in results.json."),
         ("limit", "Contacts at the Coulomb limit", LIMIT_NOTE, (LIMIT_COLUMNS, limit_rows(rows))),
         ("reference", "Reference data", REFERENCE_NOTE,

@@ -487,6 +487,26 @@ class SpecimenSize(unittest.TestCase):
         with self.assertRaises(figures.Skip):
             figures.plot_size_effect(figures.Study({"rows": rows}))
 
+    def test_the_wall_layer_fit_recovers_a_bulk_value_and_its_slope(self):
+        report = load("study_report")
+        rows = []
+        for n in (500, 1000, 2000, 4000):
+            for seed in (1, 2):
+                r = row("particles", "dense", particles=n, name=f"n{n}-s{seed}")
+                # e0 = 0.4 + 1.0 N^(-1/3) exactly, seeds alike: the fit must return both.
+                r["seed"], r["e0"] = seed, 0.4 + 1.0 * n ** (-1 / 3)
+                rows.append(r)
+        table = report.wall_layer_rows({"rows": rows})
+        e0 = next(t for t in table if t[1] == "e0")
+        self.assertEqual(e0[2], "0.4000 ± 0.0000")
+        self.assertTrue(e0[3].startswith("1 ± "), e0[3])  # the error: rounding only
+        self.assertLess(float(e0[3].split("± ")[1]), 1e-12)
+        self.assertEqual(e0[4], "1.000")
+        self.assertEqual(e0[5], 8)
+        # At N = 1000, 0.4 + 0.1 over 0.4.
+        self.assertIn("1000: 1.250", e0[6])
+        self.assertEqual(report.wall_layer_rows({"rows": rows[:4]}), [])  # two sizes: no fit
+
     def test_the_report_gives_means_and_ratios_to_the_largest_size(self):
         report = load("study_report")
         def condition(series, n, mean, sem):
