@@ -2,9 +2,9 @@
 // hand-placed sphere pairs and sphere-wall contacts.
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
-#include "g0lab/core/parallel.hpp"
 
 #include "../support/specimens.hpp"
+#include "../support/thread_runs.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,6 @@ namespace g0lab {
 namespace {
 
 const Material glass{}; // G = 29 GPa, nu = 0.15
-const int thread_count_at_start = thread_count();
 
 TEST(HertzNormal, ForceAndStiffnessFollowTheFormulas) {
   const double e_star = glass.effective_young(), r_star = 0.5e-3;
@@ -146,45 +145,27 @@ TEST(ContactForces, AnyThreadCountAndSplitGiveTheSameBits) {
     s.clumps.velocity[c] = Vec3(1e-3 * std::sin(c), 1e-3 * std::cos(c), 0.0);
     s.clumps.angular_velocity[c] = Vec3(std::cos(3.0 * c), 0.0, std::sin(5.0 * c));
   }
-  struct Run {
-    int threads;
-    std::vector<double> busy; // a measured imbalance to split by, or none
-  };
-  const std::vector<Run> runs = {{1, {}}, {2, {}}, {2, {1.0, 4.0}}, {2, {4.0, 1.0}}, {3, {}}};
-  std::vector<Specimen> result;
-  std::vector<NeighborList> lists;
-  std::vector<ForceStats> stats;
-  for (const Run& r : runs) {
-    set_openmp_thread_count(r.threads);
-    Specimen run = s;
-    NeighborList list(1e-4);
-    list.build(run);
-    if (!r.busy.empty())
-      list.rebalance(r.busy);
-    ContactForces forces;
-    for (int k = 0; k < 3; ++k) // shear history builds up
-      stats.push_back(forces.compute(run, list, 1e-7));
-    result.push_back(run);
-    lists.push_back(list);
-  }
-  set_openmp_thread_count(thread_count_at_start);
+  const auto runs =
+      test::forces_on_threads(s, {{1, {}}, {2, {}}, {2, {1.0, 4.0}}, {2, {4.0, 1.0}}, {3, {}}});
   // The skewed splits really moved the boundary.
-  EXPECT_NE(lists[2].thread_rows(0, 2), lists[1].thread_rows(0, 2));
-  EXPECT_NE(lists[3].thread_rows(0, 2), lists[1].thread_rows(0, 2));
-  ASSERT_GT(stats[0].contacts, 300);
-  ASSERT_GT(stats[0].wall_contacts, 10);
+  EXPECT_NE(runs[2].list.thread_rows(0, 2), runs[1].list.thread_rows(0, 2));
+  EXPECT_NE(runs[3].list.thread_rows(0, 2), runs[1].list.thread_rows(0, 2));
+  ASSERT_GT(runs[0].stats[0].contacts, 300);
+  ASSERT_GT(runs[0].stats[0].wall_contacts, 10);
   for (std::size_t r = 1; r < runs.size(); ++r) {
-    const auto& a = result[0].clumps;
-    const auto& b = result[r].clumps;
-    EXPECT_EQ(stats[3 * r + 2].contacts, stats[2].contacts);
-    EXPECT_EQ(stats[3 * r + 2].contact_force_sum, stats[2].contact_force_sum) << "run " << r;
+    const auto& a = runs[0].specimen.clumps;
+    const auto& b = runs[r].specimen.clumps;
+    EXPECT_EQ(runs[r].stats[2].contacts, runs[0].stats[2].contacts);
+    EXPECT_EQ(runs[r].stats[2].contact_force_sum, runs[0].stats[2].contact_force_sum)
+        << "run " << r;
     for (std::size_t c = 0; c < s.clumps.size(); ++c) {
       EXPECT_EQ(a.force[c], b.force[c]) << "run " << r << ", clump " << c;
       EXPECT_EQ(a.torque[c], b.torque[c]) << "run " << r << ", clump " << c;
     }
     for (int w = 0; w < 6; ++w)
-      EXPECT_EQ(result[0].box.walls[w].force, result[r].box.walls[w].force) << "run " << r;
-    EXPECT_EQ(lists[0].shear, lists[r].shear) << "run " << r;
+      EXPECT_EQ(runs[0].specimen.box.walls[w].force, runs[r].specimen.box.walls[w].force)
+          << "run " << r;
+    EXPECT_EQ(runs[0].list.shear, runs[r].list.shear) << "run " << r;
   }
 }
 

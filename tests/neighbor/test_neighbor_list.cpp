@@ -1,6 +1,7 @@
 // The Verlet list against brute force on random clumps, the rebuild criterion, and the
 // contact history carried across rebuilds.
 #include "../support/specimens.hpp"
+#include "../support/sphere_pairs.hpp"
 
 #include "g0lab/neighbor/neighbor_list.hpp"
 #include "g0lab/protocol/generation.hpp"
@@ -36,14 +37,11 @@ std::set<std::pair<int, int>> listed(const NeighborList& list) {
 std::set<std::pair<int, int>> brute_force(const Specimen& s, double reach) {
   std::set<std::pair<int, int>> out;
   const auto& sp = s.spheres;
-  for (int i = 0; i < static_cast<int>(sp.size()); ++i)
-    for (int j = i + 1; j < static_cast<int>(sp.size()); ++j) {
-      if (sp.clump[i] == sp.clump[j])
-        continue;
-      const double cut = sp.radius[i] + sp.radius[j] + reach;
-      if ((sp.position[i] - sp.position[j]).squaredNorm() < cut * cut)
-        out.insert({i, j});
-    }
+  test::for_each_sphere_pair(s, [&](int i, int j) {
+    const double cut = sp.radius[i] + sp.radius[j] + reach;
+    if ((sp.position[i] - sp.position[j]).squaredNorm() < cut * cut)
+      out.insert({i, j});
+  });
   return out;
 }
 

@@ -3,8 +3,11 @@
 #include "g0lab/contact/contact_geometry.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
 #include "g0lab/contact/pair_batch.hpp"
+#include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/neighbor/pair_traversal.hpp"
+
+#include <type_traits>
 
 namespace g0lab {
 
@@ -25,6 +28,13 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     busy_seconds_.assign(threads, 0.0);
     timed_calls_ = 0;
   }
+  if (specimen.cell && list.image.size() != list.partner.size())
+    throw RunError("contact forces: the neighbour list was built without the periodic cell");
+  if (specimen.cell)
+    for (int code = 0; code < PeriodicCell::images; ++code) {
+      image_shift_[code] = specimen.cell->shift(code);
+      image_velocity_[code] = specimen.cell->shift_rate(code);
+    }
   int contacts = 0, sliding = 0;
 
 #pragma omp parallel reduction(+ : contacts, sliding)
@@ -55,56 +65,75 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     const auto doubles = [](const std::vector<Vec3>& v) {
       return reinterpret_cast<const double*>(v.data());
     };
-    const contact::PairSources sources{sph.radius.data(), doubles(sph.arm),
-                                       doubles(clumps.velocity), doubles(clumps.angular_velocity),
-                                       doubles(list.shear)};
-    const auto flush = [&] {
-      contact::resolve(batch, law, sources);
-      const BatchCounts counts = add_batch_forces(specimen, list, batch, law, shares);
-      contacts += counts.touching;
-      sliding += counts.sliding;
-      batch.size = 0;
-    };
+    const contact::PairSources sources{
+        sph.radius.data(),        doubles(sph.arm),
+        doubles(clumps.velocity), doubles(clumps.angular_velocity),
+        doubles(list.shear),      reinterpret_cast<const double*>(image_velocity_.data())};
     // Untouched entries cost one distance test; a touching pair goes to the batch's next
     // lane, and a broken contact forgets its history (one that touched since the last build).
+    // A periodic specimen's pairs reach the image of j that the entry names: one pass or the
+    // other for the whole call, so that the walled pass has no image to look up.
     const Vec3* position = sph.position.data();
     const double* radius = sph.radius.data();
     const int* row_start = list.row_start.data();
     const int* partner = list.partner.data();
+    const std::uint8_t* image = list.image.data();
+    const Vec3* shift = image_shift_.data();
     Vec3* shear = list.shear.data();
     std::uint8_t* may_hold_shear = list.may_hold_shear.data();
     const int* clump = sph.clump.data();
-    for (int i = first_row; i < last_row; ++i) {
-      const Vec3 xi = position[i];
-      const double ri = radius[i];
-      const int clump_of_row = clump[i];
-      for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
-        const int j = partner[e];
-        const Vec3 d = position[j] - xi;
-        const double reach = ri + radius[j];
-        const double dist2 = d.squaredNorm();
-        if (dist2 >= reach * reach) {
-          if (may_hold_shear[e]) {
-            shear[e] = Vec3::Zero();
-            may_hold_shear[e] = 0;
+    const auto pair_pass = [&](auto periodic) {
+      constexpr bool images = decltype(periodic)::value;
+      const auto flush = [&] {
+        contact::resolve<images>(batch, law, sources);
+        const BatchCounts counts = add_batch_forces(specimen, list, batch, law, shares);
+        contacts += counts.touching;
+        sliding += counts.sliding;
+        batch.size = 0;
+      };
+      for (int i = first_row; i < last_row; ++i) {
+        const Vec3 xi = position[i];
+        const double ri = radius[i];
+        const int clump_of_row = clump[i];
+        for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
+          const int j = partner[e];
+          const Vec3 d = [&]() -> Vec3 {
+            if constexpr (images)
+              return position[j] + shift[image[e]] - xi;
+            else
+              return position[j] - xi;
+          }();
+          const double reach = ri + radius[j];
+          const double dist2 = d.squaredNorm();
+          if (dist2 >= reach * reach) {
+            if (may_hold_shear[e]) {
+              shear[e] = Vec3::Zero();
+              may_hold_shear[e] = 0;
+            }
+            continue;
           }
-          continue;
+          may_hold_shear[e] = 1; // its shear is written below
+          const int k = batch.size++;
+          batch.entry[k] = e;
+          batch.i[k] = i;
+          batch.j[k] = j;
+          batch.a[k] = clump_of_row;
+          batch.b[k] = clump[j];
+          if constexpr (images)
+            batch.image[k] = image[e];
+          batch.dist2[k] = dist2;
+          for (int c = 0; c < 3; ++c)
+            batch.d[c][k] = d[c];
+          if (batch.size == contact::PairBatch::capacity)
+            flush();
         }
-        may_hold_shear[e] = 1; // its shear is written below
-        const int k = batch.size++;
-        batch.entry[k] = e;
-        batch.i[k] = i;
-        batch.j[k] = j;
-        batch.a[k] = clump_of_row;
-        batch.b[k] = clump[j];
-        batch.dist2[k] = dist2;
-        for (int c = 0; c < 3; ++c)
-          batch.d[c][k] = d[c];
-        if (batch.size == contact::PairBatch::capacity)
-          flush();
       }
-    }
-    flush();
+      flush();
+    };
+    if (specimen.cell)
+      pair_pass(std::true_type{});
+    else
+      pair_pass(std::false_type{});
 
     add_wall_forces(specimen, list, first_row, last_row, law, shares);
     busy_seconds_[t] += wall_clock_seconds() - start;
@@ -161,12 +190,18 @@ bool ContactForces::add_scalar_pair(const Specimen& specimen, NeighborList& list
   const auto& clumps = specimen.clumps;
   const auto& sph = specimen.spheres;
   const double dt = law.dt;
-  const auto g = contact::sphere_pair_geometry(sph, i, j);
+  // Periodic: j's image x_j + h n, moving at v_b + h_rate n (a rare pair: a branch is cheap).
+  const bool periodic = specimen.cell.has_value();
+  const int code = periodic ? list.image[e] : PeriodicCell::no_image;
+  const auto g = periodic ? contact::sphere_pair_geometry(sph, i, j, image_shift_[code])
+                          : contact::sphere_pair_geometry(sph, i, j);
   const int a = sph.clump[i], b = sph.clump[j];
   const auto normal = contact::hertz_normal(law.effective_young, g.radius, g.overlap);
   const double kt = contact::mindlin_stiffness(law.effective_shear, normal.contact_radius);
   const Vec3 wa = clumps.angular_velocity[a], wb = clumps.angular_velocity[b];
-  const Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1) - clumps.velocity[b] - wb.cross(g.arm2);
+  Vec3 v_rel = clumps.velocity[a] + wa.cross(g.arm1) - clumps.velocity[b] - wb.cross(g.arm2);
+  if (periodic)
+    v_rel -= image_velocity_[code];
   const Vec3 du = v_rel * dt;
   const Vec3 du_t = du - du.dot(g.normal) * g.normal;
   const double twist = 0.5 * (wa + wb).dot(g.normal) * dt;

@@ -5,6 +5,7 @@
 #include "g0lab/neighbor/neighbor_list.hpp"
 #include "g0lab/state/specimen.hpp"
 
+#include <array>
 #include <functional>
 #include <vector>
 
@@ -100,6 +101,9 @@ private:
   std::vector<WallMeasure> walls_;                   // per wall-list entry
   std::vector<double> clump_force_sum_;              // sum of |F| of each clump's rows and walls
   std::vector<double> busy_seconds_; // per thread, since the last split (waits excluded)
+  // Periodic: per image code, the shift h n and its velocity h_rate n, set at each call.
+  std::array<Vec3, PeriodicCell::images> image_shift_{};
+  std::array<Vec3, PeriodicCell::images> image_velocity_{};
   int timed_calls_ = 0;
 };
 

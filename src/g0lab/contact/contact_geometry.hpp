@@ -15,10 +15,10 @@ struct ContactGeometry {
   bool touching() const { return overlap > 0.0; }
 };
 
-// Subspheres i and j (different clumps). Returns overlap <= 0 when apart.
-inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, int i, int j) {
+// Subspheres i and j (different clumps) whose centres are d apart (d from i to j or to the
+// image of j). Returns overlap <= 0 when apart.
+inline ContactGeometry sphere_pair_geometry_at(const SphereArrays& s, int i, int j, const Vec3& d) {
   ContactGeometry g;
-  const Vec3 d = s.position[j] - s.position[i];
   const double reach = s.radius[i] + s.radius[j];
   const double dist2 = d.squaredNorm();
   if (dist2 >= reach * reach) {
@@ -32,6 +32,18 @@ inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, int i, int j)
   g.arm1 = s.arm[i] + (s.radius[i] - 0.5 * g.overlap) * g.normal;
   g.arm2 = s.arm[j] - (s.radius[j] - 0.5 * g.overlap) * g.normal;
   return g;
+}
+
+// Subspheres i and j (different clumps). Returns overlap <= 0 when apart.
+inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, int i, int j) {
+  return sphere_pair_geometry_at(s, i, j, s.position[j] - s.position[i]);
+}
+
+// Subsphere i and the image x_j + shift of subsphere j in a periodic cell (shift = h n,
+// PeriodicCell::shift of the list entry's image code); arm2 is the same from the image's centroid.
+inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, int i, int j,
+                                            const Vec3& shift) {
+  return sphere_pair_geometry_at(s, i, j, s.position[j] + shift - s.position[i]);
 }
 
 // Subsphere i against a planar wall (a half-space of the same material: R* = r).

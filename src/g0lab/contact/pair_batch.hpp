@@ -19,8 +19,10 @@ struct PairBatch {
   static constexpr int capacity = 64;
   int size = 0;
   // Per pair, staged by the caller: list entry, subspheres and clumps, the centre distance
-  // vector d = x_j - x_i with dist2 = |d|^2 < (r_i + r_j)^2.
+  // vector d = x_j - x_i (periodic: x_j + h n - x_i, n the entry's image) with
+  // dist2 = |d|^2 < (r_i + r_j)^2.
   int entry[capacity], i[capacity], j[capacity], a[capacity], b[capacity];
+  int image[capacity]; // periodic only: the entry's PeriodicCell image code
   alignas(64) double d[3][capacity], dist2[capacity];
   // Results: the new shear force, force on clump a, the torques about each clump's centroid
   // (on a: arm1 x f; on b: -arm2 x f, stored as arm2 x f), sliding.
@@ -39,8 +41,13 @@ struct PairSources {
   const double* velocity; // per clump
   const double* spin;     // per clump, world frame
   const double* shear;    // per list entry: the stored tangential force
+  // Periodic only: per image code, the velocity h_rate n the image adds to its clump's.
+  const double* image_velocity;
 };
 
+// `periodic`: the pairs' clump b is the image of batch.image, moving at v_b + h_rate n; a
+// template parameter, so that the walled law is the same instructions as without images.
+template <bool periodic>
 inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
   const int n = p.size;
 #pragma omp simd
@@ -67,9 +74,15 @@ inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
     // Relative displacement over the step at the contact point, and its tangential part.
     const double wax = from.spin[a], way = from.spin[a + 1], waz = from.spin[a + 2];
     const double wbx = from.spin[b], wby = from.spin[b + 1], wbz = from.spin[b + 2];
-    const double dvx = from.velocity[a] - from.velocity[b],
-                 dvy = from.velocity[a + 1] - from.velocity[b + 1],
-                 dvz = from.velocity[a + 2] - from.velocity[b + 2];
+    double dvx = from.velocity[a] - from.velocity[b],
+           dvy = from.velocity[a + 1] - from.velocity[b + 1],
+           dvz = from.velocity[a + 2] - from.velocity[b + 2];
+    if constexpr (periodic) {
+      const int n = 3 * p.image[k];
+      dvx -= from.image_velocity[n];
+      dvy -= from.image_velocity[n + 1];
+      dvz -= from.image_velocity[n + 2];
+    }
     const double dux = (dvx + (way * a1z - waz * a1y) - (wby * a2z - wbz * a2y)) * law.dt;
     const double duy = (dvy + (waz * a1x - wax * a1z) - (wbz * a2x - wbx * a2z)) * law.dt;
     const double duz = (dvz + (wax * a1y - way * a1x) - (wbx * a2y - wby * a2x)) * law.dt;

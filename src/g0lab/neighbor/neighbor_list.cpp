@@ -1,6 +1,9 @@
 #include "g0lab/neighbor/neighbor_list.hpp"
 
+#include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +12,20 @@
 namespace g0lab {
 
 namespace {
+
+// Counting sort of points by their grid cell: CSR cell_start over the cells, members in order.
+void sort_into_cells(const std::vector<int>& cell_of, const std::array<int, 3>& dims,
+                     std::vector<int>& cell_start, std::vector<int>& members) {
+  const std::size_t n = cell_of.size();
+  cell_start.assign(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2] + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    ++cell_start[cell_of[i] + 1];
+  std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
+  members.resize(n);
+  std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    members[fill[cell_of[i]]++] = static_cast<int>(i);
+}
 
 // Uniform grid of cubic cells over the subspheres' bounding box, filled by a counting sort.
 struct CellGrid {
@@ -28,18 +45,10 @@ struct CellGrid {
     origin = lo;
     for (int a = 0; a < 3; ++a)
       dims[a] = std::max(1, std::min(1024, static_cast<int>((hi[a] - lo[a]) / cell) + 1));
-    const std::size_t n = points.size();
-    cell_of.resize(n);
-    cell_start.assign(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2] + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
+    cell_of.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
       cell_of[i] = index(coord(points[i]));
-      ++cell_start[cell_of[i] + 1];
-    }
-    std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
-    members.resize(n);
-    std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      members[fill[cell_of[i]]++] = static_cast<int>(i);
+    sort_into_cells(cell_of, dims, cell_start, members);
   }
 
   std::array<int, 3> coord(const Vec3& p) const {
@@ -48,6 +57,48 @@ struct CellGrid {
       c[a] = std::clamp(static_cast<int>((p[a] - origin[a]) / cell), 0, dims[a] - 1);
     return c;
   }
+  int index(const std::array<int, 3>& c) const { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; }
+};
+
+// Bins of a periodic cell in reduced coordinates s = h^-1 (x - origin), each point binned at its
+// position wrapped into [0, 1)^3 and `lattice` the n with s - n wrapped. Per axis as many bins
+// as the cell's perpendicular width holds bins at least `reach` wide, so that a point within
+// reach of another lies in one of the 27 bins around it, triclinic cells included; at least 3,
+// so that those 27 are distinct.
+struct PeriodicGrid {
+  std::array<int, 3> dims{};
+  std::vector<std::array<int, 3>> bin, lattice; // per point
+  std::vector<int> cell_start, members;
+
+  PeriodicGrid(const std::vector<Vec3>& points, const PeriodicCell& cell, double reach) {
+    const Mat3 reduced = cell.h.inverse();
+    for (int a = 0; a < 3; ++a) {
+      const double width = 1.0 / reduced.row(a).norm(); // between the faces normal to s_a
+      const double bins = std::floor(width / reach);
+      if (bins < 3)
+        throw RunError(fmt::format(
+            "periodic cell too small for the neighbour cutoff: {:.4g} m between the faces across "
+            "axis {}, at least 3 x {:.4g} m (two subsphere radii and the skin) needed",
+            width, a, reach));
+      dims[a] = static_cast<int>(std::min(bins, 1024.0));
+    }
+    const std::size_t n = points.size();
+    bin.resize(n);
+    lattice.resize(n);
+    std::vector<int> cell_of(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 s = reduced * (points[i] - cell.origin);
+      for (int a = 0; a < 3; ++a) {
+        const double whole = std::floor(s[a]);
+        lattice[i][a] = static_cast<int>(whole);
+        // s - floor(s) may round up to 1: the last bin.
+        bin[i][a] = std::min(static_cast<int>((s[a] - whole) * dims[a]), dims[a] - 1);
+      }
+      cell_of[i] = index(bin[i]);
+    }
+    sort_into_cells(cell_of, dims, cell_start, members);
+  }
+
   int index(const std::array<int, 3>& c) const { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; }
 };
 
@@ -144,11 +195,19 @@ double NeighborList::closing(const Specimen& specimen) const {
     for (int i = first; i < std::min(last, n); ++i)
       max_move2 = std::max(max_move2, (pos[i] - position_at_build_[i]).squaredNorm());
   }
+  const double max_move = std::sqrt(max_move2);
+  if (specimen.cell) {
+    // A pair x_j + h n - x_i also closes by (h - h_build) n; n is fixed between builds.
+    const Mat3 deformation = specimen.cell->h - cell_at_build_;
+    double max_shift2 = 0.0;
+    for (int code = 0; code < PeriodicCell::images; ++code)
+      max_shift2 = std::max(max_shift2, (deformation * PeriodicCell::lattice(code)).squaredNorm());
+    return 2.0 * max_move + std::sqrt(max_shift2);
+  }
   double max_wall_move = 0.0;
   for (int w = 0; w < 6; ++w)
     max_wall_move =
         std::max(max_wall_move, std::abs(specimen.box.walls[w].position - wall_at_build_[w]));
-  const double max_move = std::sqrt(max_move2);
   // Two subspheres approach by at most 2 max_move; a subsphere and a wall by max_move + wall move.
   return std::max(2.0 * max_move, max_move + max_wall_move);
 }
@@ -159,8 +218,26 @@ namespace {
 // each row's work: an entry costs 1, a touching one touching_cost.
 struct PartnerRows {
   std::vector<int> start, partner;
+  std::vector<std::uint8_t> image; // periodic only: PeriodicCell::image_code of each entry
   std::vector<int> cost;
 };
+
+// The row starts from each row's count, and the threads' blocks of entries joined in thread
+// order (each thread's rows are one contiguous block of a static schedule).
+template <class Entry>
+std::vector<Entry> join_rows(const std::vector<int>& count,
+                             const std::vector<std::vector<Entry>>& blocks,
+                             std::vector<int>& start) {
+  const int n = static_cast<int>(count.size());
+  start.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i)
+    start[i + 1] = start[i] + count[i];
+  std::vector<Entry> entries;
+  entries.reserve(start[n]);
+  for (const auto& block : blocks)
+    entries.insert(entries.end(), block.begin(), block.end());
+  return entries;
+}
 
 PartnerRows find_partners(const Specimen& specimen, double skin) {
   const auto& sph = specimen.spheres;
@@ -203,16 +280,113 @@ PartnerRows find_partners(const Specimen& specimen, double skin) {
       count[i] = static_cast<int>(mine.size() - row_begin);
     }
   }
-  rows.start.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i)
-    rows.start[i + 1] = rows.start[i] + count[i];
-  rows.partner.reserve(rows.start[n]);
-  for (const auto& block : local_partner)
-    rows.partner.insert(rows.partner.end(), block.begin(), block.end());
+  rows.partner = join_rows(count, local_partner, rows.start);
+  return rows;
+}
+
+// The same in a periodic cell: each subsphere i against the 27 bins around its own, across the
+// faces, every partner with the image of j within reach. An entry is found as the key
+// 27 j + image code, so that sorting a row by key sorts it by j.
+PartnerRows find_periodic_partners(const Specimen& specimen, double skin) {
+  const auto& sph = specimen.spheres;
+  const PeriodicCell& cell = *specimen.cell;
+  const int n = static_cast<int>(sph.size());
+  const double max_radius = n > 0 ? *std::max_element(sph.radius.begin(), sph.radius.end()) : 0.0;
+  const PeriodicGrid grid(sph.position, cell, 2.0 * max_radius + skin);
+  std::array<Vec3, PeriodicCell::images> shift;
+  for (int code = 0; code < PeriodicCell::images; ++code)
+    shift[code] = cell.shift(code);
+  std::vector<std::vector<std::int64_t>> local_key(thread_count());
+  std::vector<int> count(n, 0);
+  PartnerRows rows;
+  rows.cost.assign(n, 0);
+  bool out_of_cell = false;
+#pragma omp parallel reduction(|| : out_of_cell)
+  {
+    auto& mine = local_key[thread_id()];
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Vec3 pi_ = sph.position[i];
+      const int end_of_clump = specimen.clumps.first_sphere[sph.clump[i] + 1];
+      const auto& b = grid.bin[i];
+      const auto& li = grid.lattice[i];
+      const std::size_t row_begin = mine.size();
+      // The neighbour bin b + db of axis a, wrapped, and the lattice step the wrap took.
+      const auto wrap = [&](int a, int db, int& crossed) {
+        const int c = b[a] + db;
+        crossed = c < 0 ? -1 : (c >= grid.dims[a] ? 1 : 0);
+        return c - crossed * grid.dims[a];
+      };
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            std::array<int, 3> crossed;
+            const int bin = grid.index(
+                {wrap(0, dx, crossed[0]), wrap(1, dy, crossed[1]), wrap(2, dz, crossed[2])});
+            for (int m = grid.cell_start[bin]; m < grid.cell_start[bin + 1]; ++m) {
+              const int j = grid.members[m];
+              if (j < end_of_clump)
+                continue; // j > i only, and no intra-clump contacts
+              // The bins hold wrapped points x - h lattice; back to j's own position.
+              const auto& lj = grid.lattice[j];
+              std::array<int, 3> image;
+              for (int a = 0; a < 3; ++a)
+                image[a] = crossed[a] + li[a] - lj[a];
+              if (std::abs(image[0]) > 1 || std::abs(image[1]) > 1 || std::abs(image[2]) > 1) {
+                out_of_cell = true; // a clump far outside the cell, or one spanning it
+                continue;
+              }
+              const int code = PeriodicCell::image_code(image[0], image[1], image[2]);
+              const double contact = sph.radius[i] + sph.radius[j], cut = contact + skin;
+              const double d2 = (sph.position[j] + shift[code] - pi_).squaredNorm();
+              if (d2 < cut * cut) {
+                mine.push_back(std::int64_t{PeriodicCell::images} * j + code);
+                rows.cost[i] += d2 < contact * contact ? touching_cost : 1;
+              }
+            }
+          }
+      std::sort(mine.begin() + row_begin, mine.end());
+      count[i] = static_cast<int>(mine.size() - row_begin);
+    }
+  }
+  if (out_of_cell)
+    throw RunError("neighbour list: a clump lies outside the periodic cell or spans it (wrap "
+                   "the clumps into the cell before building, or make the cell larger)");
+  const std::vector<std::int64_t> keys = join_rows(count, local_key, rows.start);
+  rows.partner.resize(keys.size());
+  rows.image.resize(keys.size());
+  for (std::size_t e = 0; e < keys.size(); ++e) {
+    rows.partner[e] = static_cast<int>(keys[e] / PeriodicCell::images);
+    rows.image[e] = static_cast<std::uint8_t>(keys[e] % PeriodicCell::images);
+  }
   return rows;
 }
 
 } // namespace
+
+void NeighborList::wrap_into_cell(Specimen& specimen) {
+  if (!specimen.cell)
+    return;
+  const PeriodicCell& cell = *specimen.cell;
+  const Mat3 reduced = cell.h.inverse();
+  auto& clumps = specimen.clumps;
+  // The rebuild test's reference moves with the clump, so that the closing since the last build
+  // (which the next build's skin follows) does not see the jump.
+  const bool tracked = position_at_build_.size() == specimen.spheres.size();
+  for (int c = 0; c < static_cast<int>(clumps.size()); ++c) {
+    const Vec3 n = (reduced * (clumps.position[c] - cell.origin)).array().floor().matrix();
+    if (n == Vec3::Zero())
+      continue;
+    // The clump becomes its image x - h n, which moves at v - h_rate n.
+    const Vec3 shift = cell.h * n;
+    clumps.position[c] -= shift;
+    clumps.velocity[c] -= cell.h_rate * n;
+    specimen.place_spheres(c);
+    if (tracked)
+      for (int s = clumps.first_sphere[c]; s < clumps.first_sphere[c + 1]; ++s)
+        position_at_build_[s] -= shift;
+  }
+}
 
 void NeighborList::build(const Specimen& specimen) {
   const auto& sph = specimen.spheres;
@@ -220,19 +394,23 @@ void NeighborList::build(const Specimen& specimen) {
   const std::int64_t steps = specimen.step - step_at_build_;
   if (adaptive_ && !force_rebuild_ && position_at_build_.size() == sph.size() && steps > 0)
     skin_ = cheapest_skin(closing(specimen) / steps, n);
-  PartnerRows rows = find_partners(specimen, skin_);
+  PartnerRows rows =
+      specimen.cell ? find_periodic_partners(specimen, skin_) : find_partners(specimen, skin_);
   cost_prefix_.assign(n + 1, 0);
   for (int i = 0; i < n; ++i)
     cost_prefix_[i + 1] = cost_prefix_[i] + rows.cost[i];
   const std::int64_t touching = (cost_prefix_[n] - rows.start[n]) / (touching_cost - 1);
   listed_beyond_touching_ = static_cast<int>(rows.start[n] - touching);
   carry_pair_history(n, std::move(rows.start), std::move(rows.partner));
+  image = std::move(rows.image);
   build_wall_list(specimen);
   index_rows(specimen);
   position_at_build_ = sph.position;
   step_at_build_ = specimen.step;
   for (int w = 0; w < 6; ++w)
     wall_at_build_[w] = specimen.box.walls[w].position;
+  if (specimen.cell)
+    cell_at_build_ = specimen.cell->h;
   force_rebuild_ = false;
   ++builds_;
 }
@@ -260,7 +438,8 @@ void NeighborList::build_wall_list(const Specimen& specimen) {
   std::vector<int> ws, wi;
   std::vector<Vec3> wsh;
   std::size_t old = 0;
-  for (int i = 0; i < static_cast<int>(sph.size()); ++i)
+  const int listed = specimen.cell ? 0 : static_cast<int>(sph.size()); // no walls in a cell
+  for (int i = 0; i < listed; ++i)
     for (int w = 0; w < 6; ++w) {
       const Wall& wall = specimen.box.walls[w];
       if (!wall.active)

@@ -26,7 +26,15 @@ public:
   bool needs_rebuild(const Specimen& specimen) const;
   // The next needs_rebuild() says yes (a checkpoint on a stop request: see protocol/stage).
   void request_rebuild() { force_rebuild_ = true; }
+  // Periodic specimens: moves each clump whose centre lies outside the cell back in by a
+  // lattice vector h n (its subspheres with it), as LAMMPS remaps at reneighbouring; nothing for
+  // a walled one. The caller runs it just before build(), so that positions are continuous
+  // between builds (the list's image codes hold until the next build).
+  void wrap_into_cell(Specimen& specimen);
   // Rebuilds both lists from the current positions, keeping the history of surviving entries.
+  // Periodic: pairs across the cell's faces are listed with the image of j they pair with; a
+  // RunError if the cell is under 3 cutoffs wide, or a clump so far outside it (not wrapped)
+  // that an image beyond n in {-1, 0, 1}^3 would be needed.
   void build(const Specimen& specimen);
   // Starts the history from a stored copy; the next build() picks it up.
   void seed_history(const PairHistory& pairs, const WallHistory& walls);
@@ -55,6 +63,9 @@ public:
   // row_start[i+1]).
   std::vector<int> row_start;
   std::vector<int> partner;
+  // Periodic specimens: the image x_j + h n of partner j that the entry pairs with i, as
+  // PeriodicCell::image_code(n), recomputed by each build; empty for a walled specimen.
+  std::vector<std::uint8_t> image;
   std::vector<Vec3> shear; // tangential force on i, one per entry
   // 0 where shear is known to be zero: the force loop then tests a pair that does not touch
   // without reading its shear (a byte instead of 24 per entry, most of a clump packing's list).
@@ -67,7 +78,8 @@ public:
   std::vector<Vec3> wall_shear;
 
 private:
-  // The most two listed objects may have closed in on each other since the last build.
+  // The most two objects may have closed in on each other since the last build (a pair across
+  // the cell's faces also by the cell's deformation).
   double closing(const Specimen& specimen) const;
   // The skin for the next list, from the fastest closing per step since the last build.
   double cheapest_skin(double closing_per_step, int spheres) const;
@@ -93,6 +105,7 @@ private:
   int split_version_ = 0;
   std::vector<Vec3> position_at_build_;
   std::array<double, 6> wall_at_build_{};
+  Mat3 cell_at_build_ = Mat3::Zero(); // periodic: h at the last build
 };
 
 } // namespace g0lab

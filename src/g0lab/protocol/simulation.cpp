@@ -25,7 +25,7 @@ Simulation::Simulation(Specimen& specimen, double skin, double time_step)
 void Simulation::step(bool measure) {
   const int threads = thread_count();
   if (list_.needs_rebuild(specimen_))
-    list_.build(specimen_);
+    rebuild_list();
   if (step_rule_ && !relaxer && specimen_.step % StepRule::interval == 0)
     follow_present_contacts(); // the list was just brought up to date
   // The integrator takes the clumps of each thread's force rows (see TeamShares).
@@ -57,6 +57,11 @@ void Simulation::step(bool measure) {
     check_state();
 }
 
+void Simulation::rebuild_list() {
+  list_.wrap_into_cell(specimen_);
+  list_.build(specimen_);
+}
+
 void Simulation::follow_modes(const StepRule& rule, double start_step) {
   step_rule_ = rule;
   dt_ = start_step > 0.0 ? start_step : rule.cap;
@@ -65,7 +70,7 @@ void Simulation::follow_modes(const StepRule& rule, double start_step) {
 void Simulation::update_time_step() {
   // The build the next step would make from this same state.
   if (list_.needs_rebuild(specimen_))
-    list_.build(specimen_);
+    rebuild_list();
   follow_present_contacts();
 }
 

@@ -71,6 +71,8 @@ public:
 private:
   // update_time_step() once the list is up to date.
   void follow_present_contacts();
+  // A periodic specimen's clumps wrapped into the cell, then the list built.
+  void rebuild_list();
   Specimen& specimen_;
   NeighborList list_;
   ContactForces forces_;

@@ -6,7 +6,9 @@
 #include "g0lab/state/material.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace g0lab {
@@ -77,6 +79,25 @@ struct WallBox {
   }
 };
 
+// A periodic cell: the parallelepiped origin + h s, s in [0, 1)^3, deforming homogeneously at
+// dh/dt = h_rate. A particle at x has an image at x + h n for every integer n; the image of a
+// clump moves at v + h_rate n. The columns of h are the edge vectors, so that a triclinic
+// (sheared) cell is one more matrix, not a special case.
+struct PeriodicCell {
+  Mat3 h = Mat3::Identity();
+  Vec3 origin = Vec3::Zero();
+  Mat3 h_rate = Mat3::Zero();
+
+  // The image codes of the neighbour list: n in {-1, 0, 1}^3 as (n0 + 1) + 3 (n1 + 1) + 9 (n2 + 1),
+  // so that one byte names the image and no_image (13) is n = 0.
+  static constexpr int images = 27, no_image = 13;
+  static Vec3 lattice(int code) { return Vec3(code % 3 - 1, code / 3 % 3 - 1, code / 9 - 1); }
+  static int image_code(int n0, int n1, int n2) { return (n0 + 1) + 3 * (n1 + 1) + 9 * (n2 + 1); }
+  Vec3 shift(int code) const { return h * lattice(code); }
+  Vec3 shift_rate(int code) const { return h_rate * lattice(code); }
+  double volume() const { return std::abs(h.determinant()); }
+};
+
 // Tangential contact history: one record per touching pair. Owned while stepping by the
 // neighbour list; this flat copy is what specimen files store and what a new list starts from.
 struct PairHistory {
@@ -94,6 +115,10 @@ struct Specimen {
   ClumpArrays clumps;
   SphereArrays spheres;
   WallBox box;
+  // Set: the specimen is periodic in this cell, and the box's walls take no part in contacts.
+  // An optional rather than a flag beside a default cell, so that a walled specimen carries no
+  // cell that could be read by mistake.
+  std::optional<PeriodicCell> cell;
   Vec3 gravity = Vec3::Zero();
   bool rotation_locked = false;
   double time = 0.0;
@@ -123,7 +148,9 @@ struct Specimen {
   void update_mass_properties();
   // Total solid volume of the clumps (union volumes), m^3.
   double solid_volume() const;
-  double void_ratio() const { return box.volume() / solid_volume() - 1.0; }
+  double void_ratio() const {
+    return (cell ? cell->volume() : box.volume()) / solid_volume() - 1.0;
+  }
 };
 
 } // namespace g0lab
