@@ -564,6 +564,7 @@ def sections(results, figure_list):
     (anchor, title, note, content): content is (header, rows) of a table, "figures", or text."""
     rows = with_probe_linear_gaps(results.get("rows", []))
     fits = fit_rows(results.get("fits") or {})
+    size, wall_layer = size_rows(results), wall_layer_rows(results)  # sections only if any
     return [
         ("claims", "Claims of the reference study", CLAIMS_NOTE,
          (CLAIM_COLUMNS, claim_rows(results))),
@@ -571,10 +572,9 @@ def sections(results, figure_list):
          "No figures: run plots/study_figures.py on this folder first."),
         ("summary", "Summary over seeds", SUMMARY_NOTE,
          (SUMMARY_COLUMNS, summary_rows(results))),
-        *([("size", "Specimen size", SIZE_NOTE, (SIZE_COLUMNS, size_rows(results)))]
-          if size_rows(results) else []),
-        *([("wall-layer", "Wall layer", WALL_LAYER_NOTE,
-            (WALL_LAYER_COLUMNS, wall_layer_rows(results)))] if wall_layer_rows(results) else []),
+        *([("size", "Specimen size", SIZE_NOTE, (SIZE_COLUMNS, size))] if size else []),
+        *([("wall-layer", "Wall layer", WALL_LAYER_NOTE, (WALL_LAYER_COLUMNS, wall_layer))]
+          if wall_layer else []),
         ("fits", "Fits", "", (FIT_COLUMNS, fits) if fits else "No fits in results.json."),
         ("limit", "Contacts at the Coulomb limit", LIMIT_NOTE, (LIMIT_COLUMNS, limit_rows(rows))),
         ("reference", "Reference data", REFERENCE_NOTE,

@@ -131,6 +131,15 @@ class Browser:
                 return answer.get("result", {})
             self.events.append(answer)
 
+    def collect_events(self, seconds):
+        """Keeps every event that arrives within `seconds`."""
+        deadline = time.monotonic() + seconds
+        try:
+            while True:
+                self.events.append(self._read_message(deadline))
+        except TimeoutError:
+            pass
+
     def wait_for(self, method, timeout=60.0):
         for k, event in enumerate(self.events):
             if event.get("method") == method:
@@ -189,11 +198,8 @@ def inspect(report, browser):
                                                   "returnByValue": True}, session=session)
         if "exceptionDetails" in facts:
             raise RuntimeError(f"measuring the page failed: {facts['exceptionDetails']}")
-        # Give late console messages (a failing image decodes after the load event) a moment.
-        try:
-            browser.wait_for("__none__", timeout=0.5)
-        except TimeoutError:
-            pass
+        # Late console messages (a failing image decodes after the load event) get a moment.
+        browser.collect_events(0.5)
         return facts["result"]["value"], browser_errors(
             e for e in browser.events if e.get("sessionId") == session)
     finally:
