@@ -16,7 +16,7 @@ PARTS = [  # (part, pattern on the symbol), first match wins
     ("pair pass: distance tests, staging, deferred replay", r"ContactForces::compute"),
     ("scatter of forces and torques", r"add_batch_forces"),
     ("wall forces", r"add_wall_forces"),
-    ("integrator", r"advance_clump|rotate_|place_spheres|update_sphere_positions"),
+    ("integrator", r"advance_clump|rotate_|turn_tops|turn_general_body|spin_spheres|place_spheres|update_sphere_positions"),
     ("neighbour list: check and rebuilds",
      r"NeighborList|find_partners|CellGrid|carry_pair_history|build_wall_list|index_rows"),
     ("unbalanced-force and wall sums", r"unbalanced_ratio|ordered_sum|finish_step|blocked_sums"),

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 namespace g0lab {
 namespace {
 
@@ -152,6 +154,61 @@ TEST(FreeRotation, AdvanceClumpsTumblesAClumpWithoutTorque) {
     advance_clumps(s, 1e-5);
   EXPECT_NEAR((world_l() - l0).norm() / l0.norm(), 0.0, 1e-10);
   EXPECT_NEAR(kinetic_energy(s), e0, 1e-6 * e0);
+}
+
+// The stepper turns runs of symmetric tops in SIMD lanes (and a run's last few clumps outside
+// them); every clump must move as the scalar exact motion of rotate_symmetric_top does from
+// L = I w + T dt (T and the force locally damped), and translate as the leapfrog kick and
+// drift, whatever its lane.
+TEST(FreeRotation, AdvanceClumpsTurnsEveryTopAsTheScalarMotion) {
+  Specimen s;
+  s.templates.push_back(shape::protocol_template(2.5));
+  s.templates.push_back(shape::protocol_template(1.5));
+  s.material.local_damping = 0.7;
+  s.gravity = Vec3(0.0, 0.0, -9.81);
+  std::mt19937_64 random(11);
+  std::normal_distribution<double> normal;
+  const auto vec = [&](double scale) {
+    return Vec3(scale * normal(random), scale * normal(random), scale * normal(random));
+  };
+  const int n = 37; // two runs of shapes, neither a multiple of a lane count
+  for (int c = 0; c < n; ++c) {
+    s.add_clump(c < 23 ? 0 : 1, vec(1e-3),
+                Quat(Eigen::AngleAxisd(3.0 * normal(random), vec(1.0).normalized())));
+    s.clumps.velocity[c] = vec(0.1);
+    s.clumps.angular_velocity[c] = vec(50.0);
+    s.clumps.force[c] = vec(1e-4);
+    s.clumps.torque[c] = vec(1e-9);
+  }
+  const Specimen before = s;
+  const double dt = 1e-5;
+  advance_clumps(s, dt);
+  for (int c = 0; c < n; ++c) {
+    const auto& b = before.clumps;
+    const double alpha = s.material.local_damping;
+    const Vec3 contact = b.force[c] - b.mass[c] * s.gravity;
+    const Vec3 v = b.velocity[c] + local_damping(b.force[c], contact, b.velocity[c], alpha) *
+                                       (dt * b.inverse_mass[c]);
+    EXPECT_LT((s.clumps.velocity[c] - v).norm(), 1e-15 * v.norm()) << c;
+    EXPECT_LT((s.clumps.position[c] - (b.position[c] + v * dt)).norm(), 1e-18) << c;
+    const Mat3 r = b.orientation[c].toRotationMatrix();
+    const Vec3 l = r * b.inertia[c].cwiseProduct(r.transpose() * b.angular_velocity[c]) +
+                   local_damping(b.torque[c], b.torque[c], b.angular_velocity[c], alpha) * dt;
+    const Vec3 inverse = b.inertia[c].cwiseInverse();
+    Quat q = b.orientation[c];
+    rotate_symmetric_top(q, r.col(0), l, inverse[0], inverse[1], 0, dt);
+    q.normalize();
+    EXPECT_LT(s.clumps.orientation[c].angularDistance(q), 1e-14) << c;
+    const Mat3 turned = q.toRotationMatrix();
+    const Vec3 w = turned * inverse.cwiseProduct(turned.transpose() * l);
+    EXPECT_LT((s.clumps.angular_velocity[c] - w).norm(), 1e-13 * w.norm()) << c;
+    // The subspheres follow their clump's new pose.
+    for (int k = s.clumps.first_sphere[c]; k < s.clumps.first_sphere[c + 1]; ++k)
+      EXPECT_LT(
+          (s.spheres.position[k] - (s.clumps.position[c] + q * s.spheres.body_offset[k])).norm(),
+          1e-17)
+          << c;
+  }
 }
 
 } // namespace

@@ -23,6 +23,18 @@ struct ClumpTemplate {
 
   double mass(double density) const { return density * volume; }
   Vec3 inertia(double density) const { return density * inertia_per_density; }
+  // The body axis that holds every sphere centre (the other two coordinates exactly zero), or
+  // -1 (a single centred sphere lies on all three: 0).
+  int line_axis() const {
+    for (int axis = 0; axis < 3; ++axis) {
+      bool on_line = true;
+      for (const Vec3& c : sphere_centres)
+        on_line = on_line && c[(axis + 1) % 3] == 0.0 && c[(axis + 2) % 3] == 0.0;
+      if (on_line)
+        return axis;
+    }
+    return -1;
+  }
 };
 
 // Collinear chain of n equal overlapping spheres on body x, evenly spaced by s, with aspect

@@ -28,6 +28,7 @@ void Specimen::add_clump(int template_id, const Vec3& position, const Quat& orie
   clumps.inverse_inertia.push_back(clumps.inertia.back().cwiseInverse());
   clumps.template_id.push_back(template_id);
   clumps.is_sphere.push_back(t.sphere_radii.size() == 1 && t.sphere_centres[0].isZero(0.0));
+  clumps.line_axis.push_back(static_cast<std::int8_t>(t.line_axis()));
   const int c = static_cast<int>(clumps.size()) - 1;
   const Mat3 rotation = orientation.normalized().toRotationMatrix();
   for (std::size_t k = 0; k < t.sphere_radii.size(); ++k) {

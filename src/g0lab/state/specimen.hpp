@@ -30,6 +30,9 @@ struct ClumpArrays {
   // 1 for a single centred sphere: it looks the same in every orientation, so its orientation
   // carries no physics and the stepper does not integrate it (its spin it does).
   std::vector<std::uint8_t> is_sphere;
+  // The body axis on which every subsphere centre lies (each protocol clump's long axis x), or
+  // -1: such a clump's subspheres are placed along one column of its rotation.
+  std::vector<std::int8_t> line_axis;
   std::vector<int> first_sphere; // subspheres of clump c are first_sphere[c] .. first_sphere[c+1]-1
 
   std::size_t size() const { return position.size(); }
@@ -139,9 +142,22 @@ struct Specimen {
       return;
     }
     const Mat3 rotation = clumps.orientation[c].toRotationMatrix();
+    if (const int axis = clumps.line_axis[c]; axis >= 0) {
+      // The full product's other two terms are exact zeros: the same bits, a third of the work.
+      const Vec3 along = rotation.col(axis);
+      for (int s = first; s < last; ++s) {
+        // From a local: read back from arm[], which may alias position[], each stored arm
+        // would stall the next load on store forwarding.
+        const Vec3 arm = along * spheres.body_offset[s][axis];
+        spheres.arm[s] = arm;
+        spheres.position[s] = centre + arm;
+      }
+      return;
+    }
     for (int s = first; s < last; ++s) {
-      spheres.arm[s] = rotation * spheres.body_offset[s];
-      spheres.position[s] = centre + spheres.arm[s];
+      const Vec3 arm = rotation * spheres.body_offset[s];
+      spheres.arm[s] = arm;
+      spheres.position[s] = centre + arm;
     }
   }
   // Recomputes mass and inertia of every clump from its template, density and density scaling.
