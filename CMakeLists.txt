@@ -63,6 +63,11 @@ endif()
 # forwarding in the contact kernel (measured ~12 % slower there).
 target_compile_definitions(g0lab_core PUBLIC G0LAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              EIGEN_UNALIGNED_VECTORIZE=0)
+# The headers that nearly every file includes, parsed once per target rather than once per file
+# (most of a file's compile time was parsing them).
+set(G0LAB_COMMON_HEADERS <Eigen/Dense> <Eigen/Geometry> <fmt/format.h> <nlohmann/json.hpp>
+                         <algorithm> <cmath> <filesystem> <fstream> <optional> <string> <vector>)
+target_precompile_headers(g0lab_core PRIVATE ${G0LAB_COMMON_HEADERS})
 
 file(GLOB G0LAB_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
 add_executable(g0lab ${G0LAB_APP_SOURCES})
@@ -76,6 +81,7 @@ if(G0LAB_TESTS)
   target_link_libraries(g0lab_tests PRIVATE g0lab_core GTest::gtest_main)
   # The kill-and-resume test runs the real command line.
   target_compile_definitions(g0lab_tests PRIVATE G0LAB_BINARY="$<TARGET_FILE:g0lab>")
+  target_precompile_headers(g0lab_tests PRIVATE ${G0LAB_COMMON_HEADERS} <gtest/gtest.h>)
   add_dependencies(g0lab_tests g0lab)
   include(GoogleTest)
   gtest_discover_tests(g0lab_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")

@@ -1,9 +1,9 @@
 // The force kernel runs the pair law in SIMD batches (pair_batch.hpp). Here it is held to the
 // scalar functions of contact_geometry.hpp and hertz_mindlin.hpp, evaluated pair by pair in the
-// test, on a packing of AR 1.5 clumps whose history mixes every case the lanes must select
-// between: no shear, elastic and capped shear, shear with a component along the new normal,
-// and spins whose twist lies beyond the batch's series (the kernel hands those to the scalar
-// law).
+// test, on a packing of AR 1.5 clumps (and one of spheres, whose law assumes zero arms and one
+// radius) whose history mixes every case the lanes must select between: no shear, elastic and
+// capped shear, shear with a component along the new normal, and spins whose twist lies beyond
+// the batch's series (the kernel hands those to the scalar law).
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/contact/contact_geometry.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
@@ -16,8 +16,8 @@
 namespace g0lab {
 namespace {
 
-TEST(ContactForces, BatchedPairLawMatchesTheScalarLawPairByPair) {
-  Specimen s = test::pressed_specimen(300, 1.5, 5);
+void expect_batched_law_matches_the_scalar_law(double aspect_ratio, bool sphere_packing) {
+  Specimen s = test::pressed_specimen(300, aspect_ratio, 5);
   const double dt = 1e-7;
   std::mt19937_64 random(3);
   std::normal_distribution<double> normal;
@@ -30,6 +30,7 @@ TEST(ContactForces, BatchedPairLawMatchesTheScalarLawPairByPair) {
   }
   NeighborList list(1e-4);
   list.build(s);
+  ASSERT_EQ(list.sphere_packing(), sphere_packing);
   // History: a quarter of the entries none, the rest random forces up to 2 mu Fn (half of
   // them capped at once), not in the tangent plane.
   const double e_star = s.material.effective_young(), g_star = s.material.effective_shear();
@@ -65,8 +66,7 @@ TEST(ContactForces, BatchedPairLawMatchesTheScalarLawPairByPair) {
       const double kt = contact::mindlin_stiffness(g_star, fn.contact_radius);
       const Vec3 wa = s.clumps.angular_velocity[a], wb = s.clumps.angular_velocity[b];
       const Vec3 du =
-          (s.clumps.velocity[a] + wa.cross(g.arm1) - s.clumps.velocity[b] - wb.cross(g.arm2)) *
-          dt;
+          (s.clumps.velocity[a] + wa.cross(g.arm1) - s.clumps.velocity[b] - wb.cross(g.arm2)) * dt;
       const double twist = 0.5 * (wa + wb).dot(g.normal) * dt;
       large_twists += twist * twist >= 0.0025;
       const auto shear =
@@ -81,7 +81,7 @@ TEST(ContactForces, BatchedPairLawMatchesTheScalarLawPairByPair) {
       torque[b] -= g.arm2.cross(f);
       force_scale = std::max(force_scale, f.norm());
     }
-  ASSERT_GT(touching, 600);
+  ASSERT_GT(touching, sphere_packing ? 300 : 600);
   ASSERT_GT(large_twists, 20);
   ASSERT_GT(capped, touching / 4);
   ASSERT_LT(capped, touching);
@@ -100,6 +100,14 @@ TEST(ContactForces, BatchedPairLawMatchesTheScalarLawPairByPair) {
     EXPECT_NEAR((s.clumps.force[c] - force[c]).norm(), 0.0, tolerance) << "clump " << c;
     EXPECT_NEAR((s.clumps.torque[c] - torque[c]).norm(), 0.0, tolerance * arm) << "clump " << c;
   }
+}
+
+TEST(ContactForces, BatchedPairLawMatchesTheScalarLawPairByPair) {
+  expect_batched_law_matches_the_scalar_law(1.5, false);
+}
+
+TEST(ContactForces, BatchedPairLawOfASpherePackingMatchesTheScalarLaw) {
+  expect_batched_law_matches_the_scalar_law(1.0, true);
 }
 
 } // namespace

@@ -156,11 +156,9 @@ TEST(FreeRotation, AdvanceClumpsTumblesAClumpWithoutTorque) {
   EXPECT_NEAR(kinetic_energy(s), e0, 1e-6 * e0);
 }
 
-// The stepper turns runs of symmetric tops in SIMD lanes (and a run's last few clumps outside
-// them); every clump must move as the scalar exact motion of rotate_symmetric_top does from
-// L = I w + T dt (T and the force locally damped), and translate as the leapfrog kick and
-// drift, whatever its lane.
-TEST(FreeRotation, AdvanceClumpsTurnsEveryTopAsTheScalarMotion) {
+// 37 clumps in two runs of shapes (neither a multiple of a lane count), with random poses,
+// velocities, spins, forces and torques, local damping and gravity.
+Specimen tumbling_tops() {
   Specimen s;
   s.templates.push_back(shape::protocol_template(2.5));
   s.templates.push_back(shape::protocol_template(1.5));
@@ -171,8 +169,7 @@ TEST(FreeRotation, AdvanceClumpsTurnsEveryTopAsTheScalarMotion) {
   const auto vec = [&](double scale) {
     return Vec3(scale * normal(random), scale * normal(random), scale * normal(random));
   };
-  const int n = 37; // two runs of shapes, neither a multiple of a lane count
-  for (int c = 0; c < n; ++c) {
+  for (int c = 0; c < 37; ++c) {
     s.add_clump(c < 23 ? 0 : 1, vec(1e-3),
                 Quat(Eigen::AngleAxisd(3.0 * normal(random), vec(1.0).normalized())));
     s.clumps.velocity[c] = vec(0.1);
@@ -180,6 +177,16 @@ TEST(FreeRotation, AdvanceClumpsTurnsEveryTopAsTheScalarMotion) {
     s.clumps.force[c] = vec(1e-4);
     s.clumps.torque[c] = vec(1e-9);
   }
+  return s;
+}
+
+// The stepper turns runs of symmetric tops in SIMD lanes (and a run's last few clumps outside
+// them); every clump must move as the scalar exact motion of rotate_symmetric_top does from
+// L = I w + T dt (T and the force locally damped), and translate as the leapfrog kick and
+// drift, whatever its lane.
+TEST(FreeRotation, AdvanceClumpsTurnsEveryTopAsTheScalarMotion) {
+  Specimen s = tumbling_tops();
+  const int n = static_cast<int>(s.clumps.size());
   const Specimen before = s;
   const double dt = 1e-5;
   advance_clumps(s, dt);
@@ -208,6 +215,27 @@ TEST(FreeRotation, AdvanceClumpsTurnsEveryTopAsTheScalarMotion) {
           (s.spheres.position[k] - (s.clumps.position[c] + q * s.spheres.body_offset[k])).norm(),
           1e-17)
           << c;
+  }
+}
+
+// A thread advances a block of clumps that starts anywhere; a clump's lane (or the loop's
+// remainder) depends on where, and its bits must not.
+TEST(FreeRotation, AnySplitOfTheClumpsGivesTheSameBits) {
+  Specimen whole = tumbling_tops();
+  const int n = static_cast<int>(whole.clumps.size());
+  advance_clump_range(whole, 1e-5, 0, n);
+  for (const std::vector<int>& bounds :
+       {std::vector<int>{0, 1, n}, {0, 5, 19, 23, 30, n}, {0, 13, 14, 36, n}}) {
+    Specimen split = tumbling_tops();
+    for (std::size_t b = 0; b + 1 < bounds.size(); ++b)
+      advance_clump_range(split, 1e-5, bounds[b], bounds[b + 1]);
+    for (int c = 0; c < n; ++c) {
+      EXPECT_EQ(split.clumps.position[c], whole.clumps.position[c]) << c;
+      EXPECT_EQ(split.clumps.velocity[c], whole.clumps.velocity[c]) << c;
+      EXPECT_EQ(split.clumps.orientation[c].coeffs(), whole.clumps.orientation[c].coeffs()) << c;
+      EXPECT_EQ(split.clumps.angular_velocity[c], whole.clumps.angular_velocity[c]) << c;
+    }
+    EXPECT_EQ(split.spheres.position, whole.spheres.position);
   }
 }
 

@@ -1,6 +1,8 @@
 // The real command line, run as a user runs it: its exit code and what it printed.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -29,7 +31,9 @@ inline Outcome run_command(const std::string& command_line) {
 }
 
 inline Outcome run_g0lab(const std::string& arguments) {
-  return run_command(std::string(G0LAB_BINARY) + " " + arguments);
+  // fmt, not string + char*: GCC 12 sees a false out-of-bounds copy in the latter when the
+  // string headers come from the precompiled header (-Warray-bounds).
+  return run_command(fmt::format("{} {}", G0LAB_BINARY, arguments));
 }
 
 // An empty folder under the temporary directory, named for this process (ctest runs a suite's

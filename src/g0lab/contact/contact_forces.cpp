@@ -82,10 +82,12 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     Vec3* shear = list.shear.data();
     std::uint8_t* may_hold_shear = list.may_hold_shear.data();
     const int* clump = sph.clump.data();
-    const auto pair_pass = [&](auto periodic) {
+    // `equal`: every subsphere has one radius; `spheres`: and each is its clump's centred sphere.
+    const auto pair_pass = [&](auto periodic, auto equal, auto spheres) {
       constexpr bool images = decltype(periodic)::value;
+      constexpr bool equal_radii = decltype(equal)::value;
       const auto flush = [&] {
-        contact::resolve<images>(batch, law, sources);
+        contact::resolve<images, decltype(spheres)::value>(batch, law, sources);
         const BatchCounts counts = add_batch_forces(specimen, list, batch, law, shares);
         contacts += counts.touching;
         sliding += counts.sliding;
@@ -103,7 +105,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
             else
               return position[j] - xi;
           }();
-          const double reach = ri + radius[j];
+          const double reach = equal_radii ? ri + ri : ri + radius[j];
           const double dist2 = d.squaredNorm();
           if (dist2 >= reach * reach) {
             if (may_hold_shear[e]) {
@@ -130,10 +132,16 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       }
       flush();
     };
+    constexpr std::true_type yes;
+    constexpr std::false_type no;
     if (specimen.cell)
-      pair_pass(std::true_type{});
+      pair_pass(yes, no, no);
+    else if (list.sphere_packing())
+      pair_pass(no, yes, yes);
+    else if (list.equal_radii())
+      pair_pass(no, yes, no);
     else
-      pair_pass(std::false_type{});
+      pair_pass(no, no, no);
 
     add_wall_forces(specimen, list, first_row, last_row, law, shares);
     busy_seconds_[t] += wall_clock_seconds() - start;

@@ -45,15 +45,20 @@ struct PairSources {
   const double* image_velocity;
 };
 
-// `periodic`: the pairs' clump b is the image of batch.image, moving at v_b + h_rate n; a
-// template parameter, so that the walled law is the same instructions as without images.
-template <bool periodic>
+// `periodic`: the pairs' clump b is the image of batch.image, moving at v_b + h_rate n;
+// `sphere_packing`: every subsphere is a clump's only, centred sphere and all have one radius,
+// so that the arms are zero and the radii one number: 8 of a pair's 23 gathered loads fewer, the
+// same bits. Template parameters, so that each law is the same instructions as without them.
+template <bool periodic, bool sphere_packing = false>
 inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
   const int n = p.size;
+  const double r0 = sphere_packing && n > 0 ? from.radius[p.i[0]] : 0.0; // the one radius
 #pragma omp simd
   for (int k = 0; k < n; ++k) {
     const int i = 3 * p.i[k], j = 3 * p.j[k], a = 3 * p.a[k], b = 3 * p.b[k];
-    const double ri = from.radius[p.i[k]], rj = from.radius[p.j[k]];
+    const double ri = sphere_packing ? r0 : from.radius[p.i[k]];
+    const double rj = sphere_packing ? r0 : from.radius[p.j[k]];
+    const auto arm = [&](int s, int c) { return sphere_packing ? 0.0 : from.arm[s + c]; };
     // Geometry (sphere_pair_geometry).
     const double reach = ri + rj;
     const double dist = std::sqrt(p.dist2[k]);
@@ -63,10 +68,10 @@ inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
     p.touching[k] = overlap > 0.0 ? 1.0 : 0.0;
     const double radius = ri * rj / reach;
     const double lever_i = ri - 0.5 * overlap, lever_j = rj - 0.5 * overlap;
-    const double a1x = from.arm[i] + lever_i * nx, a1y = from.arm[i + 1] + lever_i * ny,
-                 a1z = from.arm[i + 2] + lever_i * nz;
-    const double a2x = from.arm[j] - lever_j * nx, a2y = from.arm[j + 1] - lever_j * ny,
-                 a2z = from.arm[j + 2] - lever_j * nz;
+    const double a1x = arm(i, 0) + lever_i * nx, a1y = arm(i, 1) + lever_i * ny,
+                 a1z = arm(i, 2) + lever_i * nz;
+    const double a2x = arm(j, 0) - lever_j * nx, a2y = arm(j, 1) - lever_j * ny,
+                 a2z = arm(j, 2) - lever_j * nz;
     // Hertz normal force and Mindlin stiffness.
     const double contact_radius = std::sqrt(radius * overlap);
     const double normal_force = (4.0 / 3.0) * law.effective_young * contact_radius * overlap;

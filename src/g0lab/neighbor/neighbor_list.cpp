@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 namespace g0lab {
@@ -396,6 +397,11 @@ void NeighborList::build(const Specimen& specimen) {
     skin_ = cheapest_skin(closing(specimen) / steps, n);
   PartnerRows rows =
       specimen.cell ? find_periodic_partners(specimen, skin_) : find_partners(specimen, skin_);
+  equal_radii_ = std::adjacent_find(sph.radius.begin(), sph.radius.end(), std::not_equal_to<>()) ==
+                 sph.radius.end();
+  sphere_packing_ = equal_radii_ &&
+                    std::all_of(specimen.clumps.is_sphere.begin(), specimen.clumps.is_sphere.end(),
+                                [](std::uint8_t sphere) { return sphere != 0; });
   cost_prefix_.assign(n + 1, 0);
   for (int i = 0; i < n; ++i)
     cost_prefix_[i + 1] = cost_prefix_[i] + rows.cost[i];

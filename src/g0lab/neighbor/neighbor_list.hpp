@@ -22,6 +22,11 @@ public:
   // that may touch listed.
   void adapt_skin() { adaptive_ = true; }
   double skin() const { return skin_; }
+  // Every subsphere had the same radius at the last build (every protocol specimen): a pair's
+  // reach is then twice the row's radius, one load fewer per listed pair.
+  bool equal_radii() const { return equal_radii_; }
+  // And every subsphere is its clump's only, centred sphere (a sphere packing): its arm is zero.
+  bool sphere_packing() const { return sphere_packing_; }
   // True once a subsphere or wall may have moved far enough for a contact to be missed.
   bool needs_rebuild(const Specimen& specimen) const;
   // The next needs_rebuild() says yes (a checkpoint on a stop request: see protocol/stage).
@@ -97,6 +102,7 @@ private:
   int listed_beyond_touching_ = 0; // at the last build
   int builds_ = 0;
   bool force_rebuild_ = true;
+  bool equal_radii_ = false, sphere_packing_ = false;
   std::vector<std::int64_t> cost_prefix_; // work of rows [0, i), see build()
   std::vector<int> row_clump_;            // clump of row i's subsphere
   int clumps_ = 0;
