@@ -48,8 +48,11 @@ target_compile_options(g0lab_core PUBLIC -Wall -Wextra -fno-math-errno)
 # (AVX2) the compiler turns the branches of the batched pair law into selects only if it may
 # compute both sides, and otherwise left that loop scalar on every AVX2 build (57 % of a
 # pour-spheres step). Only this file: elsewhere the option moves result bits.
+# The pair kernel's own flag, and no precompiled header: the header's inline functions (std::sqrt)
+# keep the flags they were compiled with, and with trapping math the batched law's loop is not
+# vectorized with AVX2 (GCC 12: "control flow in loop"; pour-spheres 37 % slower).
 set_source_files_properties(src/g0lab/contact/contact_forces.cpp PROPERTIES COMPILE_OPTIONS
-                            -fno-trapping-math)
+                            -fno-trapping-math SKIP_PRECOMPILE_HEADERS ON)
 if(G0LAB_WERROR)
   # GCC 12 reports -Wmaybe-uninitialized inside its own AVX-512 intrinsics (the `__Y = __Y` of
   # _mm512_undefined_pd) wherever Eigen's AVX-512 kernels inline them, so on an AVX-512 build

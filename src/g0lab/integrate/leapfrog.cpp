@@ -92,12 +92,6 @@ double* doubles(std::vector<Quat>& q) {
   return reinterpret_cast<double*>(q.data());
 }
 
-// One component of local_damping, for lanes.
-inline double damped(double f, double contact, double v, double alpha) {
-  const double push = alpha * std::abs(contact);
-  return f - (v != 0.0 ? std::copysign(push, v) : 0.0);
-}
-
 // How a clump turns: as a symmetric top about body axis 0, 1 or 2, as a centred sphere (spin
 // without orientation, ClumpArrays::is_sphere), or as any other body.
 enum Turning : int { top_x = 0, top_y = 1, top_z = 2, spinning_sphere = 3, general_body = 4 };
@@ -170,7 +164,7 @@ template <int axis> void turn_tops(ClumpArrays& c, double dt, double alpha, int 
     double lw[3];
     const double wk[3] = {w0, w1, w2}, nk[3] = {n0, n1, n2};
     for (int d = 0; d < 3; ++d) {
-      const double t = damped(torque[3 * k + d], torque[3 * k + d], wk[d], alpha);
+      const double t = local_damping(torque[3 * k + d], torque[3 * k + d], wk[d], alpha);
       lw[d] = (wk[d] + along * nk[d]) / ti + t * dt;
       l[3 * k + d] = lw[d];
     }
@@ -228,8 +222,8 @@ void spin_spheres(ClumpArrays& c, double dt, double alpha, int first, int last) 
 #pragma omp simd
   for (int k = first; k < last; ++k)
     for (int d = 0; d < 3; ++d)
-      w[3 * k + d] +=
-          damped(torque[3 * k + d], torque[3 * k + d], w[3 * k + d], alpha) * (dt * inverse[3 * k]);
+      w[3 * k + d] += local_damping(torque[3 * k + d], torque[3 * k + d], w[3 * k + d], alpha) *
+                      (dt * inverse[3 * k]);
 }
 
 // Any other body: an isotropic clump turns about its fixed angular velocity, an asymmetric one
@@ -271,8 +265,8 @@ void advance_clump_range(Specimen& specimen, double dt, int first, int last) {
       for (int d = 0; d < 3; ++d) {
         const double force = f[3 * k + d];
         const double vk = v[3 * k + d];
-        const double velocity =
-            vk + damped(force, force - mass[k] * gravity[d], vk, alpha) * (dt * inverse_mass[k]);
+        const double velocity = vk + local_damping(force, force - mass[k] * gravity[d], vk, alpha) *
+                                         (dt * inverse_mass[k]);
         v[3 * k + d] = velocity;
         x[3 * k + d] += velocity * dt;
       }

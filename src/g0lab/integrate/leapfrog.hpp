@@ -17,12 +17,15 @@ namespace g0lab {
 // sign(v) with sign(0) = 0 as a zero test around copysign: compare-and-mask code without
 // branches (in a resting packing the sign of v is a coin toss) and without the int-to-double
 // conversions of a (v > 0) - (v < 0) form; 23 % faster on the kernel benchmark.
+// One component, for the loops that run clumps in SIMD lanes.
+inline double local_damping(double f, double contact, double v, double alpha) {
+  const double push = alpha * std::abs(contact);
+  return f - (v != 0.0 ? std::copysign(push, v) : 0.0);
+}
 inline Vec3 local_damping(const Vec3& f, const Vec3& contact, const Vec3& v, double alpha) {
   Vec3 out;
-  for (int k = 0; k < 3; ++k) {
-    const double push = alpha * std::abs(contact[k]);
-    out[k] = f[k] - (v[k] != 0.0 ? std::copysign(push, v[k]) : 0.0);
-  }
+  for (int k = 0; k < 3; ++k)
+    out[k] = local_damping(f[k], contact[k], v[k], alpha);
   return out;
 }
 
