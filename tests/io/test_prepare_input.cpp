@@ -38,6 +38,20 @@ TEST(PrepareInput, DefaultsAreTheProtocolAndUnitsResolveToSI) {
   EXPECT_NEAR(*dep.specimen.generation.deposition_angle, pi / 4, 1e-15);
 }
 
+// Walls by default; a periodic cell on request, recorded in input.json only then (so that a
+// walled specimen's input, and the hash that names its study folder, stay as they were); FIRE
+// relaxes walls only.
+TEST(PrepareInput, BoundaryIsWallsOrAPeriodicCell) {
+  EXPECT_FALSE(parse("").specimen.generation.periodic);
+  EXPECT_FALSE(to_json(parse("")).at("specimen").contains("boundary"));
+  const auto periodic = parse("[specimen]\nboundary = \"periodic\"\n");
+  EXPECT_TRUE(periodic.specimen.generation.periodic);
+  EXPECT_EQ(to_json(periodic).at("specimen").at("boundary"), "periodic");
+  EXPECT_EQ(rejected_key("[specimen]\nboundary = \"box\"\n"), "specimen.boundary");
+  EXPECT_EQ(rejected_key("[specimen]\nboundary = \"periodic\"\n[preparation]\nmethod = \"fire\"\n"),
+            "preparation.method");
+}
+
 TEST(PrepareInput, BadValuesNameTheirKey) {
   EXPECT_EQ(rejected_key("[specimen]\nparticle = 10\n"), "specimen.particle"); // typo
   EXPECT_EQ(rejected_key("[preparation]\nconfining_pressure_kPa = \"500 kPa\"\n"),

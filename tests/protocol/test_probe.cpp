@@ -153,8 +153,10 @@ TEST(Probe, DriftOverAWindowOfHoldsSeesThroughTheServoJitter) {
   const double hold = 3.5e-3, dt = 3.5e-7, jitter = 3e-9, omega = 2.0 * pi / 1.3e-3;
   const double length0 = 0.04;
   for (const double creep : {0.0, 1e-6}) {
-    WallBox box = WallBox::cube(Vec3::Zero(), Vec3::Constant(length0));
-    DriftRecord record(box, 4);
+    Specimen specimen;
+    WallBox& box = specimen.box;
+    box = WallBox::cube(Vec3::Zero(), Vec3::Constant(length0));
+    DriftRecord record(specimen, 4);
     double one_hold = 0.0;
     for (int h = 0; h < 6; ++h) {
       record.start_hold();
@@ -162,7 +164,7 @@ TEST(Probe, DriftOverAWindowOfHoldsSeesThroughTheServoJitter) {
         const double t = (h * 1000 + k) * 10 * dt;
         for (int a = 0; a < 3; ++a)
           box.upper(a).position = length0 * (1.0 - creep * t - jitter * std::sin(omega * t + a));
-        record.add(t, box);
+        record.add(t, specimen);
       }
       if (h == 0)
         one_hold = record.rate();

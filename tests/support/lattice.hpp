@@ -110,4 +110,55 @@ inline double simple_cubic_g0(int nx, int ny, int nz, double radius, double p0,
   return 0.5 * simple_cubic_geometry(nx, ny, nz, r, p0, material).chain_modulus(axis);
 }
 
+// The same lattice in a periodic cell: n_x x n_y x n_z spheres, each chain closing on itself
+// across the faces, so that every contact is sphere-sphere. At pressure p0 a chain along a
+// carries F = p0 s_b s_c and the spacing is s = 2 r - d(F) (isotropic: one spacing); the cell's
+// Love-Weber stress is p0 I exactly, and the probe along an axis sees its chains' springs in
+// series, G0 = (1/2) k_ss / s.
+struct PeriodicSimpleCubic {
+  double spacing = 0.0, force = 0.0, stiffness = 0.0; // m, N, N/m (sphere-sphere kn)
+  double g0() const { return 0.5 * stiffness / spacing; }
+};
+
+inline PeriodicSimpleCubic periodic_simple_cubic_geometry(double radius, double p0,
+                                                          const Material& material) {
+  const double e_star = material.shear_modulus / (1.0 - material.poisson_ratio);
+  PeriodicSimpleCubic g;
+  g.spacing = 2.0 * radius;
+  double overlap = 0.0;
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    g.force = p0 * g.spacing * g.spacing;
+    overlap = std::pow(3.0 * g.force / (4.0 * e_star * std::sqrt(0.5 * radius)), 2.0 / 3.0);
+    const double next = 2.0 * radius - overlap;
+    const bool same = next == g.spacing;
+    g.spacing = next;
+    if (same)
+      break;
+  }
+  g.force = p0 * g.spacing * g.spacing;
+  g.stiffness = 2.0 * e_star * std::sqrt(0.5 * radius * overlap);
+  return g;
+}
+
+inline Specimen periodic_simple_cubic_lattice(int nx, int ny, int nz, double radius, double p0,
+                                              const Material& material) {
+  Specimen s;
+  s.material = material;
+  s.templates.push_back(shape::collinear_template(1.0, 1, radius));
+  const double r = s.templates[0].sphere_radii[0];
+  const PeriodicSimpleCubic g = periodic_simple_cubic_geometry(r, p0, material);
+  for (Wall& wall : s.box.walls)
+    wall.active = false;
+  PeriodicCell cell;
+  cell.h = Vec3(nx, ny, nz).asDiagonal();
+  cell.h *= g.spacing;
+  s.cell = cell;
+  // Centres half a spacing in from the origin's faces: the chains cross every face.
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        s.add_clump(0, g.spacing * Vec3(i + 0.5, j + 0.5, k + 0.5), Quat::Identity());
+  return s;
+}
+
 } // namespace g0lab::test

@@ -8,14 +8,17 @@
 namespace g0lab::test {
 
 // `particles` clumps of the protocol shape `aspect_ratio` placed at random in a cube of six walls.
+// `periodic`: in a cubic periodic cell instead.
 inline Specimen generated_specimen(int particles, double aspect_ratio, std::uint64_t seed,
-                                   std::optional<double> deposition_angle = std::nullopt) {
+                                   std::optional<double> deposition_angle = std::nullopt,
+                                   bool periodic = false) {
   Specimen s;
   s.templates.push_back(shape::protocol_template(aspect_ratio));
   GenerationSettings g;
   g.particles = particles;
   g.seed = seed;
   g.deposition_angle = deposition_angle;
+  g.periodic = periodic;
   generate_specimen(s, g);
   return s;
 }

@@ -34,13 +34,14 @@ std::vector<ContactRecord> touching_contacts(const Specimen& specimen, const Nei
   for (int i = 0; i < rows; ++i)
     for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
       const int j = list.partner[e];
-      const auto g = contact::sphere_pair_geometry(sph, i, j);
+      const Vec3 shift = specimen.cell ? specimen.cell->shift(list.image[e]) : Vec3::Zero().eval();
+      const auto g = contact::sphere_pair_geometry(sph, i, j, shift);
       if (!g.touching())
         continue;
       const auto h = contact::hertz_normal(e_star, g.radius, g.overlap);
       out.push_back({i, j, sph.clump[i], sph.clump[j], -1, g.normal,
                      list.shear[e] - h.force * g.normal, g.arm1, g.arm2, h.force, h.stiffness,
-                     contact::mindlin_stiffness(g_star, h.contact_radius)});
+                     contact::mindlin_stiffness(g_star, h.contact_radius), shift});
     }
   for (std::size_t e = 0; e < list.wall_sphere.size(); ++e) {
     const int i = list.wall_sphere[e], w = list.wall_index[e];
@@ -66,11 +67,7 @@ double deviatoric_intensity(const Mat3& fabric) {
 StateMeasures measure_state(const Specimen& specimen, const NeighborList& list) {
   StateMeasures m;
   const auto& box = specimen.box;
-  for (int a = 0; a < 3; ++a)
-    m.wall_stress[a] = box.stress(a);
-  m.mean_stress = (m.wall_stress[0] + m.wall_stress[1] + m.wall_stress[2]) / 3.0;
-  m.deviatoric_stress = m.wall_stress[2] - 0.5 * (m.wall_stress[0] + m.wall_stress[1]);
-  const double volume = box.volume();
+  const double volume = specimen.cell ? specimen.cell->volume() : box.volume();
   m.solid_fraction = specimen.solid_volume() / volume;
   m.void_ratio = 1.0 / m.solid_fraction - 1.0;
 
@@ -99,6 +96,10 @@ StateMeasures measure_state(const Specimen& specimen, const NeighborList& list) 
     ++particle_count[a];
     ++particle_count[b];
   }
+  for (int a = 0; a < 3; ++a)
+    m.wall_stress[a] = specimen.cell ? m.love_weber(a, a) : box.stress(a);
+  m.mean_stress = (m.wall_stress[0] + m.wall_stress[1] + m.wall_stress[2]) / 3.0;
+  m.deviatoric_stress = m.wall_stress[2] - 0.5 * (m.wall_stress[0] + m.wall_stress[1]);
   m.cn_sphere = coordination(sphere_count, sphere_contacts);
   m.cn_particle = coordination(particle_count, static_cast<int>(clump_pairs.size()));
   if (normals > 0)

@@ -24,17 +24,20 @@ struct ContactRecord {
   Vec3 normal;                 // from body 1 to body 2
   Vec3 force;                  // on body 1
   Vec3 arm1;                   // contact point minus centroid 1
-  Vec3 arm2;                   // contact point minus centroid 2 (walls: zero)
+  Vec3 arm2;                   // contact point minus centroid 2 (walls: zero; periodic: of the
+                               // image of clump 2 that the contact touches)
   double normal_force;         // Fn >= 0, the Hertz force of the overlap
   double normal_stiffness;     // kn = dFn/d(delta), N/m
   double tangential_stiffness; // no-slip Mindlin kt = 8 G* a, N/m
+  Vec3 shift = Vec3::Zero();   // periodic: the shift h n of the image of body 2 it touches
 };
 
 struct StateMeasures {
-  std::array<double, 3> wall_stress{}; // Pa, compressive, per axis
-  double mean_stress = 0.0;            // p from the walls
-  double deviatoric_stress = 0.0;      // q = sigma_z - (sigma_x + sigma_y) / 2 from the walls
-  Mat3 love_weber = Mat3::Zero();      // Pa, compressive positive, box volume
+  // Pa, compressive, per axis; periodic (no walls): the diagonal of the Love-Weber stress.
+  std::array<double, 3> wall_stress{};
+  double mean_stress = 0.0;       // p from the walls
+  double deviatoric_stress = 0.0; // q = sigma_z - (sigma_x + sigma_y) / 2 from the walls
+  Mat3 love_weber = Mat3::Zero(); // Pa, compressive positive, box (or cell) volume
   double void_ratio = 0.0;
   double solid_fraction = 0.0;
   CoordinationNumber cn_particle; // distinct contacting clump pairs

@@ -24,6 +24,10 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   walls_.resize(list.wall_sphere.size());
   if (measure)
     clump_force_sum_.resize(nc);
+  if (specimen.cell) {
+    cell_moment_.resize(nc);
+    cell_stiffness_.resize(nc);
+  }
   if (static_cast<int>(busy_seconds_.size()) != threads) {
     busy_seconds_.assign(threads, 0.0);
     timed_calls_ = 0;
@@ -57,7 +61,9 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         reset_owned_clumps(specimen, list, first_row, first_clump, end_clump, measure),
         end_clump,
         &deferred_[t],
-        measure ? clump_force_sum_.data() : nullptr};
+        measure ? clump_force_sum_.data() : nullptr,
+        specimen.cell ? cell_moment_.data() : nullptr,
+        specimen.cell ? cell_stiffness_.data() : nullptr};
 
     contact::PairBatch batch;
     const contact::PairLaw law{e_star, g_star, mu, dt};
@@ -88,7 +94,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       constexpr bool equal_radii = decltype(equal)::value;
       const auto flush = [&] {
         contact::resolve<images, decltype(spheres)::value>(batch, law, sources);
-        const BatchCounts counts = add_batch_forces(specimen, list, batch, law, shares);
+        const BatchCounts counts = add_batch_forces<images>(specimen, list, batch, law, shares);
         contacts += counts.touching;
         sliding += counts.sliding;
         batch.size = 0;
@@ -164,12 +170,13 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   return finish_step(specimen, list, contacts, sliding, measure);
 }
 
-ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& specimen,
-                                                           NeighborList& list,
-                                                           const contact::PairBatch& batch,
-                                                           const contact::PairLaw& law,
-                                                           const ThreadShares& shares) {
+template <bool periodic>
+ContactForces::BatchCounts
+ContactForces::add_batch_forces(const Specimen& specimen, NeighborList& list,
+                                const contact::PairBatch& batch, const contact::PairLaw& law,
+                                const ThreadShares& shares) {
   BatchCounts counts;
+  const Vec3* arm = specimen.spheres.arm.data();
   for (int k = 0; k < batch.size; ++k) {
     if (batch.touching[k] == 0.0) { // no overlap after all, as sphere_pair_geometry finds
       list.shear[batch.entry[k]] = Vec3::Zero();
@@ -188,6 +195,11 @@ ContactForces::BatchCounts ContactForces::add_batch_forces(const Specimen& speci
     shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
     counts.sliding += batch.sliding[k] != 0.0;
     shares.add_magnitude(a, f);
+    if constexpr (periodic) {
+      const Vec3 d(batch.d[0][k], batch.d[1][k], batch.d[2][k]);
+      shares.add_cell_contact(a, d + arm[batch.i[k]] - arm[batch.j[k]], f,
+                              d / std::sqrt(batch.dist2[k]), batch.normal_stiffness[k]);
+    }
   }
   return counts;
 }
@@ -220,6 +232,8 @@ bool ContactForces::add_scalar_pair(const Specimen& specimen, NeighborList& list
   shares.add(a, f, g.arm1.cross(f));
   shares.add(b, -f, -g.arm2.cross(f));
   shares.add_magnitude(a, f);
+  if (periodic)
+    shares.add_cell_contact(a, g.arm1 - g.arm2, f, g.normal, normal.stiffness);
   return shear.sliding;
 }
 
@@ -272,6 +286,10 @@ int ContactForces::reset_owned_clumps(Specimen& specimen, const NeighborList& li
     clumps.torque[c].setZero();
     if (measure)
       clump_force_sum_[c] = 0.0;
+    if (specimen.cell) {
+      cell_moment_[c].setZero();
+      cell_stiffness_[c].setZero();
+    }
     if (list.first_touching_row(c) < first_row)
       direct_from = c + 1;
   }
@@ -301,6 +319,8 @@ ForceStats ContactForces::finish_step(Specimen& specimen, NeighborList& list, in
   if (measure)
     for (double m : clump_force_sum_)
       stats.contact_force_sum += m;
+  if (specimen.cell)
+    measure_cell(specimen);
   // Every so many steps the rows are split again by the threads' measured speeds.
   if (threads > 1 && ++timed_calls_ == rebalance_interval) {
     list.rebalance(busy_seconds_);
@@ -308,6 +328,26 @@ ForceStats ContactForces::finish_step(Specimen& specimen, NeighborList& list, in
     timed_calls_ = 0;
   }
   return stats;
+}
+
+void ContactForces::measure_cell(Specimen& specimen) const {
+  PeriodicCell& cell = *specimen.cell;
+  const auto& c = specimen.clumps;
+  const Mat3 flow = cell.velocity_gradient();
+  // In clump order, so that the servo sees the same bits on any thread count and split.
+  Mat3 moment = Mat3::Zero(), kinetic = Mat3::Zero();
+  Vec3 stiffness = Vec3::Zero();
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    moment += cell_moment_[k];
+    stiffness += cell_stiffness_[k];
+    // The dynamic term, of the velocity relative to the cell's flow.
+    const Vec3 v = c.velocity[k] - flow * (c.position[k] - cell.origin);
+    kinetic += c.mass[k] * v * v.transpose();
+  }
+  const double volume = cell.volume();
+  // Compressive positive: a contact pushes body 1 away from its partner, against the branch.
+  cell.stress = (kinetic - moment) / volume;
+  cell.stiffness = stiffness / volume;
 }
 
 } // namespace g0lab

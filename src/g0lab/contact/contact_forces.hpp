@@ -58,6 +58,11 @@ private:
     int direct_from, end_clump;
     std::vector<DeferredShare>* deferred;
     double* magnitude; // null: not measuring
+    // Periodic only (else null): per clump, the sum over its rows' contacts of the branch to
+    // the partner's (image's) centroid times the force, l f^T, and of kn (n_a l_a)^2: only the
+    // owner of a row's clump writes them, and finish_step sums them in clump order.
+    Mat3* cell_moment;
+    Vec3* cell_stiffness;
     void add(int c, const Vec3& f, const Vec3& moment) const {
       if (c >= direct_from && c < end_clump) {
         force[c] += f;
@@ -70,12 +75,18 @@ private:
       if (magnitude)
         magnitude[a] += f.norm();
     }
+    // Periodic: a contact of row clump a with branch l, force f on a, unit normal n, stiffness kn.
+    void add_cell_contact(int a, const Vec3& l, const Vec3& f, const Vec3& n, double kn) const {
+      cell_moment[a] += l * f.transpose();
+      cell_stiffness[a] += kn * n.cwiseProduct(l).cwiseAbs2();
+    }
   };
   struct BatchCounts {
     int touching = 0, sliding = 0;
   };
   // The forces of a resolved batch to the clumps (and each entry's new shear), the rare pair
   // with a large twist by the scalar law.
+  template <bool periodic>
   BatchCounts add_batch_forces(const Specimen& specimen, NeighborList& list,
                                const contact::PairBatch& batch, const contact::PairLaw& law,
                                const ThreadShares& shares);
@@ -91,15 +102,21 @@ private:
   // sum); returns the first of them that no row before first_row touches.
   int reset_owned_clumps(Specimen& specimen, const NeighborList& list, int first_row,
                          int first_clump, int end_clump, bool measure);
-  // After the threads: the walls' forces and stiffnesses in entry order, the step's statistics,
-  // and every rebalance_interval steps a new split of the rows.
+  // After the threads: the walls' forces and stiffnesses in entry order (a periodic cell's
+  // stress and stiffness in clump order), the step's statistics, and every rebalance_interval
+  // steps a new split of the rows.
   ForceStats finish_step(Specimen& specimen, NeighborList& list, int contacts, int sliding,
                          bool measure);
+
+  // A periodic specimen's cell stress and servo stiffness from the clumps' sums (finish_step).
+  void measure_cell(Specimen& specimen) const;
 
   static constexpr int rebalance_interval = 100;     // steps between splits of the rows
   std::vector<std::vector<DeferredShare>> deferred_; // per thread, kept (no allocation per step)
   std::vector<WallMeasure> walls_;                   // per wall-list entry
   std::vector<double> clump_force_sum_;              // sum of |F| of each clump's rows and walls
+  std::vector<Mat3> cell_moment_;                    // periodic: ThreadShares::cell_moment
+  std::vector<Vec3> cell_stiffness_;                 // periodic: ThreadShares::cell_stiffness
   std::vector<double> busy_seconds_; // per thread, since the last split (waits excluded)
   // Periodic: per image code, the shift h n and its velocity h_rate n, set at each call.
   std::array<Vec3, PeriodicCell::images> image_shift_{};

@@ -31,6 +31,8 @@ struct PairBatch {
   alignas(64) double sliding[capacity];     // 1 at the Coulomb cap
   alignas(64) double large_twist[capacity]; // 1 where the series below is not exact
   alignas(64) double touching[capacity];    // 0 where sqrt(dist2) rounded up to the reach
+  // Periodic only: the Hertz normal stiffness kn = 2 E* a, for the cell's servo stiffness.
+  alignas(64) double normal_stiffness[capacity];
 };
 
 // The state resolve() reads for a batch's pairs, straight from the specimen and the list (no
@@ -76,6 +78,8 @@ inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
     const double contact_radius = std::sqrt(radius * overlap);
     const double normal_force = (4.0 / 3.0) * law.effective_young * contact_radius * overlap;
     const double kt = 8.0 * law.effective_shear * contact_radius;
+    if constexpr (periodic)
+      p.normal_stiffness[k] = 2.0 * law.effective_young * contact_radius;
     // Relative displacement over the step at the contact point, and its tangential part.
     const double wax = from.spin[a], way = from.spin[a + 1], waz = from.spin[a + 2];
     const double wbx = from.spin[b], wby = from.spin[b + 1], wbz = from.spin[b + 2];

@@ -246,31 +246,54 @@ void turn_general_body(ClumpArrays& c, double dt, double alpha, int k) {
   q.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
 }
 
+// Translation of the clumps [first, last) in SIMD lanes: the damped force (its contact part
+// without the weight) kicks the velocity, the velocity moves the centroid. In a periodic cell
+// the damping brakes the velocity relative to the cell's flow, L (x - origin): a packing that
+// deforms with its cell is not slowed.
+template <bool periodic> void translate(Specimen& specimen, double dt, int first, int last) {
+  auto& c = specimen.clumps;
+  const double alpha = specimen.material.local_damping;
+  const Vec3 gravity = specimen.gravity;
+  Mat3 flow = Mat3::Zero();
+  Vec3 origin = Vec3::Zero();
+  if constexpr (periodic) {
+    flow = specimen.cell->velocity_gradient();
+    origin = specimen.cell->origin;
+  }
+  double* __restrict x = doubles(c.position);
+  double* __restrict v = doubles(c.velocity);
+  const double* __restrict f = doubles(c.force);
+  const double* __restrict mass = c.mass.data();
+  const double* __restrict inverse_mass = c.inverse_mass.data();
+#pragma omp simd
+  for (int k = first; k < last; ++k) {
+    double relative[3]; // the velocity the damping sees
+    for (int d = 0; d < 3; ++d) {
+      relative[d] = v[3 * k + d];
+      if constexpr (periodic)
+        for (int e = 0; e < 3; ++e)
+          relative[d] -= flow(d, e) * (x[3 * k + e] - origin[e]);
+    }
+    for (int d = 0; d < 3; ++d) {
+      const double force = f[3 * k + d];
+      const double velocity =
+          v[3 * k + d] + local_damping(force, force - mass[k] * gravity[d], relative[d], alpha) *
+                             (dt * inverse_mass[k]);
+      v[3 * k + d] = velocity;
+      x[3 * k + d] += velocity * dt;
+    }
+  }
+}
+
 } // namespace
 
 void advance_clump_range(Specimen& specimen, double dt, int first, int last) {
   auto& c = specimen.clumps;
   const double alpha = specimen.material.local_damping;
-  const Vec3 gravity = specimen.gravity;
-  // Translation of every clump in SIMD lanes: the damped force (its contact part without the
-  // weight) kicks the velocity, the velocity moves the centroid.
-  {
-    double* __restrict x = doubles(c.position);
-    double* __restrict v = doubles(c.velocity);
-    const double* __restrict f = doubles(c.force);
-    const double* __restrict mass = c.mass.data();
-    const double* __restrict inverse_mass = c.inverse_mass.data();
-#pragma omp simd
-    for (int k = first; k < last; ++k)
-      for (int d = 0; d < 3; ++d) {
-        const double force = f[3 * k + d];
-        const double vk = v[3 * k + d];
-        const double velocity = vk + local_damping(force, force - mass[k] * gravity[d], vk, alpha) *
-                                         (dt * inverse_mass[k]);
-        v[3 * k + d] = velocity;
-        x[3 * k + d] += velocity * dt;
-      }
-  }
+  if (specimen.cell)
+    translate<true>(specimen, dt, first, last);
+  else
+    translate<false>(specimen, dt, first, last);
   // Rotation, by runs of clumps that turn alike (a protocol specimen is one run).
   if (specimen.rotation_locked) {
     std::fill(c.angular_velocity.begin() + first, c.angular_velocity.begin() + last, Vec3::Zero());

@@ -77,6 +77,7 @@ PrepareInput read_prepare_input(const toml::table& root) {
     s.generation.attempts_per_clump =
         static_cast<int>(r.integer("placement_attempts", 20000, 1, 100'000'000));
     s.equivalent_radius = 1e-3 * r.number("equivalent_radius_mm", 1.0, 1e-3, 1e3, "mm");
+    s.generation.periodic = r.choice("boundary", "walls", {"walls", "periodic"}) == "periodic";
     r.finish();
     make_template(s); // shape errors surface now, before anything runs
     check_memory_fits(s);
@@ -115,6 +116,10 @@ PrepareInput read_prepare_input(const toml::table& root) {
     p.limits.log_interval = static_cast<int>(r.integer("log_interval", 2000, 1, 100'000'000));
     r.finish();
   }
+  if (in.specimen.generation.periodic && in.preparation.method == PreparationMethod::fire)
+    throw InputError("preparation.method",
+                     "\"fire\" relaxes the walls, not a periodic cell; with specimen.boundary = "
+                     "\"periodic\" use method = \"servo\"");
   return in;
 }
 
@@ -164,6 +169,10 @@ nlohmann::json to_json(const PrepareInput& in) {
     spec["deposition_angle_deg"] = *s.generation.deposition_angle * 180.0 / pi;
   if (!s.spheres.empty())
     spec["template_spheres_mm"] = s.spheres;
+  // Only where it is not the default, so that a walled specimen's input (and its study folder's
+  // name, a hash of it) stays what it was before the key existed.
+  if (s.generation.periodic)
+    spec["boundary"] = "periodic";
   return {{"specimen", spec},
           {"material",
            {{"density_kg_m3", m.density},

@@ -46,7 +46,7 @@ std::vector<Contact> gather_contacts(const Specimen& s, double skin) {
   for (const ContactRecord& r : touching_contacts(s, list)) {
     const bool wall = r.wall >= 0;
     const auto g = wall ? contact::sphere_wall_geometry(sph, r.sphere1, s.box.walls[r.wall])
-                        : contact::sphere_pair_geometry(sph, r.sphere1, r.sphere2);
+                        : contact::sphere_pair_geometry(sph, r.sphere1, r.sphere2, r.shift);
     const auto normal = contact::hertz_normal(e_star, g.radius, g.overlap);
     Contact c;
     c.clump1 = r.clump1;

@@ -65,6 +65,9 @@ namespace {
 
 void check_options(const Specimen& s, const StiffnessOptions& o) {
   check_stiffness_options(o);
+  if (s.cell)
+    throw RunError("stiffness: the linear-response solve imposes wall strains, and this specimen "
+                   "is periodic (no walls); probe it dynamically with `g0lab probe`");
   if (s.material.wall_friction != 0.0)
     throw RunError(fmt::format("stiffness: the probe's walls are frictionless, but this specimen "
                                "has wall friction {}",

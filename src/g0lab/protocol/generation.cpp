@@ -29,11 +29,18 @@ Quat deposition_rotation(double angle, std::mt19937_64& rng) {
          Quat(Eigen::AngleAxisd(spin(rng), Vec3::UnitX()));
 }
 
-// Hash grid of placed subspheres for the overlap test of random sequential addition.
+// Hash grid of placed subspheres for the overlap test of random sequential addition. With a
+// periodic side L (> 0) the grid wraps: points are stored wrapped into [0, L)^3, the grid has a
+// whole number of bins per side (at least 3, each at least `cell` wide) and distances are to the
+// nearest image.
 class PlacementGrid {
 public:
-  explicit PlacementGrid(double cell) : cell_(cell) {}
-  bool overlaps(const Vec3& p, double r) const {
+  explicit PlacementGrid(double cell, double periodic_side = 0.0)
+      : side_(periodic_side),
+        bins_(side_ > 0.0 ? std::max(3L, static_cast<long>(side_ / cell)) : 0),
+        cell_(side_ > 0.0 ? side_ / bins_ : cell) {}
+  bool overlaps(const Vec3& point, double r) const {
+    const Vec3 p = wrap(point);
     const auto c = key(p);
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
@@ -42,38 +49,64 @@ public:
           if (it == cells_.end())
             continue;
           for (const auto& [q, rq] : it->second)
-            if ((q - p).squaredNorm() < (r + rq) * (r + rq))
+            if (nearest(q - p).squaredNorm() < (r + rq) * (r + rq))
               return true;
         }
     return false;
   }
-  void insert(const Vec3& p, double r) {
+  void insert(const Vec3& point, double r) {
+    const Vec3 p = wrap(point);
     const auto c = key(p);
     cells_[pack(c[0], c[1], c[2])].emplace_back(p, r);
   }
 
 private:
+  Vec3 wrap(const Vec3& p) const {
+    if (side_ <= 0.0)
+      return p;
+    Vec3 w;
+    for (int a = 0; a < 3; ++a)
+      w[a] = p[a] - side_ * std::floor(p[a] / side_);
+    return w;
+  }
+  Vec3 nearest(const Vec3& d) const {
+    if (side_ <= 0.0)
+      return d;
+    Vec3 n;
+    for (int a = 0; a < 3; ++a)
+      n[a] = d[a] - side_ * std::round(d[a] / side_);
+    return n;
+  }
   std::array<long, 3> key(const Vec3& p) const {
     return {static_cast<long>(std::floor(p[0] / cell_)),
             static_cast<long>(std::floor(p[1] / cell_)),
             static_cast<long>(std::floor(p[2] / cell_))};
   }
-  static long pack(long x, long y, long z) {
+  long pack(long x, long y, long z) const {
+    if (bins_ > 0) { // the bins wrap with the cell
+      x = (x % bins_ + bins_) % bins_;
+      y = (y % bins_ + bins_) % bins_;
+      z = (z % bins_ + bins_) % bins_;
+    }
     return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L);
   }
+  double side_;
+  long bins_;
   double cell_;
   std::unordered_map<long, std::vector<std::pair<Vec3, double>>> cells_;
 };
 
-} // namespace
-
-void place_clumps(Specimen& specimen, const GenerationSettings& settings, const Vec3& lower,
-                  const Vec3& upper) {
+// Random sequential addition of settings.particles clumps of template 0 in [lower, upper]: every
+// subsphere inside it, or (periodic_side > 0) centres anywhere in it and the overlap test across
+// its faces; stored sorted by bins of the clump's size.
+void add_random_clumps(Specimen& specimen, const GenerationSettings& settings, const Vec3& lower,
+                       const Vec3& upper, double periodic_side) {
+  const bool periodic = periodic_side > 0.0;
   const auto& t = specimen.templates.at(0);
   const double max_r = *std::max_element(t.sphere_radii.begin(), t.sphere_radii.end());
   std::mt19937_64 rng(settings.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  PlacementGrid grid(2.0 * max_r);
+  PlacementGrid grid(2.0 * max_r, periodic_side);
   std::vector<Vec3> positions;
   std::vector<Quat> orientations;
   positions.reserve(settings.particles);
@@ -84,9 +117,11 @@ void place_clumps(Specimen& specimen, const GenerationSettings& settings, const 
                          ? deposition_rotation(*settings.deposition_angle, rng)
                          : random_rotation(rng);
       const Mat3 rot = q.toRotationMatrix();
-      // Keep every subsphere inside the region: no wall contacts at the start.
-      Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-      for (std::size_t s = 0; s < t.sphere_radii.size(); ++s) {
+      // Keep every subsphere inside the region: no wall contacts at the start (a periodic cell
+      // has no walls: its centres fill it).
+      Vec3 lo = Vec3::Constant(periodic ? 0.0 : 1e300),
+           hi = Vec3::Constant(periodic ? 0.0 : -1e300);
+      for (std::size_t s = 0; s < t.sphere_radii.size() && !periodic; ++s) {
         const Vec3 c = rot * t.sphere_centres[s];
         lo = lo.cwiseMin(c - Vec3::Constant(t.sphere_radii[s]));
         hi = hi.cwiseMax(c + Vec3::Constant(t.sphere_radii[s]));
@@ -134,6 +169,13 @@ void place_clumps(Specimen& specimen, const GenerationSettings& settings, const 
     specimen.add_clump(0, positions[k], orientations[k]);
 }
 
+} // namespace
+
+void place_clumps(Specimen& specimen, const GenerationSettings& settings, const Vec3& lower,
+                  const Vec3& upper) {
+  add_random_clumps(specimen, settings, lower, upper, 0.0);
+}
+
 void generate_specimen(Specimen& specimen, const GenerationSettings& settings) {
   if (settings.initial_solid_fraction <= 0.0 || settings.initial_solid_fraction >= 0.5)
     throw InputError("specimen.initial_solid_fraction",
@@ -142,7 +184,24 @@ void generate_specimen(Specimen& specimen, const GenerationSettings& settings) {
   const double side = std::cbrt(settings.particles * specimen.templates.at(0).volume /
                                 settings.initial_solid_fraction);
   specimen.box = WallBox::cube(Vec3::Zero(), Vec3::Constant(side));
-  place_clumps(specimen, settings, Vec3::Zero(), Vec3::Constant(side));
+  if (!settings.periodic) {
+    place_clumps(specimen, settings, Vec3::Zero(), Vec3::Constant(side));
+    return;
+  }
+  // The cell must hold the neighbour search's bins across its faces (NeighborList): a few clump
+  // sizes per side.
+  const double size = 2.0 * specimen.templates.at(0).bounding_radius;
+  if (side < 3.0 * size)
+    throw InputError("specimen.particles",
+                     fmt::format("{} clumps make a periodic cell of {:.3g} clump lengths per side; "
+                                 "it needs at least 3 (use more particles)",
+                                 settings.particles, side / size));
+  for (Wall& wall : specimen.box.walls)
+    wall.active = false;
+  PeriodicCell cell;
+  cell.h = side * Mat3::Identity();
+  specimen.cell = cell;
+  add_random_clumps(specimen, settings, Vec3::Zero(), Vec3::Constant(side), side);
 }
 
 } // namespace g0lab

@@ -37,8 +37,8 @@ ProbePoint probe_point(const Simulation& sim, const std::array<double, 3>& lengt
   p.step = s.step;
   p.time = s.time;
   for (int a = 0; a < 3; ++a) {
-    p.strain[a] = (length0[a] - s.box.length(a)) / length0[a];
-    p.stress[a] = s.box.stress(a);
+    p.strain[a] = (length0[a] - s.boundary_length(a)) / length0[a];
+    p.stress[a] = s.boundary_stress(a);
   }
   const auto lat = lateral_axes(axis);
   p.gamma = p.strain[axis] - 0.5 * (p.strain[lat[0]] + p.strain[lat[1]]);
@@ -62,12 +62,12 @@ void hold(Simulation& sim, std::int64_t steps, DriftRecord& record) {
     stop_if_asked();
     sim.step(k + 1 == steps); // the caller logs the ratio after the hold
     if (k % 10 == 0)
-      record.add(sim.specimen().time, sim.specimen().box);
+      record.add(sim.specimen().time, sim.specimen());
   }
 }
 
 double mean_wall_stress(const Specimen& s) {
-  return (s.box.stress(0) + s.box.stress(1) + s.box.stress(2)) / 3.0;
+  return (s.boundary_stress(0) + s.boundary_stress(1) + s.boundary_stress(2)) / 3.0;
 }
 
 void run_steps(Simulation& sim, std::int64_t steps) {
@@ -131,9 +131,9 @@ void check_conditioning(const ProbeConditioning& c, double friction) {
                                  c.steps));
 }
 
-DriftRecord::DriftRecord(const WallBox& box, int window) : window_(window) {
+DriftRecord::DriftRecord(const Specimen& specimen, int window) : window_(window) {
   for (int a = 0; a < 3; ++a)
-    length0_[a] = box.length(a);
+    length0_[a] = specimen.boundary_length(a);
 }
 
 void DriftRecord::start_hold() {
@@ -142,10 +142,10 @@ void DriftRecord::start_hold() {
     holds_.erase(holds_.begin());
 }
 
-void DriftRecord::add(double time, const WallBox& box) {
+void DriftRecord::add(double time, const Specimen& specimen) {
   Sample sample{time, {}};
   for (int a = 0; a < 3; ++a)
-    sample.strain[a] = (length0_[a] - box.length(a)) / length0_[a];
+    sample.strain[a] = (length0_[a] - specimen.boundary_length(a)) / length0_[a];
   holds_.back().push_back(sample);
 }
 
@@ -211,7 +211,7 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
 
   // Creep guard: hold at p0 until the drift is far below the probe's strain rate.
   const double allowed = settings.strain_rate / settings.creep_margin;
-  DriftRecord record(specimen.box, settings.drift_window_holds);
+  DriftRecord record(specimen, settings.drift_window_holds);
   for (;;) {
     hold(sim, settings.hold_steps, record);
     result.drift_rate = record.rate();
@@ -241,11 +241,12 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
     on_held(specimen);
   }
 
-  // The probe: axial walls at a constant speed each, lateral walls servo-controlled at p0.
+  // The probe: axial walls at a constant speed each, lateral walls servo-controlled at p0 (in a
+  // periodic cell the same drives strain the cell: drive_cell).
   const int axis = settings.axis;
   std::array<double, 3> length0;
   for (int a = 0; a < 3; ++a)
-    length0[a] = specimen.box.length(a);
+    length0[a] = specimen.boundary_length(a);
   const double speed = 0.5 * settings.strain_rate * length0[axis];
   for (Wall* w : {&specimen.box.lower(axis), &specimen.box.upper(axis)})
     sim.drives[w - specimen.box.walls.data()] = WallDrive{WallMode::velocity, 0.0, speed};

@@ -86,13 +86,14 @@ struct ProbeResult {
   double wall_time = 0.0;
 };
 
-// The strain record of the creep holds: the three axial strains (from the box at the first hold)
+// The strain record of the creep holds: the three axial strains (from the specimen's lengths,
+// between walls or of its periodic cell, at the first hold)
 // against time, of the last `window` holds.
 class DriftRecord {
 public:
-  DriftRecord(const WallBox& box, int window);
+  DriftRecord(const Specimen& specimen, int window);
   void start_hold();
-  void add(double time, const WallBox& box);
+  void add(double time, const Specimen& specimen);
   // The largest strain-rate magnitude over the three axes: the least-squares slope of strain
   // against time over the window. One hold of 10,000 steps is about 3.5 ms; over so short a
   // baseline the servo's jitter of the walls (a few 1e-9 in strain) reads as a rate of order

@@ -39,6 +39,8 @@ void Simulation::step(bool measure) {
   }
   // The tangential history advances over the last move, made with the step length it had.
   if (relaxer) {
+    if (specimen_.cell)
+      throw std::logic_error("FIRE does not relax a periodic cell");
     stats_ = forces_.compute(specimen_, list_, time_step(), measure);
     specimen_.time += relaxer->advance(specimen_, drives, servo, clump_shares_);
   } else {
@@ -46,7 +48,10 @@ void Simulation::step(bool measure) {
     stats_ = forces_.compute(specimen_, list_, dt_, measure, [this](int first, int end) {
       advance_clump_range(specimen_, dt_, first, end);
     });
-    drive_walls(specimen_.box, drives, servo, dt_);
+    if (specimen_.cell)
+      drive_cell(specimen_, drives, cell_drive, servo, dt_);
+    else
+      drive_walls(specimen_.box, drives, servo, dt_);
     specimen_.time += dt_;
   }
   ++specimen_.step;
@@ -109,6 +114,14 @@ std::string blow_up(const Specimen& s) {
       if (!(*values)[k].allFinite())
         return fmt::format("clump {} has a non-finite {} ({}, {}, {})", k, name, (*values)[k][0],
                            (*values)[k][1], (*values)[k][2]);
+  if (s.cell) {
+    const PeriodicCell& cell = *s.cell;
+    if (!cell.h.allFinite() || !cell.h_rate.allFinite() || !(cell.h.determinant() > 0.0))
+      return fmt::format("the periodic cell has a non-finite or collapsed edge matrix (volume "
+                         "{:.4g} m^3, rate norm {:.4g} m/s)",
+                         cell.h.determinant(), cell.h_rate.norm());
+    return {}; // the clumps are wrapped into the cell: none can escape
+  }
   for (int w = 0; w < 6; ++w) {
     const Wall& wall = s.box.walls[w];
     if (!std::isfinite(wall.position) || !std::isfinite(wall.force))
@@ -138,13 +151,18 @@ void Simulation::check_state() const {
   for (std::size_t k = 0; k < c.size(); ++k) {
     sum +=
         c.position[k].sum() + c.velocity[k].sum() + c.angular_velocity[k].sum() + c.force[k].sum();
+    if (specimen_.cell)
+      continue;
     for (int a = 0; a < 3; ++a)
       escaped |=
           (box.lower(a).active && c.position[k][a] < box.lower(a).position - largest_size_) ||
           (box.upper(a).active && c.position[k][a] > box.upper(a).position + largest_size_);
   }
-  for (const Wall& wall : box.walls)
-    sum += wall.position + wall.force;
+  if (specimen_.cell)
+    escaped = !(specimen_.cell->h.determinant() > 0.0) || !specimen_.cell->h_rate.allFinite();
+  else
+    for (const Wall& wall : box.walls)
+      sum += wall.position + wall.force;
   if (std::isfinite(sum) && !escaped)
     return;
   const std::string what = blow_up(specimen_);

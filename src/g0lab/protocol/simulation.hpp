@@ -2,6 +2,7 @@
 // and wall motion, in that order. Every protocol stage drives a Simulation.
 #pragma once
 
+#include "g0lab/boundary/cell_drive.hpp"
 #include "g0lab/boundary/wall_drive.hpp"
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/core/parallel.hpp"
@@ -63,7 +64,10 @@ public:
   // step() checks the state for a blow-up this often, and on every measuring step.
   static constexpr std::int64_t check_interval_steps = 32;
 
+  // The walls' drives; a periodic specimen's cell follows the same drives (drive_cell), its
+  // shear rates from cell_drive.
   WallDrives drives;
+  CellDrive cell_drive;
   ServoSettings servo;
   // While set, steps relax by FIRE instead of damped leapfrog and servo (frictionless stages).
   std::optional<FireRelaxer> relaxer;

@@ -13,13 +13,20 @@ namespace g0lab {
 bool criteria_met(const Simulation& sim, const EquilibriumCriteria& criteria, double ratio) {
   if (!(ratio < criteria.max_ratio))
     return false;
-  const auto& box = sim.specimen().box;
-  for (const Wall& wall : box.walls) {
-    const double stress = wall.force / box.area(wall.axis);
-    if (std::abs(stress - criteria.target_stress) >
-        criteria.stress_tolerance * criteria.target_stress)
-      return false;
+  const Specimen& s = sim.specimen();
+  const auto within = [&](double stress) {
+    return std::abs(stress - criteria.target_stress) <=
+           criteria.stress_tolerance * criteria.target_stress;
+  };
+  if (s.cell) {
+    for (int a = 0; a < 3; ++a)
+      if (!within(s.boundary_stress(a)))
+        return false;
+    return true;
   }
+  for (const Wall& wall : s.box.walls)
+    if (!within(wall.force / s.box.area(wall.axis)))
+      return false;
   return true;
 }
 
@@ -30,7 +37,7 @@ HistoryRow history_row(const Simulation& sim, const std::string& stage, double r
   row.step = s.step;
   row.time = s.time;
   for (int a = 0; a < 3; ++a)
-    row.wall_stress[a] = s.box.stress(a);
+    row.wall_stress[a] = s.boundary_stress(a);
   row.void_ratio = s.void_ratio();
   row.unbalanced_ratio = ratio;
   row.cn_sphere = 2.0 * sim.stats().contacts / static_cast<double>(s.clumps.size());
@@ -98,8 +105,8 @@ StageResult run_to_equilibrium(Simulation& sim, const std::string& name,
           "stage '{}' did not reach equilibrium in {} steps (unbalanced ratio {:.3g}, target "
           "{:.3g}; wall stresses {:.1f}, {:.1f}, {:.1f} kPa, target {:.1f} kPa); raise "
           "preparation.max_steps or relax the criteria",
-          name, k, ratio, criteria.max_ratio, sim.specimen().box.stress(0) / 1e3,
-          sim.specimen().box.stress(1) / 1e3, sim.specimen().box.stress(2) / 1e3,
+          name, k, ratio, criteria.max_ratio, sim.specimen().boundary_stress(0) / 1e3,
+          sim.specimen().boundary_stress(1) / 1e3, sim.specimen().boundary_stress(2) / 1e3,
           criteria.target_stress / 1e3));
   }
 }

@@ -99,6 +99,16 @@ struct PeriodicCell {
   Vec3 shift(int code) const { return h * lattice(code); }
   Vec3 shift_rate(int code) const { return h_rate * lattice(code); }
   double volume() const { return std::abs(h.determinant()); }
+  // The velocity gradient L = h_rate h^-1 of the homogeneous flow: a point at x moves with the
+  // cell at L (x - origin), which is h_rate s for its reduced coordinates s.
+  Mat3 velocity_gradient() const { return h_rate * h.inverse(); }
+
+  // Measured at each step by the contact forces (ContactForces), like a wall's force: the
+  // Love-Weber stress of the contacts with its dynamic term (compressive positive, Pa), and per
+  // axis a the affine normal stiffness (1 / V) sum kn (n_a l_a)^2 (Pa), by which the cell's
+  // servo divides (boundary/cell_drive.hpp). Not stored in files: a step recomputes both.
+  Mat3 stress = Mat3::Zero();
+  Vec3 stiffness = Vec3::Zero();
 };
 
 // Tangential contact history: one record per touching pair. Owned while stepping by the
@@ -164,6 +174,13 @@ struct Specimen {
   void update_mass_properties();
   // Total solid volume of the clumps (union volumes), m^3.
   double solid_volume() const;
+  // The compressive normal stress along `axis` that the boundary carries (Pa): the mean of the
+  // axis's two walls, or in a periodic cell its measured stress.
+  double boundary_stress(int axis) const {
+    return cell ? cell->stress(axis, axis) : box.stress(axis);
+  }
+  // The specimen's length along `axis`: between its walls, or the cell's edge h_aa.
+  double boundary_length(int axis) const { return cell ? cell->h(axis, axis) : box.length(axis); }
   double void_ratio() const {
     return (cell ? cell->volume() : box.volume()) / solid_volume() - 1.0;
   }

@@ -51,9 +51,9 @@ std::string readable_label(const io::PrepareInput& in) {
   const auto& g = in.specimen.generation;
   const std::string orientation =
       g.deposition_angle ? fmt::format("dep{:g}", *g.deposition_angle * 180 / pi) : "random";
-  return fmt::format("ar{:g}-{}-mu{:g}-p{:g}-n{}-s{}", in.specimen.aspect_ratio, orientation,
+  return fmt::format("ar{:g}-{}-mu{:g}-p{:g}-n{}-s{}{}", in.specimen.aspect_ratio, orientation,
                      in.preparation.friction, in.preparation.confining_pressure / 1e3, g.particles,
-                     g.seed);
+                     g.seed, g.periodic ? "-periodic" : "");
 }
 
 // Folder name: readable, plus a hash of every resolved input so any change makes a new folder.
@@ -240,9 +240,13 @@ private:
     if (fresh)
       plan_.specimens.push_back({id, in, continues, {}, {}});
     SpecimenPlan& sp = plan_.specimens[it->second];
-    for (const auto& m : measurements)
+    for (const auto& m : measurements) {
+      // The linear-response solve imposes wall strains: a periodic specimen is probed only.
+      if (m == "linear" && in.specimen.generation.periodic)
+        continue;
       if (std::find(sp.measurements.begin(), sp.measurements.end(), m) == sp.measurements.end())
         sp.measurements.push_back(m);
+    }
     sp.rows.push_back(row);
     return it->second;
   }

@@ -1,0 +1,34 @@
+// How a periodic cell deforms: the walls' drives read as its three normal strain rates, and
+// shear rates set directly.
+#pragma once
+
+#include "g0lab/boundary/wall_drive.hpp"
+
+namespace g0lab {
+
+// The stage's wall drives (servo to a stress, prescribed speed, fixed) applied to a periodic
+// cell, so that every protocol stage drives either boundary with the same drives: axis a follows
+// the drives of its walls 2a and 2a + 1.
+//   servo: the normal strain rate -gain (sigma_target - sigma_aa) / (C_a dt), C_a the cell's
+//          affine stiffness (PeriodicCell::stiffness), capped as the walls' speed is: a rate of
+//          max_strain_rate loaded, approach_strain_rate below approach_stress_fraction of the
+//          target; both walls of an axis must be servo walls with one target;
+//   velocity: the two walls' inward speeds as the rate -(v_lower + v_upper) / L_a;
+//   fixed: no normal strain rate.
+// `shear` holds the off-diagonal velocity gradient (1/s; simple-shear probes), zero by default.
+struct CellDrive {
+  Mat3 shear = Mat3::Zero();
+};
+
+// After a step (clumps and cell moved with the rates set at the previous one): advances h over
+// dt at its present rate, sets the velocity gradient of the next step from the stress measured at
+// this one, and gives every clump the change of its affine velocity, (h_rate' - h_rate) s, so
+// that the packing follows its cell's flow rather than waiting for the faces to push it.
+void drive_cell(Specimen& specimen, const WallDrives& drives, const CellDrive& cell_drive,
+                const ServoSettings& servo, double dt);
+
+// The normal strain rate of axis a that the drives of its walls ask of the cell (1/s).
+double cell_strain_rate(const PeriodicCell& cell, const WallDrives& drives,
+                        const ServoSettings& servo, int axis, double dt);
+
+} // namespace g0lab
