@@ -1,6 +1,7 @@
 // Specimen files are verified as they load: a flipped bit, a non-finite value or counts that do
 // not agree are refused with the file's name, never loaded as a valid, wrong specimen.
 #include "../support/errors.hpp"
+#include "../support/periodic_specimens.hpp"
 #include "../support/specimens.hpp"
 
 #include "g0lab/core/error.hpp"
@@ -13,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 
@@ -37,18 +39,23 @@ std::string load_error(const fs::path& file) {
 
 TEST(SpecimenFile, AnyFlippedBitIsRefused) {
   const fs::path file = fs::temp_directory_path() / "g0lab_test_flipped";
-  save_specimen(test::generated_specimen(40, 1.5, 3), file);
-  const std::string intact = bytes_of(file);
-  EXPECT_EQ(load_error(file), "");
-  // Every 97th byte in turn, each time one bit: the magic, the templates, the clump arrays, the
-  // walls, the history and the checksum itself.
-  for (std::size_t at = 0; at < intact.size(); at += 97) {
-    std::string flipped = intact;
-    flipped[at] = static_cast<char>(flipped[at] ^ (1 << (at % 8)));
-    write_bytes(file, flipped);
-    const std::string what = load_error(file);
-    EXPECT_NE(what, "") << "a bit flipped at byte " << at << " loaded";
-    EXPECT_NE(what.find(file.string()), std::string::npos) << what;
+  std::string intact;
+  // Walled (version 3) and periodic (version 4, the cell after the walls).
+  for (const Specimen& s :
+       {test::generated_specimen(40, 1.5, 3), test::periodic_specimen(40, 1.5, 3, 0.9, 0.2)}) {
+    save_specimen(s, file);
+    intact = bytes_of(file);
+    EXPECT_EQ(load_error(file), "");
+    // Every 97th byte in turn, each time one bit: the magic, the templates, the clump arrays,
+    // the walls, the history and the checksum itself.
+    for (std::size_t at = 0; at < intact.size(); at += 97) {
+      std::string flipped = intact;
+      flipped[at] = static_cast<char>(flipped[at] ^ (1 << (at % 8)));
+      write_bytes(file, flipped);
+      const std::string what = load_error(file);
+      EXPECT_NE(what, "") << "a bit flipped at byte " << at << " loaded";
+      EXPECT_NE(what.find(file.string()), std::string::npos) << what;
+    }
   }
   write_bytes(file, intact.substr(0, intact.size() / 2));
   EXPECT_NE(load_error(file).find("corrupted"), std::string::npos);
@@ -97,6 +104,95 @@ TEST(SpecimenFile, VersionOneAndTwoFilesStillLoad) {
     write_bytes(file, old);
     EXPECT_EQ(load_specimen(file).clumps.position, s.clumps.position);
   }
+  fs::remove(file);
+}
+
+// A periodic specimen (version 4) loads with its cell, every double the same bits: saved again,
+// it gives the same bytes.
+TEST(SpecimenFile, APeriodicCellReadsBackBitForBit) {
+  const fs::path file = fs::temp_directory_path() / "g0lab_test_periodic";
+  Specimen s = test::periodic_specimen(40, 1.5, 3, 0.9, 0.2);
+  s.cell->h_rate(0, 0) = -1.7e-3;
+  s.cell->h_rate(1, 2) = 2.3e-4; // shearing on
+  save_specimen(s, file);
+  const std::string bytes = bytes_of(file);
+  EXPECT_EQ(bytes.substr(0, 8), "G0LABSP4");
+  const Specimen loaded = load_specimen(file);
+  ASSERT_TRUE(loaded.cell.has_value());
+  EXPECT_EQ(loaded.cell->h, s.cell->h);
+  EXPECT_EQ(loaded.cell->origin, s.cell->origin);
+  EXPECT_EQ(loaded.cell->h_rate, s.cell->h_rate);
+  EXPECT_EQ(loaded.clumps.position, s.clumps.position);
+  save_specimen(loaded, file);
+  EXPECT_EQ(bytes_of(file), bytes);
+  fs::remove(file);
+}
+
+// A cell that no neighbour list could bin (non-finite, flat or left-handed) is refused, naming
+// the file, like a non-finite clump; its checksum is intact, so only the check finds it.
+TEST(SpecimenFile, ANonFiniteOrInvertedCellIsRefused) {
+  const fs::path file = fs::temp_directory_path() / "g0lab_test_bad_cell";
+  const Specimen good = test::periodic_specimen(40, 1.5, 3, 0.9, 0.2);
+  const auto error_of = [&](const std::function<void(PeriodicCell&)>& spoil) {
+    Specimen s = good;
+    spoil(*s.cell);
+    save_specimen(s, file);
+    return load_error(file);
+  };
+  const std::string prefix = file.string() + ": the periodic cell";
+  EXPECT_EQ(error_of([](PeriodicCell& c) { c.h(2, 1) = std::numeric_limits<double>::infinity(); }),
+            prefix + " has a non-finite edge, origin or rate");
+  EXPECT_EQ(
+      error_of([](PeriodicCell& c) { c.origin[0] = std::numeric_limits<double>::quiet_NaN(); }),
+      prefix + " has a non-finite edge, origin or rate");
+  EXPECT_EQ(
+      error_of([](PeriodicCell& c) { c.h_rate(0, 1) = std::numeric_limits<double>::quiet_NaN(); }),
+      prefix + " has a non-finite edge, origin or rate");
+  // Two edges swapped: the same volume, left-handed.
+  const std::string inverted = error_of([](PeriodicCell& c) { c.h.col(0).swap(c.h.col(1)); });
+  EXPECT_TRUE(inverted.starts_with(prefix + "'s edge vectors have determinant -")) << inverted;
+  const std::string flat = error_of([](PeriodicCell& c) { c.h.col(2) = c.h.col(0); });
+  EXPECT_EQ(flat, prefix + "'s edge vectors have determinant 0 (a cell needs a positive volume, "
+                           "right-handed)");
+  fs::remove(file);
+}
+
+// A walled specimen is still written as version 3, byte for byte: a periodic one's file is the
+// same bytes with magic 4 and the cell (h, origin, h_rate column by column, 21 doubles) after
+// the walls, its checksum over all of them.
+TEST(SpecimenFile, AWalledSpecimenKeepsVersionThreesBytes) {
+  const fs::path file = fs::temp_directory_path() / "g0lab_test_walled";
+  Specimen s = test::generated_specimen(40, 1.5, 3);
+  save_specimen(s, file);
+  const std::string walled = bytes_of(file);
+  PeriodicCell cell;
+  cell.h << 3e-3, 0.0, 1e-4, 0.0, 3.1e-3, 2e-4, 0.0, 0.0, 2.9e-3;
+  cell.origin = Vec3(1e-4, -2e-4, 3e-4);
+  cell.h_rate(2, 2) = -1e-3;
+  s.cell = cell;
+  save_specimen(s, file);
+  const std::string periodic = bytes_of(file);
+  std::string cell_bytes;
+  const auto append = [&](const auto& m) { // Eigen's storage: column by column
+    cell_bytes.append(reinterpret_cast<const char*>(m.data()), m.size() * sizeof(double));
+  };
+  append(cell.h);
+  append(cell.origin);
+  append(cell.h_rate);
+  const std::size_t at = periodic.find(cell_bytes);
+  ASSERT_NE(at, std::string::npos);
+  std::string without = periodic;
+  without.erase(at, cell_bytes.size());
+  without[7] = '3';
+  EXPECT_EQ(walled.substr(0, 8), "G0LABSP3");
+  EXPECT_EQ(periodic.substr(0, 8), "G0LABSP4");
+  // The same payload; each ends in the CRC-32 of its own.
+  ASSERT_EQ(without.size(), walled.size());
+  EXPECT_EQ(without.substr(0, without.size() - 4), walled.substr(0, walled.size() - 4));
+  std::uint32_t stored = 0;
+  std::memcpy(&stored, periodic.data() + periodic.size() - 4, 4);
+  EXPECT_EQ(stored, crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(periodic.data()),
+                          static_cast<uInt>(periodic.size() - 4)));
   fs::remove(file);
 }
 

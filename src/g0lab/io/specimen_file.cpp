@@ -20,11 +20,16 @@ namespace g0lab::io {
 namespace {
 
 // Version 3 ends in zlib's CRC-32 of everything before it, so that a flipped bit (which in a
-// coordinate would otherwise load as a valid, wrong specimen) is found. Versions 1 (no checksum)
-// and 2 (a checksum of an earlier release's own hash, 8 bytes) still load, unverified.
-constexpr char magic_v1[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
-constexpr char magic_v2[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
-constexpr char magic[8] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '3'};
+// coordinate would otherwise load as a valid, wrong specimen) is found. Version 4 is version 3
+// with the periodic cell after the walls; only a periodic specimen is written as version 4, so
+// that a walled one's file stays version 3's, byte for byte, and loads in a release that knows
+// no cells. Versions 1 (no checksum) and 2 (a checksum of an earlier release's own hash, 8
+// bytes) still load, unverified.
+constexpr std::size_t magic_size = 8;
+constexpr char magic_v1[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
+constexpr char magic_v2[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
+constexpr char magic_v3[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '3'};
+constexpr char magic_v4[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '4'};
 
 std::uint32_t checksum(std::string_view bytes) {
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -50,6 +55,11 @@ public:
   }
   void item(const Vec3& v) { pod(std::array<double, 3>{v[0], v[1], v[2]}); }
   void item(const Quat& q) { pod(std::array<double, 4>{q.w(), q.x(), q.y(), q.z()}); }
+  // Column by column: a cell's edge vectors one after the other.
+  void item(const Mat3& m) {
+    for (int col = 0; col < 3; ++col)
+      item(Vec3(m.col(col)));
+  }
   template <class T> void item(const T& v) { pod(v); }
   // A wall byte for byte as the struct (the format reads it whole), its padding zeroed: left
   // uninitialised, it made two identical runs write different files.
@@ -103,6 +113,13 @@ public:
     const auto a = pod<std::array<double, 4>>();
     q = Quat(a[0], a[1], a[2], a[3]);
   }
+  void item(Mat3& m) {
+    for (int col = 0; col < 3; ++col) {
+      Vec3 v;
+      item(v);
+      m.col(col) = v;
+    }
+  }
   template <class T> void item(T& v) { v = pod<T>(); }
   std::string str() {
     const auto n = pod<std::uint64_t>();
@@ -114,13 +131,14 @@ public:
   }
   std::string in, file;
   std::size_t at = 0;
+  int version = 0;
 };
 
 } // namespace
 
 void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   Writer w;
-  w.out.append(magic, sizeof(magic));
+  w.out.append(s.cell ? magic_v4 : magic_v3, magic_size);
   w.pod(s.material);
   w.pod<std::uint64_t>(s.templates.size());
   for (const auto& t : s.templates) {
@@ -143,6 +161,11 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   w.vec(c.template_id);
   for (const Wall& wall : s.box.walls)
     w.item(wall);
+  if (s.cell) {
+    w.item(s.cell->h);
+    w.item(s.cell->origin);
+    w.item(s.cell->h_rate);
+  }
   w.item(s.gravity);
   w.pod(s.rotation_locked);
   w.pod(s.time);
@@ -157,31 +180,32 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
 
 namespace {
 
-// The file's bytes after its magic, the checksum verified (version 3) or dropped (version 2).
+// The file's bytes after its magic and its version, the checksum verified (versions 3 and 4) or
+// dropped (version 2).
 Reader open_specimen_file(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f)
     throw FileError(fmt::format("cannot open specimen file {}", path.string()));
   Reader r(std::string(std::istreambuf_iterator<char>(f), {}), path.string());
   const auto starts_with = [&](const char* m) {
-    return r.in.size() >= sizeof(magic) && std::memcmp(r.in.data(), m, sizeof(magic)) == 0;
+    return r.in.size() >= magic_size && std::memcmp(r.in.data(), m, magic_size) == 0;
   };
-  if (starts_with(magic)) {
+  if (starts_with(magic_v3) || starts_with(magic_v4)) {
     std::uint32_t stored = 0;
-    if (r.in.size() >= sizeof(magic) + sizeof(stored))
+    if (r.in.size() >= magic_size + sizeof(stored))
       std::memcpy(&stored, r.in.data() + r.in.size() - sizeof(stored), sizeof(stored));
-    r.in.resize(std::max(r.in.size(), sizeof(magic) + sizeof(stored)) - sizeof(stored));
+    r.in.resize(std::max(r.in.size(), magic_size + sizeof(stored)) - sizeof(stored));
     if (checksum(r.in) != stored)
       throw FileError(fmt::format("{}: the specimen file is corrupted (its CRC-32 checksum does "
                                   "not match); prepare the specimen again",
                                   path.string()));
   } else if (starts_with(magic_v2)) {
-    r.in.resize(std::max(r.in.size(), sizeof(magic) + sizeof(std::uint64_t)) -
-                sizeof(std::uint64_t));
+    r.in.resize(std::max(r.in.size(), magic_size + sizeof(std::uint64_t)) - sizeof(std::uint64_t));
   } else if (!starts_with(magic_v1)) {
     throw FileError(fmt::format("{} is not a g0lab specimen file", path.string()));
   }
-  r.at = sizeof(magic);
+  r.version = r.in[magic_size - 1] - '0';
+  r.at = magic_size;
   return r;
 }
 
@@ -234,6 +258,23 @@ void read_clumps(Reader& r, Specimen& s) {
   s.clumps.torque = saved.torque;
 }
 
+// The periodic cell of a version 4 file: finite, and a right-handed parallelepiped of positive
+// volume (the neighbour list's reduced coordinates invert h).
+PeriodicCell read_cell(Reader& r) {
+  PeriodicCell cell;
+  r.item(cell.h);
+  r.item(cell.origin);
+  r.item(cell.h_rate);
+  if (!cell.h.allFinite() || !cell.origin.allFinite() || !cell.h_rate.allFinite())
+    throw FileError(
+        fmt::format("{}: the periodic cell has a non-finite edge, origin or rate", r.file));
+  if (const double det = cell.h.determinant(); det <= 0.0)
+    throw FileError(fmt::format("{}: the periodic cell's edge vectors have determinant {:g} (a "
+                                "cell needs a positive volume, right-handed)",
+                                r.file, det));
+  return cell;
+}
+
 // The contact histories, each pair's indices in range.
 void read_histories(Reader& r, Specimen& s) {
   r.vec(s.pair_history.pair);
@@ -262,6 +303,8 @@ Specimen load_specimen(const std::filesystem::path& path) {
   read_clumps(r, s);
   for (Wall& wall : s.box.walls)
     wall = r.pod<Wall>();
+  if (r.version == 4)
+    s.cell = read_cell(r);
   r.item(s.gravity);
   s.rotation_locked = r.pod<bool>();
   s.time = r.pod<double>();

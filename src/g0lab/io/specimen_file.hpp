@@ -1,5 +1,5 @@
-// The lossless specimen state file: every double stored bit-exactly, so a loaded specimen
-// continues exactly as the saved one would have.
+// The lossless specimen state file: every double stored bit-exactly (a periodic specimen's cell
+// too), so a loaded specimen continues exactly as the saved one would have.
 #pragma once
 
 #include "g0lab/state/specimen.hpp"
