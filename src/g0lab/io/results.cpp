@@ -3,6 +3,7 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/io/atomic_file.hpp"
 
+#include <array>
 #include <fstream>
 #include <limits>
 
@@ -62,6 +63,34 @@ void write_vtu(const Specimen& s, const std::filesystem::path& path) {
     out += fmt::format("{:.9f} {:.9f} {:.9f} {:.9f}\n", q.w(), q.x(), q.y(), q.z());
   }
   out += "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  write_atomically(path, out);
+}
+
+void write_cell_vtu(const PeriodicCell& cell, const std::filesystem::path& path) {
+  // VTK_HEXAHEDRON's corner order: the face s2 = 0 counter-clockwise seen from the inside, then
+  // the face s2 = 1.
+  constexpr int hexahedron = 12;
+  constexpr std::array<std::array<int, 3>, 8> corners = {
+      {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}};
+  std::string out;
+  out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n";
+  out +=
+      fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"1\">\n<Points>\n", corners.size());
+  out += "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const auto& s : corners) {
+    const Vec3 p = cell.origin + cell.h * Vec3(s[0], s[1], s[2]);
+    out += fmt::format("{:.9g} {:.9g} {:.9g}\n", p[0], p[1], p[2]);
+  }
+  out += "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+         "format=\"ascii\">\n0 1 2 3 4 5 6 7\n</DataArray>\n";
+  out += fmt::format("<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n{}\n"
+                     "</DataArray>\n",
+                     corners.size());
+  out += fmt::format("<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n{}\n"
+                     "</DataArray>\n",
+                     hexahedron);
+  out += "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
   write_atomically(path, out);
 }
 

@@ -1,4 +1,5 @@
-// Result files beside each specimen: history.csv, specimen.vtu and the JSON of the measures.
+// Result files beside each specimen: history.csv, specimen.vtu (cell.vtu for a periodic one) and
+// the JSON of the measures.
 #pragma once
 
 #include "g0lab/analysis/mobilised_friction.hpp"
@@ -15,6 +16,9 @@ namespace g0lab::io {
 void write_history_csv(const std::vector<HistoryRow>& rows, const std::filesystem::path& path);
 // Subspheres as VTK points (radius, clump id, clump long axis, orientation quaternion).
 void write_vtu(const Specimen& specimen, const std::filesystem::path& path);
+// A periodic cell as one VTK hexahedron, its corners origin + h s for s in {0, 1}^3, to draw with
+// specimen.vtu (the walls, which take no part in a periodic specimen, are in neither file).
+void write_cell_vtu(const PeriodicCell& cell, const std::filesystem::path& path);
 nlohmann::json to_json(const StateMeasures& m);
 nlohmann::json to_json(const Mat3& m);
 // The histogram of |Ft| / (mu Fn), and per tolerance t of MobilisedFriction::tolerances the

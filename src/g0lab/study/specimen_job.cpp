@@ -145,7 +145,7 @@ void remove_results(const fs::path& dir) {
   if (!fs::is_directory(dir))
     return;
   for (const char* name : {"specimen", "summary.json", "input.json", "history.csv", "specimen.vtu",
-                           "probe_start", "analysis.json"})
+                           "cell.vtu", "probe_start", "analysis.json"})
     fs::remove(dir / name);
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
@@ -225,6 +225,8 @@ PreparationReport prepare_to_directory(const io::PrepareInput& input, const fs::
   io::write_json(io::to_json(input), dir / "input.json");
   io::write_history_csv(c.rows, dir / "history.csv");
   io::write_vtu(s, dir / "specimen.vtu");
+  if (s.cell)
+    io::write_cell_vtu(*s.cell, dir / "cell.vtu");
   io::write_json(io::to_json(report), dir / "summary.json");
   io::save_specimen(s, dir / "specimen");
   fs::remove_all(checkpoint_folder(dir));

@@ -1,6 +1,6 @@
 // One specimen from input to result folder: generate, prepare, measure and write every file
-// (specimen, summary.json, history.csv, specimen.vtu, input.json). Used by `g0lab prepare` and
-// by the study runner.
+// (specimen, summary.json, history.csv, specimen.vtu, cell.vtu if periodic, input.json). Used by
+// `g0lab prepare` and by the study runner.
 #pragma once
 
 #include "g0lab/core/reporter.hpp"
