@@ -1,7 +1,8 @@
 // Kernel benchmarks: neighbour-list build, one force evaluation and one clump advance on a
 // compressed packing of 4000 spheres (argument 1) or AR 1.5 clumps (argument 2: 24000
 // subspheres), the costs of a step; a whole step and the blow-up check that steps run every
-// Simulation::check_interval_steps, for its share of the cost. Run: build/g0lab_kernels
+// Simulation::check_interval_steps, for its share of the cost; forces and a step of the same
+// packing periodic against walled. Run: build/g0lab_kernels
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
 #include "g0lab/protocol/generation.hpp"
@@ -16,6 +17,11 @@
 
 namespace {
 
+// How far packed_clumps pulls the clumps towards the centre: spheres, or AR 1.5 clumps.
+double pull(const benchmark::State& state) {
+  return state.range(0) == 1 ? 0.74 : 0.88;
+}
+
 // 4000 spheres or AR 1.5 clumps (or `particles` of them) placed at the generation's solid
 // fraction, then pulled towards the centre
 // until a subsphere has about as many touching partners as in the settled pour (~2.7 per
@@ -29,9 +35,8 @@ g0lab::Specimen packed_clumps(const benchmark::State& state, int particles = 400
   g.particles = particles;
   g0lab::generate_specimen(s, g);
   const g0lab::Vec3 centre = 0.5 * g0lab::Vec3::Constant(s.box.length(0));
-  const double pull = spheres ? 0.74 : 0.88;
   for (auto& x : s.clumps.position)
-    x = centre + pull * (x - centre);
+    x = centre + pull(state) * (x - centre);
   std::mt19937_64 random(7);
   std::normal_distribution<double> normal;
   for (std::size_t c = 0; c < s.clumps.size(); ++c) {
@@ -39,6 +44,25 @@ g0lab::Specimen packed_clumps(const benchmark::State& state, int particles = 400
     s.clumps.angular_velocity[c] = g0lab::Vec3(normal(random), normal(random), normal(random));
   }
   s.update_sphere_positions();
+  return s;
+}
+
+// The packing of packed_clumps in the cube it was pulled into: between six walls moved in to
+// that cube (argument periodic 0), or periodic in it (1: the walls take no part). The same
+// clumps at the same density, so that the two differ by what a periodic cell costs: the pairs
+// across its faces with their images in place of the contacts with the walls.
+g0lab::Specimen walled_or_periodic(const benchmark::State& state) {
+  g0lab::Specimen s = packed_clumps(state);
+  const double side = pull(state) * s.box.length(0);
+  const g0lab::Vec3 lower = g0lab::Vec3::Constant(0.5 * (s.box.length(0) - side));
+  if (state.range(1) == 1) {
+    g0lab::PeriodicCell cell;
+    cell.h = side * g0lab::Mat3::Identity();
+    cell.origin = lower;
+    s.cell = cell;
+  } else {
+    s.box = g0lab::WallBox::cube(lower, lower + g0lab::Vec3::Constant(side));
+  }
   return s;
 }
 
@@ -67,6 +91,31 @@ void BM_ContactForces(benchmark::State& state) {
 }
 BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+// One force evaluation of the same particles periodic or walled (the target: a periodic step
+// costs at most 10 % more).
+void BM_ContactForcesPeriodic(benchmark::State& state) {
+  auto s = walled_or_periodic(state);
+  g0lab::NeighborList list(0.1e-3);
+  list.wrap_into_cell(s);
+  list.build(s);
+  g0lab::ContactForces forces;
+  g0lab::ForceStats stats = forces.compute(s, list, 1e-7); // carried shear from here on
+  for (auto _ : state)
+    stats = forces.compute(s, list, 1e-7);
+  state.counters["contacts_per_sphere"] = double(stats.contacts) / s.spheres.size();
+  // The list's length beside the time: the pairs across the faces are entries that the walled
+  // list does not have, so that a longer time per entry is the cost of the images themselves.
+  state.counters["entries_per_sphere"] = double(list.pair_entries()) / s.spheres.size();
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_ContactForcesPeriodic)
+    ->ArgNames({"shape", "periodic"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_AdvanceClumps(benchmark::State& state) {
   auto s = packed_clumps(state);
   for (auto _ : state)
@@ -85,6 +134,23 @@ void BM_Step(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
 BENCHMARK(BM_Step)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// A whole step of the same particles periodic or walled (as BM_Step).
+void BM_StepPeriodic(benchmark::State& state) {
+  auto s = walled_or_periodic(state);
+  g0lab::Simulation sim(s, 0.1e-3, 1e-9);
+  for (auto _ : state)
+    sim.step();
+  state.counters["entries_per_sphere"] = double(sim.neighbors().pair_entries()) / s.spheres.size();
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_StepPeriodic)
+    ->ArgNames({"shape", "periodic"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // The blow-up check alone: its cost per step is this / Simulation::check_interval_steps.
 void BM_CheckState(benchmark::State& state) {
