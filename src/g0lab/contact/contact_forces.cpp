@@ -140,14 +140,20 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     };
     constexpr std::true_type yes;
     constexpr std::false_type no;
+    // A periodic specimen takes the same shortcuts: without them its pass cost 17 % more than
+    // the walled one for a sphere packing (BM_ContactForcesPeriodic/shape:1).
+    const auto pass_for = [&](auto periodic) {
+      if (list.sphere_packing())
+        pair_pass(periodic, yes, yes);
+      else if (list.equal_radii())
+        pair_pass(periodic, yes, no);
+      else
+        pair_pass(periodic, no, no);
+    };
     if (specimen.cell)
-      pair_pass(yes, no, no);
-    else if (list.sphere_packing())
-      pair_pass(no, yes, yes);
-    else if (list.equal_radii())
-      pair_pass(no, yes, no);
+      pass_for(yes);
     else
-      pair_pass(no, no, no);
+      pass_for(no);
 
     add_wall_forces(specimen, list, first_row, last_row, law, shares);
     busy_seconds_[t] += wall_clock_seconds() - start;
