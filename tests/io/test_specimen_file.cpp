@@ -114,6 +114,10 @@ TEST(SpecimenFile, APeriodicCellReadsBackBitForBit) {
   Specimen s = test::periodic_specimen(40, 1.5, 3, 0.9, 0.2);
   s.cell->h_rate(0, 0) = -1.7e-3;
   s.cell->h_rate(1, 2) = 2.3e-4; // shearing on
+  s.cell->stress = 1e5 * Mat3::Identity();
+  s.cell->stress(1, 2) = s.cell->stress(2, 1) = -40.0;
+  s.cell->dynamic_stress(0, 0) = 0.5;
+  s.cell->stiffness = Vec3(1e8, 1.1e8, 0.9e8);
   save_specimen(s, file);
   const std::string bytes = bytes_of(file);
   EXPECT_EQ(bytes.substr(0, 8), "G0LABSP4");
@@ -122,6 +126,9 @@ TEST(SpecimenFile, APeriodicCellReadsBackBitForBit) {
   EXPECT_EQ(loaded.cell->h, s.cell->h);
   EXPECT_EQ(loaded.cell->origin, s.cell->origin);
   EXPECT_EQ(loaded.cell->h_rate, s.cell->h_rate);
+  EXPECT_EQ(loaded.cell->stress, s.cell->stress);
+  EXPECT_EQ(loaded.cell->dynamic_stress, s.cell->dynamic_stress);
+  EXPECT_EQ(loaded.cell->stiffness, s.cell->stiffness);
   EXPECT_EQ(loaded.clumps.position, s.clumps.position);
   save_specimen(loaded, file);
   EXPECT_EQ(bytes_of(file), bytes);
@@ -141,13 +148,16 @@ TEST(SpecimenFile, ANonFiniteOrInvertedCellIsRefused) {
   };
   const std::string prefix = file.string() + ": the periodic cell";
   EXPECT_EQ(error_of([](PeriodicCell& c) { c.h(2, 1) = std::numeric_limits<double>::infinity(); }),
-            prefix + " has a non-finite edge, origin or rate");
+            prefix + " has a non-finite edge, origin, rate or measured stress");
   EXPECT_EQ(
       error_of([](PeriodicCell& c) { c.origin[0] = std::numeric_limits<double>::quiet_NaN(); }),
-      prefix + " has a non-finite edge, origin or rate");
+      prefix + " has a non-finite edge, origin, rate or measured stress");
   EXPECT_EQ(
       error_of([](PeriodicCell& c) { c.h_rate(0, 1) = std::numeric_limits<double>::quiet_NaN(); }),
-      prefix + " has a non-finite edge, origin or rate");
+      prefix + " has a non-finite edge, origin, rate or measured stress");
+  EXPECT_EQ(
+      error_of([](PeriodicCell& c) { c.stiffness[2] = std::numeric_limits<double>::infinity(); }),
+      prefix + " has a non-finite edge, origin, rate or measured stress");
   // Two edges swapped: the same volume, left-handed.
   const std::string inverted = error_of([](PeriodicCell& c) { c.h.col(0).swap(c.h.col(1)); });
   EXPECT_TRUE(inverted.starts_with(prefix + "'s edge vectors have determinant -")) << inverted;
@@ -158,8 +168,8 @@ TEST(SpecimenFile, ANonFiniteOrInvertedCellIsRefused) {
 }
 
 // A walled specimen is still written as version 3, byte for byte: a periodic one's file is the
-// same bytes with magic 4 and the cell (h, origin, h_rate column by column, 21 doubles) after
-// the walls, its checksum over all of them.
+// same bytes with magic 4 and the cell (h, origin, h_rate, then its measured stress, dynamic
+// stress and stiffness, column by column: 42 doubles) after the walls, its checksum over all.
 TEST(SpecimenFile, AWalledSpecimenKeepsVersionThreesBytes) {
   const fs::path file = fs::temp_directory_path() / "g0lab_test_walled";
   Specimen s = test::generated_specimen(40, 1.5, 3);
@@ -169,6 +179,10 @@ TEST(SpecimenFile, AWalledSpecimenKeepsVersionThreesBytes) {
   cell.h << 3e-3, 0.0, 1e-4, 0.0, 3.1e-3, 2e-4, 0.0, 0.0, 2.9e-3;
   cell.origin = Vec3(1e-4, -2e-4, 3e-4);
   cell.h_rate(2, 2) = -1e-3;
+  cell.stress = 2e5 * Mat3::Identity();
+  cell.stress(0, 1) = cell.stress(1, 0) = 1e3;
+  cell.dynamic_stress(2, 2) = 3.0;
+  cell.stiffness = Vec3(1e8, 2e8, 3e8);
   s.cell = cell;
   save_specimen(s, file);
   const std::string periodic = bytes_of(file);
@@ -179,6 +193,9 @@ TEST(SpecimenFile, AWalledSpecimenKeepsVersionThreesBytes) {
   append(cell.h);
   append(cell.origin);
   append(cell.h_rate);
+  append(cell.stress);
+  append(cell.dynamic_stress);
+  append(cell.stiffness);
   const std::size_t at = periodic.find(cell_bytes);
   ASSERT_NE(at, std::string::npos);
   std::string without = periodic;

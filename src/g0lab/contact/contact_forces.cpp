@@ -11,6 +11,8 @@
 
 namespace g0lab {
 
+static_assert(contact::PairBatch::cell_terms == ContactForces::cell_terms);
+
 ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt, bool measure,
                                   const OwnClumpPass& then_own_clumps) {
   auto& clumps = specimen.clumps;
@@ -25,8 +27,10 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   if (measure)
     clump_force_sum_.resize(nc);
   if (specimen.cell) {
-    cell_moment_.resize(nc);
-    cell_stiffness_.resize(nc);
+    for (int t = 0; t < cell_terms; ++t) {
+      cell_sums_[t].resize(nc);
+      cell_sum_arrays_[t] = cell_sums_[t].data();
+    }
   }
   if (static_cast<int>(busy_seconds_.size()) != threads) {
     busy_seconds_.assign(threads, 0.0);
@@ -62,8 +66,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         end_clump,
         &deferred_[t],
         measure ? clump_force_sum_.data() : nullptr,
-        specimen.cell ? cell_moment_.data() : nullptr,
-        specimen.cell ? cell_stiffness_.data() : nullptr};
+        specimen.cell ? cell_sum_arrays_.data() : nullptr,
+        full_cell_step(specimen, measure) ? contact::PairBatch::cell_terms : 3};
 
     contact::PairBatch batch;
     const contact::PairLaw law{e_star, g_star, mu, dt};
@@ -182,7 +186,6 @@ ContactForces::add_batch_forces(const Specimen& specimen, NeighborList& list,
                                 const contact::PairBatch& batch, const contact::PairLaw& law,
                                 const ThreadShares& shares) {
   BatchCounts counts;
-  const Vec3* arm = specimen.spheres.arm.data();
   for (int k = 0; k < batch.size; ++k) {
     if (batch.touching[k] == 0.0) { // no overlap after all, as sphere_pair_geometry finds
       list.shear[batch.entry[k]] = Vec3::Zero();
@@ -201,11 +204,9 @@ ContactForces::add_batch_forces(const Specimen& specimen, NeighborList& list,
     shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
     counts.sliding += batch.sliding[k] != 0.0;
     shares.add_magnitude(a, f);
-    if constexpr (periodic) {
-      const Vec3 d(batch.d[0][k], batch.d[1][k], batch.d[2][k]);
-      shares.add_cell_contact(a, d + arm[batch.i[k]] - arm[batch.j[k]], f,
-                              d / std::sqrt(batch.dist2[k]), batch.normal_stiffness[k]);
-    }
+    if constexpr (periodic)
+      for (int t = 0; t < shares.cell_terms; ++t)
+        shares.cell_sums[t][a] += batch.cell[t][k];
   }
   return counts;
 }
@@ -238,8 +239,14 @@ bool ContactForces::add_scalar_pair(const Specimen& specimen, NeighborList& list
   shares.add(a, f, g.arm1.cross(f));
   shares.add(b, -f, -g.arm2.cross(f));
   shares.add_magnitude(a, f);
-  if (periodic)
-    shares.add_cell_contact(a, g.arm1 - g.arm2, f, g.normal, normal.stiffness);
+  if (periodic) { // as PairBatch::cell
+    const Vec3 l = g.arm1 - g.arm2;
+    const Vec3 stiffness = normal.stiffness * g.normal.cwiseProduct(l).cwiseAbs2();
+    shares.add_cell_terms(a,
+                          {l[0] * f[0], l[1] * f[1], l[2] * f[2], 0.5 * (l[0] * f[1] + l[1] * f[0]),
+                           0.5 * (l[1] * f[2] + l[2] * f[1]), 0.5 * (l[2] * f[0] + l[0] * f[2]),
+                           stiffness[0], stiffness[1], stiffness[2]});
+  }
   return shear.sliding;
 }
 
@@ -292,13 +299,12 @@ int ContactForces::reset_owned_clumps(Specimen& specimen, const NeighborList& li
     clumps.torque[c].setZero();
     if (measure)
       clump_force_sum_[c] = 0.0;
-    if (specimen.cell) {
-      cell_moment_[c].setZero();
-      cell_stiffness_[c].setZero();
-    }
     if (list.first_touching_row(c) < first_row)
       direct_from = c + 1;
   }
+  if (specimen.cell) // the terms this step sums
+    for (int t = 0, terms = full_cell_step(specimen, measure) ? cell_terms : 3; t < terms; ++t)
+      std::fill(cell_sums_[t].begin() + first_clump, cell_sums_[t].begin() + end_clump, 0.0);
   return direct_from;
 }
 
@@ -326,7 +332,7 @@ ForceStats ContactForces::finish_step(Specimen& specimen, NeighborList& list, in
     for (double m : clump_force_sum_)
       stats.contact_force_sum += m;
   if (specimen.cell)
-    measure_cell(specimen);
+    measure_cell(specimen, full_cell_step(specimen, measure));
   // Every so many steps the rows are split again by the threads' measured speeds.
   if (threads > 1 && ++timed_calls_ == rebalance_interval) {
     list.rebalance(busy_seconds_);
@@ -336,24 +342,41 @@ ForceStats ContactForces::finish_step(Specimen& specimen, NeighborList& list, in
   return stats;
 }
 
-void ContactForces::measure_cell(Specimen& specimen) const {
+void ContactForces::measure_cell(Specimen& specimen, bool full) const {
   PeriodicCell& cell = *specimen.cell;
   const auto& c = specimen.clumps;
-  const Mat3 flow = cell.velocity_gradient();
-  // In clump order, so that the servo sees the same bits on any thread count and split.
-  Mat3 moment = Mat3::Zero(), kinetic = Mat3::Zero();
-  Vec3 stiffness = Vec3::Zero();
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    moment += cell_moment_[k];
-    stiffness += cell_stiffness_[k];
-    // The dynamic term, of the velocity relative to the cell's flow.
-    const Vec3 v = c.velocity[k] - flow * (c.position[k] - cell.origin);
-    kinetic += c.mass[k] * v * v.transpose();
+  const int terms = full ? contact::PairBatch::cell_terms : 3;
+  // In an order fixed by the clump numbers alone (each term in SIMD lanes over the clumps), so
+  // that the servo sees the same bits on any thread count and split.
+  CellSums sum{};
+  const int n = static_cast<int>(c.size());
+  for (int t = 0; t < terms; ++t) {
+    const double* __restrict term = cell_sums_[t].data();
+    double total = 0.0;
+#pragma omp simd reduction(+ : total)
+    for (int k = 0; k < n; ++k)
+      total += term[k];
+    sum[t] = total;
   }
   const double volume = cell.volume();
-  // Compressive positive: a contact pushes body 1 away from its partner, against the branch.
-  cell.stress = (kinetic - moment) / volume;
-  cell.stiffness = stiffness / volume;
+  if (full) {
+    // The dynamic term, of the velocities relative to the cell's flow.
+    const Mat3 flow = cell.velocity_gradient();
+    Mat3 kinetic = Mat3::Zero();
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const Vec3 v = c.velocity[k] - flow * (c.position[k] - cell.origin);
+      kinetic += c.mass[k] * v * v.transpose();
+    }
+    cell.dynamic_stress = kinetic / volume;
+    Mat3 moment;
+    moment << sum[0], sum[3], sum[5], sum[3], sum[1], sum[4], sum[5], sum[4], sum[2];
+    // Compressive positive: a contact pushes body 1 away from its partner, against the branch.
+    cell.stress = cell.dynamic_stress - moment / volume;
+    cell.stiffness = Vec3(sum[6], sum[7], sum[8]) / volume;
+    return;
+  }
+  for (int a = 0; a < 3; ++a)
+    cell.stress(a, a) = cell.dynamic_stress(a, a) - sum[a] / volume;
 }
 
 } // namespace g0lab

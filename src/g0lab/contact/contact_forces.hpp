@@ -40,6 +40,10 @@ public:
   ForceStats compute(Specimen& specimen, NeighborList& list, double dt, bool measure = true,
                      const OwnClumpPass& then_own_clumps = {});
 
+  // The terms of a periodic cell's stress and stiffness (contact::PairBatch::cell).
+  static constexpr int cell_terms = 9;
+  using CellSums = std::array<double, cell_terms>;
+
 private:
   // A force (and torque) to add to a clump after the loops, in the order it was found.
   struct DeferredShare {
@@ -58,11 +62,12 @@ private:
     int direct_from, end_clump;
     std::vector<DeferredShare>* deferred;
     double* magnitude; // null: not measuring
-    // Periodic only (else null): per clump, the sum over its rows' contacts of the branch to
-    // the partner's (image's) centroid times the force, l f^T, and of kn (n_a l_a)^2: only the
-    // owner of a row's clump writes them, and finish_step sums them in clump order.
-    Mat3* cell_moment;
-    Vec3* cell_stiffness;
+    // Periodic only (else null): per term t an array over the clumps of the sums over each one's
+    // rows' contacts of PairBatch::cell[t]: only the owner of a row's clump writes them, and
+    // finish_step adds each array up. The first `cell_terms` of them: 3 (the normal stresses,
+    // which the servo reads at every step) or all 9 (see full_cell_step).
+    double* const* cell_sums;
+    int cell_terms;
     void add(int c, const Vec3& f, const Vec3& moment) const {
       if (c >= direct_from && c < end_clump) {
         force[c] += f;
@@ -75,10 +80,9 @@ private:
       if (magnitude)
         magnitude[a] += f.norm();
     }
-    // Periodic: a contact of row clump a with branch l, force f on a, unit normal n, stiffness kn.
-    void add_cell_contact(int a, const Vec3& l, const Vec3& f, const Vec3& n, double kn) const {
-      cell_moment[a] += l * f.transpose();
-      cell_stiffness[a] += kn * n.cwiseProduct(l).cwiseAbs2();
+    void add_cell_terms(int a, const CellSums& terms) const {
+      for (int t = 0; t < cell_terms; ++t)
+        cell_sums[t][a] += terms[t];
     }
   };
   struct BatchCounts {
@@ -108,15 +112,25 @@ private:
   ForceStats finish_step(Specimen& specimen, NeighborList& list, int contacts, int sliding,
                          bool measure);
 
-  // A periodic specimen's cell stress and servo stiffness from the clumps' sums (finish_step).
-  void measure_cell(Specimen& specimen) const;
+  // A periodic specimen's cell stress and servo stiffness from the clumps' sums (finish_step):
+  // at every step its normal stresses, on a full step (full_cell_step) the whole tensor with the
+  // dynamic term and the stiffness, which hold until the next full step.
+  void measure_cell(Specimen& specimen, bool full) const;
+  // Steps that measure, and every full_cell_interval-th step of the specimen, sum every cell
+  // term: the shear stresses, the dynamic term and the servo's stiffness change slowly next to
+  // the normal stresses that the servo drives (and they cost a quarter of a sphere packing's
+  // step if summed at each one).
+  static bool full_cell_step(const Specimen& specimen, bool measure) {
+    return measure || specimen.step % full_cell_interval == 0;
+  }
+  static constexpr int full_cell_interval = 10;
 
   static constexpr int rebalance_interval = 100;     // steps between splits of the rows
   std::vector<std::vector<DeferredShare>> deferred_; // per thread, kept (no allocation per step)
   std::vector<WallMeasure> walls_;                   // per wall-list entry
   std::vector<double> clump_force_sum_;              // sum of |F| of each clump's rows and walls
-  std::vector<Mat3> cell_moment_;                    // periodic: ThreadShares::cell_moment
-  std::vector<Vec3> cell_stiffness_;                 // periodic: ThreadShares::cell_stiffness
+  std::array<std::vector<double>, cell_terms> cell_sums_; // periodic: ThreadShares::cell_sums
+  std::array<double*, cell_terms> cell_sum_arrays_{};     // their data()
   std::vector<double> busy_seconds_; // per thread, since the last split (waits excluded)
   // Periodic: per image code, the shift h n and its velocity h_rate n, set at each call.
   std::array<Vec3, PeriodicCell::images> image_shift_{};

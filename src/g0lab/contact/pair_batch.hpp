@@ -31,8 +31,11 @@ struct PairBatch {
   alignas(64) double sliding[capacity];     // 1 at the Coulomb cap
   alignas(64) double large_twist[capacity]; // 1 where the series below is not exact
   alignas(64) double touching[capacity];    // 0 where sqrt(dist2) rounded up to the reach
-  // Periodic only: the Hertz normal stiffness kn = 2 E* a, for the cell's servo stiffness.
-  alignas(64) double normal_stiffness[capacity];
+  // Periodic only: what the pair adds to the cell's sums (CellSums), with l = arm1 - arm2 the
+  // branch from clump a's centroid to the centroid of b's image and F the force on a: the
+  // symmetric part of l F^T (xx, yy, zz, xy, yz, zx) and kn (n_k l_k)^2 (k = x, y, z).
+  static constexpr int cell_terms = 9;
+  alignas(64) double cell[cell_terms][capacity];
 };
 
 // The state resolve() reads for a batch's pairs, straight from the specimen and the list (no
@@ -78,8 +81,6 @@ inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
     const double contact_radius = std::sqrt(radius * overlap);
     const double normal_force = (4.0 / 3.0) * law.effective_young * contact_radius * overlap;
     const double kt = 8.0 * law.effective_shear * contact_radius;
-    if constexpr (periodic)
-      p.normal_stiffness[k] = 2.0 * law.effective_young * contact_radius;
     // Relative displacement over the step at the contact point, and its tangential part.
     const double wax = from.spin[a], way = from.spin[a + 1], waz = from.spin[a + 2];
     const double wbx = from.spin[b], wby = from.spin[b + 1], wbz = from.spin[b + 2];
@@ -143,6 +144,19 @@ inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
     p.torque_b[0][k] = a2y * Fz - a2z * Fy;
     p.torque_b[1][k] = a2z * Fx - a2x * Fz;
     p.torque_b[2][k] = a2x * Fy - a2y * Fx;
+    if constexpr (periodic) {
+      const double lx = a1x - a2x, ly = a1y - a2y, lz = a1z - a2z;
+      const double kn = 2.0 * law.effective_young * contact_radius;
+      p.cell[0][k] = lx * Fx;
+      p.cell[1][k] = ly * Fy;
+      p.cell[2][k] = lz * Fz;
+      p.cell[3][k] = 0.5 * (lx * Fy + ly * Fx);
+      p.cell[4][k] = 0.5 * (ly * Fz + lz * Fy);
+      p.cell[5][k] = 0.5 * (lz * Fx + lx * Fz);
+      p.cell[6][k] = kn * (nx * lx) * (nx * lx);
+      p.cell[7][k] = kn * (ny * ly) * (ny * ly);
+      p.cell[8][k] = kn * (nz * lz) * (nz * lz);
+    }
   }
 }
 

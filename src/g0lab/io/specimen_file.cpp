@@ -21,10 +21,10 @@ namespace {
 
 // Version 3 ends in zlib's CRC-32 of everything before it, so that a flipped bit (which in a
 // coordinate would otherwise load as a valid, wrong specimen) is found. Version 4 is version 3
-// with the periodic cell after the walls; only a periodic specimen is written as version 4, so
-// that a walled one's file stays version 3's, byte for byte, and loads in a release that knows
-// no cells. Versions 1 (no checksum) and 2 (a checksum of an earlier release's own hash, 8
-// bytes) still load, unverified.
+// with the periodic cell after the walls (its geometry and its measured stress and stiffness); only
+// a periodic specimen is written as version 4, so that a walled one's file stays version 3's, byte
+// for byte, and loads in a release that knows no cells. Versions 1 (no checksum) and 2 (a checksum
+// of an earlier release's own hash, 8 bytes) still load, unverified.
 constexpr std::size_t magic_size = 8;
 constexpr char magic_v1[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
 constexpr char magic_v2[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
@@ -165,6 +165,10 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
     w.item(s.cell->h);
     w.item(s.cell->origin);
     w.item(s.cell->h_rate);
+    // The measured state the next step's servo reads (as a wall's force and stiffness are).
+    w.item(s.cell->stress);
+    w.item(s.cell->dynamic_stress);
+    w.item(s.cell->stiffness);
   }
   w.item(s.gravity);
   w.pod(s.rotation_locked);
@@ -265,9 +269,13 @@ PeriodicCell read_cell(Reader& r) {
   r.item(cell.h);
   r.item(cell.origin);
   r.item(cell.h_rate);
-  if (!cell.h.allFinite() || !cell.origin.allFinite() || !cell.h_rate.allFinite())
-    throw FileError(
-        fmt::format("{}: the periodic cell has a non-finite edge, origin or rate", r.file));
+  r.item(cell.stress);
+  r.item(cell.dynamic_stress);
+  r.item(cell.stiffness);
+  if (!cell.h.allFinite() || !cell.origin.allFinite() || !cell.h_rate.allFinite() ||
+      !cell.stress.allFinite() || !cell.dynamic_stress.allFinite() || !cell.stiffness.allFinite())
+    throw FileError(fmt::format(
+        "{}: the periodic cell has a non-finite edge, origin, rate or measured stress", r.file));
   if (const double det = cell.h.determinant(); det <= 0.0)
     throw FileError(fmt::format("{}: the periodic cell's edge vectors have determinant {:g} (a "
                                 "cell needs a positive volume, right-handed)",

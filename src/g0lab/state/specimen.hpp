@@ -103,11 +103,14 @@ struct PeriodicCell {
   // cell at L (x - origin), which is h_rate s for its reduced coordinates s.
   Mat3 velocity_gradient() const { return h_rate * h.inverse(); }
 
-  // Measured at each step by the contact forces (ContactForces), like a wall's force: the
-  // Love-Weber stress of the contacts with its dynamic term (compressive positive, Pa), and per
-  // axis a the affine normal stiffness (1 / V) sum kn (n_a l_a)^2 (Pa), by which the cell's
-  // servo divides (boundary/cell_drive.hpp). Not stored in files: a step recomputes both.
+  // Measured by the contact forces (ContactForces), like a wall's force, and stored with the
+  // cell: the Love-Weber stress of the contacts with its dynamic term (compressive positive, Pa;
+  // the symmetric part), that dynamic term (1 / V) sum m v' v'^T of the velocities relative to
+  // the flow, and per axis a the affine normal stiffness (1 / V) sum kn (n_a l_a)^2 (Pa), by
+  // which the cell's servo divides (boundary/cell_drive.hpp). The normal stresses are measured
+  // at every step, the rest on the steps of ContactForces::full_cell_step.
   Mat3 stress = Mat3::Zero();
+  Mat3 dynamic_stress = Mat3::Zero();
   Vec3 stiffness = Vec3::Zero();
 };
 
