@@ -19,12 +19,15 @@ Command analyse_command(CLI::App& app, int& threads) {
   return {sub, [dir] {
             const Microstructure m = study::analyse_directory(*dir).prepared;
             const StateMeasures& s = m.state;
+            // A periodic cell has no walls: its stress is the Love-Weber stress itself.
+            const std::string versus =
+                s.periodic ? std::string(" (periodic cell)")
+                           : fmt::format(" vs walls {:.2f} kPa", s.mean_stress / 1e3);
             fmt::print("CN-particle {:.3f} (mech {:.3f}), CN-sphere {:.3f} (mech {:.3f}), "
-                       "orientation anisotropy {:.3f}, Love-Weber p {:.2f} kPa vs walls {:.2f} "
-                       "kPa\n",
+                       "orientation anisotropy {:.3f}, Love-Weber p {:.2f} kPa{}\n",
                        s.cn_particle.raw, s.cn_particle.mechanical, s.cn_sphere.raw,
                        s.cn_sphere.mechanical, deviatoric_intensity(s.orientation_fabric),
-                       s.love_weber.trace() / 3e3, s.mean_stress / 1e3);
+                       s.love_weber.trace() / 3e3, versus);
             if (m.friction)
               fmt::print("{:.1f} % of the clump-clump contacts within 1 % of the Coulomb limit, "
                          "mean |Ft|/(mu Fn) {:.3f}\n",

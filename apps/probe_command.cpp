@@ -13,7 +13,7 @@ namespace g0lab::cli {
 Command probe_command(CLI::App& app, int& threads) {
   struct Options {
     double progress_interval = default_progress_interval_s;
-    std::string dir, axis = "z", creep = "probe";
+    std::string dir, axis = "z", creep = "probe", shear;
     study::ProbeOptions probe;
   };
   auto o = std::make_shared<Options>();
@@ -22,7 +22,13 @@ Command probe_command(CLI::App& app, int& threads) {
   sub->add_option("DIR", o->dir, "folder written by prepare")
       ->required()
       ->check(CLI::ExistingDirectory);
-  sub->add_option("--axis", o->axis, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
+  auto* axis =
+      sub->add_option("--axis", o->axis, "probe axis")->check(CLI::IsMember({"x", "y", "z"}));
+  sub->add_option("--shear", o->shear,
+                  "a periodic specimen: simple shear instead, x_a moving with x_b for 'ab' (G0 is "
+                  "then G_ab, at --strain-rate as the shear strain rate)")
+      ->check(CLI::IsMember({"xy", "yx", "yz", "zy", "zx", "xz"}))
+      ->excludes(axis);
   sub->add_option("--strain-rate", o->probe.strain_rate, "axial strain rate, 1/s (default 5e-4)")
       ->check(CLI::Range(1e-9, 1.0));
   sub->add_option("--gamma", o->probe.gamma_levels, "shear strain level(s) to reach (default 1e-6)")
@@ -51,15 +57,25 @@ Command probe_command(CLI::App& app, int& threads) {
   add_threads_option(*sub, threads);
   return {sub, [o] {
             o->probe.axis = axis_index(o->axis);
+            if (!o->shear.empty())
+              o->probe.shear =
+                  std::array{axis_index(o->shear.substr(0, 1)), axis_index(o->shear.substr(1, 1))};
             o->probe.probe_creeping = o->creep == "probe";
             TerminalReporter reporter(true, o->progress_interval);
             const ProbeReport p = study::probe_directory(o->dir, o->probe, reporter);
             const ProbeResult& r = p.result;
-            fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "
-                       "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
-                       o->axis, p.answer().g0 / 1e6, p.answer().g0_secant / 1e6, p.answer().nu0,
-                       r.curve.back().gamma - r.curve.front().gamma, r.max_sliding_fraction,
-                       r.drift_rate, r.steps, r.wall_time);
+            if (o->probe.shear)
+              fmt::print("probe shear {}: G_{} {:.2f} MPa (secant {:.2f}), gamma {:.3g}, "
+                         "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
+                         o->shear, o->shear, p.answer().g0 / 1e6, p.answer().g0_secant / 1e6,
+                         r.curve.back().gamma - r.curve.front().gamma, r.max_sliding_fraction,
+                         r.drift_rate, r.steps, r.wall_time);
+            else
+              fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "
+                         "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
+                         o->axis, p.answer().g0 / 1e6, p.answer().g0_secant / 1e6, p.answer().nu0,
+                         r.curve.back().gamma - r.curve.front().gamma, r.max_sliding_fraction,
+                         r.drift_rate, r.steps, r.wall_time);
             if (r.crept)
               fmt::print(
                   "the specimen still crept after {} holds: the creep's gamma rate is {:.1f} % "

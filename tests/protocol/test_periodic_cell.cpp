@@ -6,6 +6,7 @@
 #include "../support/specimens.hpp"
 
 #include "g0lab/analysis/state_measures.hpp"
+#include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
 #include "g0lab/protocol/simulation.hpp"
@@ -183,6 +184,45 @@ TEST(PeriodicCell, ProbeOfASimpleCubicLatticeGivesItsChainsG0AndZeroPoisson) {
   EXPECT_NEAR(r.levels.back().g0 / g.g0(), 1.0, 0.01);
   EXPECT_LT(std::abs(r.levels.back().nu0), 0.01);
   EXPECT_EQ(r.max_sliding_fraction, 0.0);
+}
+
+// Simple shear of the lattice in each plane: the cell's own shear probe against the lattice's
+// Mindlin springs, the spheres' turning and the turning of the prestressed chains.
+TEST(PeriodicCell, SimpleShearOfASimpleCubicLatticeGivesItsAnalyticShearModulus) {
+  Material material;
+  material.friction = 0.5; // the contacts stick: kt (gamma s / 2) << mu Fn at gamma = 1e-6
+  const auto g = test::periodic_simple_cubic_geometry(
+      shape::collinear_template(1.0, 1, lattice_radius).sphere_radii[0], lattice_p0, material);
+  for (const std::array<int, 2> plane : {std::array{0, 2}, std::array{1, 0}, std::array{2, 1}}) {
+    Specimen s = test::periodic_simple_cubic_lattice(4, 5, 6, lattice_radius, lattice_p0, material);
+    ProbeSettings settings;
+    settings.shear = plane;
+    settings.confining_pressure = lattice_p0;
+    settings.time_step = 0.25 * rayleigh_time_step(s);
+    settings.strain_rate = 2e-3;
+    const ProbeResult r = run_probe(s, settings, nullptr);
+    // Measured within 1e-6 (the lattice is quasi-static at this rate: no sliding, no lag); 1e-4
+    // is a tenth of the pressure term p0 / G = 1.1e-3, so a stress that missed the turning
+    // chains would fail, as would spheres that did not turn (G_t doubled).
+    EXPECT_NEAR(r.levels.back().g0 / g.simple_shear_g(), 1.0, 1e-4)
+        << "plane " << plane[0] << plane[1] << ": " << r.levels.back().g0 / 1e6 << " MPa";
+    EXPECT_TRUE(std::isnan(r.levels.back().nu0));
+    EXPECT_EQ(r.max_sliding_fraction, 0.0);
+  }
+}
+
+// Walls cannot shear: a simple-shear probe of a walled specimen stops with the option to change.
+TEST(PeriodicCell, SimpleShearOfAWalledSpecimenIsRefused) {
+  Specimen s = test::simple_cubic_lattice(3, 3, 3, lattice_radius, lattice_p0, Material{});
+  ProbeSettings settings;
+  settings.shear = std::array{0, 2};
+  settings.time_step = 1e-8;
+  try {
+    run_probe(s, settings, nullptr);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "--shear");
+  }
 }
 
 } // namespace

@@ -131,16 +131,21 @@ std::string specimen_bytes(const Specimen& s) {
 // A preparation interrupted in stage `stage` (1 or 2) and resumed from the checkpoint (through
 // the specimen file) ends with the same specimen file, byte for byte, as one never interrupted.
 // `saved_step`: the leapfrog's step the checkpoint was saved with.
+// `periodic`: in a periodic cell (by the damped servo: FIRE relaxes walls only).
 void expect_resumed_run_ends_bit_for_bit(int particles, double friction, std::size_t stage,
-                                         double pressure = 200e3, double* saved_step = nullptr) {
+                                         double pressure = 200e3, double* saved_step = nullptr,
+                                         bool periodic = false) {
   PreparationSettings p;
-  p.method = PreparationMethod::fire;
+  p.method = periodic ? PreparationMethod::servo : PreparationMethod::fire;
   p.friction = friction;
   p.confining_pressure = pressure;
   p.rest_steps = 2000;
+  const auto generated_specimen = [&](int n, double aspect_ratio, std::uint64_t seed) {
+    return test::generated_specimen(n, aspect_ratio, seed, std::nullopt, periodic);
+  };
   Specimen whole = generated_specimen(particles, 1.5, 8);
   const PreparationResult uninterrupted = prepare_specimen(whole, p, nullptr);
-  EXPECT_EQ(uninterrupted.stages[0].fire, friction == 0.0);
+  EXPECT_EQ(uninterrupted.stages[0].fire, friction == 0.0 && !periodic);
 
   struct Interrupted {};
   Specimen s = generated_specimen(particles, 1.5, 8);
@@ -193,6 +198,12 @@ TEST(Preparation, ResumedWhileTheStepFollowsTheModesEndsBitForBit) {
   expect_resumed_run_ends_bit_for_bit(120, 0.3, 2, 5e6, &saved_step);
   const Specimen s = generated_specimen(120, 1.5, 8);
   EXPECT_LT(saved_step, 0.95 * preparation_step_rule(s, PreparationSettings{}).cap);
+}
+
+// A periodic cell's state (its edges, their rate, and the stress and stiffness its servo reads
+// between full measurements) travels in the checkpoint too.
+TEST(Preparation, APeriodicSpecimenResumedFromACheckpointEndsBitForBit) {
+  expect_resumed_run_ends_bit_for_bit(120, 0.3, 2, 200e3, nullptr, true);
 }
 
 TEST(Preparation, SameSeedAndThreadsGiveTheSameRunBitForBit) {

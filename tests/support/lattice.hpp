@@ -115,9 +115,18 @@ inline double simple_cubic_g0(int nx, int ny, int nz, double radius, double p0,
 // carries F = p0 s_b s_c and the spacing is s = 2 r - d(F) (isotropic: one spacing); the cell's
 // Love-Weber stress is p0 I exactly, and the probe along an axis sees its chains' springs in
 // series, G0 = (1/2) k_ss / s.
+// Simple shear in a plane of two lattice axes (x_a moving with x_b), every normal stress held:
+// the chains along b shear by gamma s at each contact, and every sphere turns so that the chains
+// along a take half of it (zero torque on each: the tangential displacements gamma s / 2 of both
+// contact sets are equal), so the Mindlin springs (kt = 8 G* a) store kt (gamma s / 2)^2 per
+// sphere, G_t = kt / (2 s). The normal forces F = p0 s^2 of the chains along b turn with them by
+// gamma and add -p0 to the shear stress (Love-Weber: tau = -F gamma s / s^3): G_ab = G_t - p0.
 struct PeriodicSimpleCubic {
   double spacing = 0.0, force = 0.0, stiffness = 0.0; // m, N, N/m (sphere-sphere kn)
+  double shear_stiffness = 0.0;                       // N/m, Mindlin kt of each contact
+  double pressure = 0.0;                              // Pa
   double g0() const { return 0.5 * stiffness / spacing; }
+  double simple_shear_g() const { return 0.5 * shear_stiffness / spacing - pressure; }
 };
 
 inline PeriodicSimpleCubic periodic_simple_cubic_geometry(double radius, double p0,
@@ -137,6 +146,9 @@ inline PeriodicSimpleCubic periodic_simple_cubic_geometry(double radius, double 
   }
   g.force = p0 * g.spacing * g.spacing;
   g.stiffness = 2.0 * e_star * std::sqrt(0.5 * radius * overlap);
+  const double g_star = material.shear_modulus / (2.0 * (2.0 - material.poisson_ratio));
+  g.shear_stiffness = 8.0 * g_star * std::sqrt(0.5 * radius * overlap);
+  g.pressure = p0;
   return g;
 }
 

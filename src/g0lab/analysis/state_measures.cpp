@@ -66,6 +66,7 @@ double deviatoric_intensity(const Mat3& fabric) {
 
 StateMeasures measure_state(const Specimen& specimen, const NeighborList& list) {
   StateMeasures m;
+  m.periodic = specimen.cell.has_value();
   const auto& box = specimen.box;
   const double volume = specimen.cell ? specimen.cell->volume() : box.volume();
   m.solid_fraction = specimen.solid_volume() / volume;

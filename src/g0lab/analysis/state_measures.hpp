@@ -33,6 +33,7 @@ struct ContactRecord {
 };
 
 struct StateMeasures {
+  bool periodic = false; // a periodic cell: wall_stress is the Love-Weber stress's diagonal
   // Pa, compressive, per axis; periodic (no walls): the diagonal of the Love-Weber stress.
   std::array<double, 3> wall_stress{};
   double mean_stress = 0.0;       // p from the walls

@@ -66,7 +66,11 @@ nlohmann::json to_json(const ProbeReport& p) {
   }
   if (settings.conditioning.any())
     j["conditioning"] = conditioning_json(settings.conditioning, r.conditioning);
-  j["axis"] = axis_name(settings.axis);
+  if (settings.shear) // simple shear of a periodic cell: G0 is G_ab, nu0 null
+    j["shear"] =
+        fmt::format("{}{}", axis_name((*settings.shear)[0]), axis_name((*settings.shear)[1]));
+  else
+    j["axis"] = axis_name(settings.axis);
   j.update(to_json(p.answer()));
   j["gamma_final"] = r.curve.back().gamma - r.curve.front().gamma;
   j["strain_rate"] = settings.strain_rate;
@@ -105,14 +109,18 @@ nlohmann::json to_json(const ProbeReport& p) {
   return j;
 }
 
-void write_probe_csv(const ProbeResult& r, const std::filesystem::path& path) {
+void write_probe_csv(const ProbeResult& r, const std::filesystem::path& path, bool shear) {
+  // A simple-shear probe adds its shear stress (gamma is then its shear strain).
   std::string out = "step,time_s,eps_x,eps_y,eps_z,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,gamma,"
-                    "sliding_fraction,unbalanced_ratio\n";
-  for (const auto& p : r.curve)
-    out += fmt::format("{},{:.9g},{:.9e},{:.9e},{:.9e},{:.9f},{:.9f},{:.9f},{:.9e},{:.5f},{:.4g}\n",
+                    "sliding_fraction,unbalanced_ratio";
+  out += shear ? ",tau_kPa\n" : "\n";
+  for (const auto& p : r.curve) {
+    out += fmt::format("{},{:.9g},{:.9e},{:.9e},{:.9e},{:.9f},{:.9f},{:.9f},{:.9e},{:.5f},{:.4g}",
                        p.step, p.time, p.strain[0], p.strain[1], p.strain[2], p.stress[0] / 1e3,
                        p.stress[1] / 1e3, p.stress[2] / 1e3, p.gamma, p.sliding_fraction,
                        p.unbalanced_ratio);
+    out += shear ? fmt::format(",{:.9f}\n", p.shear_stress / 1e3) : "\n";
+  }
   write_atomically(path, out);
 }
 

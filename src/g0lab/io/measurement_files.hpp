@@ -27,7 +27,9 @@ nlohmann::json to_json(const ProbeReport& p);
 
 // probe.csv: the probe curve, a row per record_interval steps (strains, wall stresses in kPa,
 // gamma, the sliding share and the unbalanced ratio).
-void write_probe_csv(const ProbeResult& result, const std::filesystem::path& path);
+// `shear`: a simple-shear probe, whose rows end in its shear stress.
+void write_probe_csv(const ProbeResult& result, const std::filesystem::path& path,
+                     bool shear = false);
 
 // What a study reads back from analysis.json.
 struct StoredAnalysis {

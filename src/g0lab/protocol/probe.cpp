@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -31,7 +32,8 @@ std::array<int, 2> lateral_axes(int axis) {
   return {(axis + 1) % 3, (axis + 2) % 3};
 }
 
-ProbePoint probe_point(const Simulation& sim, const std::array<double, 3>& length0, int axis) {
+ProbePoint probe_point(const Simulation& sim, const std::array<double, 3>& length0,
+                       const ProbeSettings& settings) {
   const Specimen& s = sim.specimen();
   ProbePoint p;
   p.step = s.step;
@@ -40,8 +42,16 @@ ProbePoint probe_point(const Simulation& sim, const std::array<double, 3>& lengt
     p.strain[a] = (length0[a] - s.boundary_length(a)) / length0[a];
     p.stress[a] = s.boundary_stress(a);
   }
-  const auto lat = lateral_axes(axis);
-  p.gamma = p.strain[axis] - 0.5 * (p.strain[lat[0]] + p.strain[lat[1]]);
+  if (settings.shear) {
+    // The cell was diagonal at the start: h_ab / h_bb is the engineering shear strain, and the
+    // shear stress along it is the tension-positive one, minus the compressive-positive stress.
+    const auto [a, b] = *settings.shear;
+    p.gamma = s.cell->h(a, b) / s.cell->h(b, b);
+    p.shear_stress = -s.cell->stress(a, b);
+  } else {
+    const auto lat = lateral_axes(settings.axis);
+    p.gamma = p.strain[settings.axis] - 0.5 * (p.strain[lat[0]] + p.strain[lat[1]]);
+  }
   const auto& st = sim.stats();
   p.sliding_fraction = st.contacts > 0 ? static_cast<double>(st.sliding) / st.contacts : 0.0;
   p.unbalanced_ratio = sim.unbalanced_ratio();
@@ -171,6 +181,25 @@ double DriftRecord::rate() const {
   return drift;
 }
 
+LevelResult fit_shear_probe(const std::vector<ProbePoint>& curve, double gamma_max) {
+  std::vector<double> gamma, tau;
+  const ProbePoint& start = curve.front();
+  for (const auto& p : curve) {
+    if (p.gamma - start.gamma > gamma_max * (1 + 1e-12))
+      break;
+    gamma.push_back(p.gamma - start.gamma);
+    tau.push_back(p.shear_stress - start.shear_stress);
+  }
+  if (gamma.size() < 3)
+    throw RunError("probe: fewer than 3 recorded points; lower probe record_interval");
+  LevelResult r;
+  r.gamma = gamma.back();
+  r.g0 = slope(gamma, tau);
+  r.g0_secant = tau.back() / gamma.back();
+  r.nu0 = r.nu0_secant = std::numeric_limits<double>::quiet_NaN();
+  return r;
+}
+
 LevelResult fit_probe(const std::vector<ProbePoint>& curve, int axis, double gamma_max) {
   const auto lat = lateral_axes(axis);
   std::vector<double> gamma, half_dsigma, eps1, eps_lat;
@@ -200,6 +229,9 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   ProbeResult result;
+  if (settings.shear && !specimen.cell)
+    throw InputError("--shear", "a simple-shear probe shears a periodic cell, and this specimen "
+                                "is between walls; probe it along an axis (--axis)");
   Simulation sim(specimen, settings.skin, settings.time_step);
   sim.neighbors().adapt_skin();
   sim.servo = settings.servo;
@@ -247,13 +279,19 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
   std::array<double, 3> length0;
   for (int a = 0; a < 3; ++a)
     length0[a] = specimen.boundary_length(a);
-  const double speed = 0.5 * settings.strain_rate * length0[axis];
-  for (Wall* w : {&specimen.box.lower(axis), &specimen.box.upper(axis)})
-    sim.drives[w - specimen.box.walls.data()] = WallDrive{WallMode::velocity, 0.0, speed};
+  if (settings.shear) {
+    // Simple shear: the velocity gradient L_ab, every normal stress held at p0.
+    const auto [a, b] = *settings.shear;
+    sim.cell_drive.shear(a, b) = settings.strain_rate;
+  } else {
+    const double speed = 0.5 * settings.strain_rate * length0[axis];
+    for (Wall* w : {&specimen.box.lower(axis), &specimen.box.upper(axis)})
+      sim.drives[w - specimen.box.walls.data()] = WallDrive{WallMode::velocity, 0.0, speed};
+  }
   const double gamma_max =
       *std::max_element(settings.gamma_levels.begin(), settings.gamma_levels.end());
   sim.step(true);
-  result.curve.push_back(probe_point(sim, length0, axis));
+  result.curve.push_back(probe_point(sim, length0, settings));
   result.initial_sliding_fraction = result.curve.back().sliding_fraction;
   for (std::int64_t k = 1;; ++k) {
     stop_if_asked();
@@ -261,22 +299,23 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
     sim.step(record);
     if (!record)
       continue;
-    result.curve.push_back(probe_point(sim, length0, axis));
+    result.curve.push_back(probe_point(sim, length0, settings));
     const ProbePoint& p = result.curve.back();
     result.max_sliding_fraction = std::max(result.max_sliding_fraction, p.sliding_fraction);
     if (sink && k % (100 * settings.record_interval) == 0)
       sink(history_row(sim, "probe", p.unbalanced_ratio));
     if (p.gamma >= gamma_max)
       break;
-    if (p.strain[axis] > 1000 * gamma_max)
+    if (!settings.shear && p.strain[axis] > 1000 * gamma_max)
       throw RunError("probe: gamma does not grow with the axial strain (lateral walls run away?)");
   }
   result.residual_ratio = result.curve.back().unbalanced_ratio;
   std::vector<double> levels = settings.gamma_levels;
   std::sort(levels.begin(), levels.end());
   for (double g : levels)
-    result.levels.push_back(fit_probe(result.curve, axis, g));
-  if (result.crept) {
+    result.levels.push_back(settings.shear ? fit_shear_probe(result.curve, g)
+                                           : fit_probe(result.curve, axis, g));
+  if (result.crept && !settings.shear) {
     const auto lat = lateral_axes(axis);
     const auto& d = result.drift_rates;
     const double creep_gamma_rate = d[axis] - 0.5 * (d[lat[0]] + d[lat[1]]);

@@ -6,6 +6,8 @@
 
 #include "g0lab/protocol/stage.hpp"
 
+#include <array>
+#include <optional>
 #include <vector>
 
 namespace g0lab {
@@ -25,7 +27,11 @@ struct ProbeConditioning {
 };
 
 struct ProbeSettings {
-  int axis = 2;                           // 0 = x, 1 = y, 2 = z
+  int axis = 2; // 0 = x, 1 = y, 2 = z
+  // Set: instead of the triaxial probe along `axis`, simple shear of a periodic cell in which x_a
+  // moves with x_b ({a, b}: the engineering shear strain gamma_ab at `strain_rate`), every normal
+  // stress held at p0 by the servo; G0 is then d tau_ab / d gamma_ab, and nu0 is not measured.
+  std::optional<std::array<int, 2>> shear;
   double strain_rate = 5e-4;              // axial strain rate, 1/s
   std::vector<double> gamma_levels{1e-6}; // stop at the largest; report each
   double confining_pressure = 500e3;      // p0, Pa (lateral servo target)
@@ -49,6 +55,7 @@ struct ProbePoint {
   std::array<double, 3> strain{}; // compression positive, from wall positions
   std::array<double, 3> stress{}; // wall stresses, Pa
   double gamma = 0.0;
+  double shear_stress = 0.0; // simple shear: tau_ab along the imposed shear, Pa
   double sliding_fraction = 0.0;
   double unbalanced_ratio = 0.0;
 };
@@ -131,5 +138,7 @@ ProbeResult run_probe(Specimen& specimen, const ProbeSettings& settings, const R
 // Least-squares G0 and nu0 over the probe points with gamma <= gamma_max, and the secant values
 // at the last such point.
 LevelResult fit_probe(const std::vector<ProbePoint>& curve, int axis, double gamma_max);
+// The same for a simple-shear probe: G0 the least-squares slope of tau against gamma, nu0 NaN.
+LevelResult fit_shear_probe(const std::vector<ProbePoint>& curve, double gamma_max);
 
 } // namespace g0lab

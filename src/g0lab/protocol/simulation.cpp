@@ -24,8 +24,13 @@ Simulation::Simulation(Specimen& specimen, double skin, double time_step)
 
 void Simulation::step(bool measure) {
   const int threads = thread_count();
-  if (list_.needs_rebuild(specimen_))
-    rebuild_list();
+  // A periodic specimen's clumps are wrapped into the cell on a schedule of their own, not at
+  // every build: a wrap moves a clump by h n, which rounds, and the builds of a resumed run (its
+  // first, and then those of the skin it adapts anew) fall on other steps than the uninterrupted
+  // run's.
+  const bool wrap = specimen_.cell && specimen_.step % wrap_interval_steps == 0;
+  if (wrap || list_.needs_rebuild(specimen_))
+    rebuild_list(wrap);
   if (step_rule_ && !relaxer && specimen_.step % StepRule::interval == 0)
     follow_present_contacts(); // the list was just brought up to date
   // The integrator takes the clumps of each thread's force rows (see TeamShares).
@@ -62,8 +67,9 @@ void Simulation::step(bool measure) {
     check_state();
 }
 
-void Simulation::rebuild_list() {
-  list_.wrap_into_cell(specimen_);
+void Simulation::rebuild_list(bool wrap) {
+  if (wrap)
+    list_.wrap_into_cell(specimen_);
   list_.build(specimen_);
 }
 
@@ -75,7 +81,7 @@ void Simulation::follow_modes(const StepRule& rule, double start_step) {
 void Simulation::update_time_step() {
   // The build the next step would make from this same state.
   if (list_.needs_rebuild(specimen_))
-    rebuild_list();
+    rebuild_list(false);
   follow_present_contacts();
 }
 

@@ -63,6 +63,9 @@ public:
   void check_state() const;
   // step() checks the state for a blow-up this often, and on every measuring step.
   static constexpr std::int64_t check_interval_steps = 32;
+  // A periodic specimen's clumps are wrapped into the cell (with a build) on the steps that are
+  // multiples of this; between wraps the list lists the images of clumps that left the cell.
+  static constexpr std::int64_t wrap_interval_steps = 1000;
 
   // The walls' drives; a periodic specimen's cell follows the same drives (drive_cell), its
   // shear rates from cell_drive.
@@ -75,8 +78,8 @@ public:
 private:
   // update_time_step() once the list is up to date.
   void follow_present_contacts();
-  // A periodic specimen's clumps wrapped into the cell, then the list built.
-  void rebuild_list();
+  // The list built, a periodic specimen's clumps first wrapped into the cell if `wrap`.
+  void rebuild_list(bool wrap);
   Specimen& specimen_;
   NeighborList list_;
   ContactForces forces_;

@@ -24,6 +24,7 @@ ProbeSettings probe_settings(const std::filesystem::path& dir, const ProbeOption
   const io::StoredStepping stepping = io::read_stepping(dir / "input.json");
   ProbeSettings p;
   p.axis = o.axis;
+  p.shear = o.shear;
   p.strain_rate = o.strain_rate;
   p.max_holds = o.max_holds;
   p.probe_creeping = o.probe_creeping;
@@ -62,7 +63,10 @@ ProbeReport probe_directory(const std::filesystem::path& dir, const ProbeOptions
   ProbeReport report;
   report.settings = probe_settings(dir, o);
   const ProbeSettings& settings = report.settings;
-  const std::string task = fmt::format("probe {}", axis_name(o.axis));
+  const std::string name =
+      o.shear ? fmt::format("shear_{}{}", axis_name((*o.shear)[0]), axis_name((*o.shear)[1]))
+              : std::string(axis_name(o.axis));
+  const std::string task = fmt::format("probe {}", name);
   const auto sink = [&](const HistoryRow& row) { reporter.stage_row(task, row); };
 
   Specimen s = io::load_specimen(dir / "specimen");
@@ -102,8 +106,8 @@ ProbeReport probe_directory(const std::filesystem::path& dir, const ProbeOptions
                                    "the probe is not quasi-static; lower --strain-rate",
                                    100 * check.relative_change, 100 * o.rate_tolerance));
   }
-  const std::string suffix = o.axis == 2 ? "" : fmt::format("_{}", axis_name(o.axis));
-  io::write_probe_csv(r, dir / ("probe" + suffix + ".csv"));
+  const std::string suffix = o.axis == 2 && !o.shear ? "" : "_" + name;
+  io::write_probe_csv(r, dir / ("probe" + suffix + ".csv"), o.shear.has_value());
   io::write_json(io::to_json(report), dir / ("probe" + suffix + ".json"));
   return report;
 }

@@ -9,7 +9,9 @@
 #include "g0lab/report/analysis_report.hpp"
 #include "g0lab/report/probe_report.hpp"
 
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,8 @@ namespace g0lab::study {
 
 struct ProbeOptions {
   int axis = 2;
+  // A periodic specimen: simple shear in which x_a moves with x_b instead (ProbeSettings::shear).
+  std::optional<std::array<int, 2>> shear;
   double strain_rate = 5e-4; // 1/s
   std::vector<double> gamma_levels{1e-6};
   bool check_rate = false;      // repeat at half the rate and compare G0
@@ -36,7 +40,8 @@ struct ProbeOptions {
 // Microstructure of the specimen as prepared -> DIR/analysis.json.
 AnalysisReport analyse_directory(const std::filesystem::path& dir);
 
-// Probe -> DIR/probe.json (probe_<axis>.json for x and y) and DIR/probe.csv (probe_<axis>.csv).
+// Probe -> DIR/probe.json (probe_<axis>.json for x and y, probe_shear_<ab>.json for simple
+// shear) and DIR/probe.csv (likewise).
 // Its stages report to `reporter` as task "probe <axis>", with a warning for a response that is
 // not small-strain or (check_rate) not quasi-static.
 ProbeReport probe_directory(const std::filesystem::path& dir, const ProbeOptions& options,
