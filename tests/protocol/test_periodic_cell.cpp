@@ -9,6 +9,7 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
+#include "g0lab/linear/stiffness_solver.hpp"
 #include "g0lab/protocol/simulation.hpp"
 
 #include <gtest/gtest.h>
@@ -167,6 +168,28 @@ TEST(PeriodicCell, PreparationReachesTheCriteriaByTheCellServo) {
   EXPECT_EQ(runs[0].step, runs[1].step);
   EXPECT_TRUE(runs[0].cell->h == runs[1].cell->h);
   EXPECT_TRUE(runs[0].clumps.position == runs[1].clumps.position);
+
+  // The dynamic probes against the linear tensor of the state they start from (the held state,
+  // the same for both): on this specimen the probes' G0 and G_xz were 0.18 % and 0.13 % below the
+  // tensor's, nu0 0.0002 above. The tolerance of 1 %: the probes carry the geometric stiffness of
+  // the forces (p0 / G ~ 0.1 %) and the few contacts that slide, which the all-sticking tensor
+  // leaves out; a tensor that missed the relaxation (the affine one is 1.7 times stiffer) fails.
+  ProbeSettings settings;
+  settings.confining_pressure = p.confining_pressure;
+  settings.time_step = 0.5 * rayleigh_time_step(s);
+  settings.skin = p.skin;
+  std::optional<Specimen> held;
+  Specimen triaxial = s;
+  const ProbeResult axial =
+      run_probe(triaxial, settings, nullptr, [&](const Specimen& state) { held = state; });
+  Specimen sheared = s;
+  settings.shear = std::array{0, 2};
+  const ProbeResult shear = run_probe(sheared, settings, nullptr);
+  const linear::EngineeringConstants e =
+      linear::engineering_constants(linear::cell_tensor(*held, p.skin).relaxed);
+  EXPECT_NEAR(axial.levels.back().g0 / e.triaxial_g0[2], 1.0, 0.01);
+  EXPECT_NEAR(axial.levels.back().nu0, e.triaxial_nu0[2], 0.01);
+  EXPECT_NEAR(shear.levels.back().g0 / e.shear[1], 1.0, 0.01);
 }
 
 // The drained probe in the cell: the axial strain imposed, the lateral stresses held by the

@@ -21,6 +21,7 @@
 #include <optional>
 #include <tuple>
 
+#include "g0lab/linear/cell_tensor.hpp"
 #include "g0lab/linear/probe_path.hpp"
 
 namespace g0lab::linear {
@@ -66,8 +67,8 @@ namespace {
 void check_options(const Specimen& s, const StiffnessOptions& o) {
   check_stiffness_options(o);
   if (s.cell)
-    throw RunError("stiffness: the linear-response solve imposes wall strains, and this specimen "
-                   "is periodic (no walls); probe it dynamically with `g0lab probe`");
+    throw RunError("stiffness: the wall probes need walls, and this specimen is periodic; its "
+                   "tensor is cell_tensor's (g0lab stiffness DIR solves it)");
   if (s.material.wall_friction != 0.0)
     throw RunError(fmt::format("stiffness: the probe's walls are frictionless, but this specimen "
                                "has wall friction {}",
@@ -213,6 +214,53 @@ void add_normal_stiffness(StiffnessReport& report, Solver& solver, const Network
 }
 
 } // namespace
+
+CellTensor cell_tensor(const Specimen& specimen, double skin) {
+  if (!specimen.cell)
+    throw RunError("stiffness: the tensor of the cell's six strains needs a periodic specimen");
+  return solve_cell_tensor(specimen, skin);
+}
+
+StiffnessReport report_of_tensor(const CellTensor& tensor, const StiffnessOptions& options) {
+  const EngineeringConstants e = engineering_constants(tensor.relaxed);
+  StiffnessReport r;
+  r.options = options;
+  for (int axis : options.axes) {
+    AxisStiffness a;
+    a.axis = axis;
+    a.tangent = a.no_slip = a.elastic = {e.triaxial_g0[axis], e.triaxial_nu0[axis]};
+    r.axes.push_back(a);
+  }
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i)
+      r.normal[j][i] = r.normal_no_slip[j][i] = tensor.relaxed(i, j);
+  r.contacts = tensor.contacts;
+  r.rattlers_removed = tensor.rattlers_removed;
+  r.floppy_modes = tensor.fixed_dofs;
+  r.dofs = tensor.dofs;
+  r.factorizations = 1;
+  r.solve_time_s = tensor.solve_time_s;
+  return r;
+}
+
+EngineeringConstants engineering_constants(const Eigen::Matrix<double, 6, 6>& c) {
+  const Mat6 s = c.inverse();
+  EngineeringConstants e;
+  for (int i = 0; i < 3; ++i) {
+    e.young[i] = 1.0 / s(i, i);
+    e.shear[i] = 1.0 / s(i + 3, i + 3);
+    for (int j = 0; j < 3; ++j)
+      e.poisson(i, j) = i == j ? 0.0 : -s(i, j) / s(i, i);
+    // The probe along i: d_sigma_i alone, gamma = eps_i - (eps_j + eps_k) / 2.
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    e.triaxial_g0[i] = 1.0 / (2.0 * (s(i, i) - 0.5 * (s(j, i) + s(k, i))));
+    e.triaxial_nu0[i] = -(s(j, i) + s(k, i)) / (2.0 * s(i, i));
+  }
+  const double c11 = (c(0, 0) + c(1, 1) + c(2, 2)) / 3.0, c12 = (c(0, 1) + c(1, 2) + c(0, 2)) / 3.0;
+  const double c44 = (c(3, 3) + c(4, 4) + c(5, 5)) / 3.0;
+  e.zener = 2.0 * c44 / (c11 - c12);
+  return e;
+}
 
 StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOptions& options) {
   const auto start = std::chrono::steady_clock::now();

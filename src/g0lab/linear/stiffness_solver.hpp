@@ -144,6 +144,36 @@ struct StiffnessReport {
 // io/stiffness_file writes it as stiffness.json.
 StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
 
+// The stiffness tensor of a periodic specimen, Voigt order (xx, yy, zz, yz, xz, xy; engineering
+// shear strains), Pa: relaxed (the clumps at equilibrium under each imposed strain, every contact
+// sticking, without the geometric stiffness of the forces) and affine (the clumps following the
+// strain, an upper bound).
+struct CellTensor {
+  Eigen::Matrix<double, 6, 6> relaxed = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> affine = relaxed;
+  std::size_t contacts = 0;
+  int rattlers_removed = 0, fixed_dofs = 0, dofs = 0;
+  double solve_time_s = 0.0;
+};
+// Engineering constants of a 6x6 stiffness: Young's moduli E_i = 1/S_ii, shear moduli G_yz, G_xz,
+// G_xy = 1/S_44.., Poisson's ratios nu_ij = -S_ij / S_ii (strain along j under stress along i),
+// the drained triaxial probe's G0 and nu0 along each axis (lateral stresses held), and the
+// Zener ratio 2 mean(C_44..) / (mean(C_11..) - mean(C_12..)), 1 for an isotropic tensor.
+struct EngineeringConstants {
+  Vec3 young = Vec3::Zero();
+  Vec3 shear = Vec3::Zero(); // G_yz, G_xz, G_xy
+  Mat3 poisson = Mat3::Zero();
+  Vec3 triaxial_g0 = Vec3::Zero(), triaxial_nu0 = Vec3::Zero();
+  double zener = 0.0;
+};
+EngineeringConstants engineering_constants(const Eigen::Matrix<double, 6, 6>& stiffness);
+// Throws RunError for a walled specimen (stiffness_report measures those).
+CellTensor cell_tensor(const Specimen& specimen, double skin);
+// A periodic specimen's tensor as the report of a walled one's solve, so that a study's rows take
+// it alike: each axis's triaxial G0 and nu0 from the relaxed tensor (every contact sticking: the
+// tangent, its no-slip and its elastic answer are the same), the normal block its C_ij, i, j < 3.
+StiffnessReport report_of_tensor(const CellTensor& tensor, const StiffnessOptions& options);
+
 // What a user should know about a report's answer (sliding sets that did not settle), one
 // sentence each; empty when there is nothing.
 std::vector<std::string> stiffness_warnings(const StiffnessReport& report);

@@ -240,13 +240,9 @@ private:
     if (fresh)
       plan_.specimens.push_back({id, in, continues, {}, {}});
     SpecimenPlan& sp = plan_.specimens[it->second];
-    for (const auto& m : measurements) {
-      // The linear-response solve imposes wall strains: a periodic specimen is probed only.
-      if (m == "linear" && in.specimen.generation.periodic)
-        continue;
+    for (const auto& m : measurements)
       if (std::find(sp.measurements.begin(), sp.measurements.end(), m) == sp.measurements.end())
         sp.measurements.push_back(m);
-    }
     sp.rows.push_back(row);
     return it->second;
   }
