@@ -64,18 +64,15 @@ Command probe_command(CLI::App& app, int& threads) {
             TerminalReporter reporter(true, o->progress_interval);
             const ProbeReport p = study::probe_directory(o->dir, o->probe, reporter);
             const ProbeResult& r = p.result;
-            if (o->probe.shear)
-              fmt::print("probe shear {}: G_{} {:.2f} MPa (secant {:.2f}), gamma {:.3g}, "
-                         "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
-                         o->shear, o->shear, p.answer().g0 / 1e6, p.answer().g0_secant / 1e6,
-                         r.curve.back().gamma - r.curve.front().gamma, r.max_sliding_fraction,
-                         r.drift_rate, r.steps, r.wall_time);
-            else
-              fmt::print("probe {}: G0 {:.2f} MPa (secant {:.2f}), nu0 {:.4f}, gamma {:.3g}, "
-                         "sliding {:.4f}, drift {:.3g} 1/s, {} steps in {:.1f} s\n",
-                         o->axis, p.answer().g0 / 1e6, p.answer().g0_secant / 1e6, p.answer().nu0,
-                         r.curve.back().gamma - r.curve.front().gamma, r.max_sliding_fraction,
-                         r.drift_rate, r.steps, r.wall_time);
+            // Simple shear measures G_ab and no Poisson ratio.
+            const bool shear = o->probe.shear.has_value();
+            fmt::print("probe {}: {} {:.2f} MPa (secant {:.2f}){}, gamma {:.3g}, sliding {:.4f}, "
+                       "drift {:.3g} 1/s, {} steps in {:.1f} s\n",
+                       shear ? "shear " + o->shear : o->axis, shear ? "G_" + o->shear : "G0",
+                       p.answer().g0 / 1e6, p.answer().g0_secant / 1e6,
+                       shear ? "" : fmt::format(", nu0 {:.4f}", p.answer().nu0),
+                       r.curve.back().gamma - r.curve.front().gamma, r.max_sliding_fraction,
+                       r.drift_rate, r.steps, r.wall_time);
             if (r.crept)
               fmt::print(
                   "the specimen still crept after {} holds: the creep's gamma rate is {:.1f} % "

@@ -41,26 +41,26 @@ Command stiffness_command(CLI::App& app, int& threads) {
   return {sub, [o] {
             const std::filesystem::path dir = o->dir;
             o->solve.skin = io::read_stepping(dir / "input.json").skin;
-            if (study::periodic_directory(dir)) {
-              // No walls: the tensor of the cell's six strains instead of the wall probes.
-              const linear::CellTensor t = study::cell_tensor_of_directory(dir, o->solve.skin);
-              const auto e = linear::engineering_constants(t.relaxed);
-              const auto a = linear::engineering_constants(t.affine);
-              fmt::print("stiffness tensor of {}: relaxed G0 z {:.2f} MPa (nu0 {:.4f}), G_yz "
-                         "{:.2f}, G_xz {:.2f}, G_xy {:.2f} MPa, Zener ratio {:.3f}; affine G_xy "
-                         "{:.2f} MPa; {} contacts, {} dofs, {} rattlers, {:.2f} s -> {}\n",
-                         study::stiffness_state(dir), e.triaxial_g0[2] / 1e6, e.triaxial_nu0[2],
-                         e.shear[0] / 1e6, e.shear[1] / 1e6, e.shear[2] / 1e6, e.zener,
-                         a.shear[2] / 1e6, t.contacts, t.dofs, t.rattlers_removed, t.solve_time_s,
-                         (dir / "tensor.json").string());
-              return 0;
-            }
             if (!o->axes.empty()) {
               o->solve.axes.clear();
               for (const auto& a : o->axes)
                 o->solve.axes.push_back(axis_index(a));
             }
-            const linear::StiffnessReport report = study::stiffness_of_directory(dir, o->solve);
+            std::optional<linear::CellTensor> tensor;
+            const linear::StiffnessReport report =
+                study::stiffness_of_directory(dir, o->solve, &tensor);
+            if (tensor) { // a periodic specimen: the tensor of its cell's six strains
+              const auto e = linear::engineering_constants(tensor->relaxed);
+              const auto a = linear::engineering_constants(tensor->affine);
+              fmt::print("stiffness tensor of {}: relaxed G0 z {:.2f} MPa (nu0 {:.4f}), G_yz "
+                         "{:.2f}, G_xz {:.2f}, G_xy {:.2f} MPa, Zener ratio {:.3f}; affine G_xy "
+                         "{:.2f} MPa; {} contacts, {} dofs, {} rattlers, {:.2f} s -> {}\n",
+                         study::stiffness_state(dir), e.triaxial_g0[2] / 1e6, e.triaxial_nu0[2],
+                         e.shear[0] / 1e6, e.shear[1] / 1e6, e.shear[2] / 1e6, e.zener,
+                         a.shear[2] / 1e6, tensor->contacts, tensor->dofs, tensor->rattlers_removed,
+                         tensor->solve_time_s, (dir / "tensor.json").string());
+              return 0;
+            }
             std::string moduli;
             for (const linear::AxisStiffness& a : report.axes)
               moduli += fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding; elastic {:.2f}), ",

@@ -68,7 +68,7 @@ StateMeasures measure_state(const Specimen& specimen, const NeighborList& list) 
   StateMeasures m;
   m.periodic = specimen.cell.has_value();
   const auto& box = specimen.box;
-  const double volume = specimen.cell ? specimen.cell->volume() : box.volume();
+  const double volume = specimen.volume();
   m.solid_fraction = specimen.solid_volume() / volume;
   m.void_ratio = 1.0 / m.solid_fraction - 1.0;
 

@@ -33,8 +33,8 @@ struct ContactRecord {
 };
 
 struct StateMeasures {
-  bool periodic = false; // a periodic cell: wall_stress is the Love-Weber stress's diagonal
-  // Pa, compressive, per axis; periodic (no walls): the diagonal of the Love-Weber stress.
+  bool periodic = false; // a periodic cell (no walls)
+  // Pa, compressive, per axis; periodic: the diagonal of the Love-Weber stress.
   std::array<double, 3> wall_stress{};
   double mean_stress = 0.0;       // p from the walls
   double deviatoric_stress = 0.0; // q = sigma_z - (sigma_x + sigma_y) / 2 from the walls

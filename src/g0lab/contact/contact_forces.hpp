@@ -118,8 +118,7 @@ private:
   void measure_cell(Specimen& specimen, bool full) const;
   // Steps that measure, and every full_cell_interval-th step of the specimen, sum every cell
   // term: the shear stresses, the dynamic term and the servo's stiffness change slowly next to
-  // the normal stresses that the servo drives (and they cost a quarter of a sphere packing's
-  // step if summed at each one).
+  // the normal stresses that the servo drives, and the other steps sum three terms of nine.
   static bool full_cell_step(const Specimen& specimen, bool measure) {
     return measure || specimen.step % full_cell_interval == 0;
   }

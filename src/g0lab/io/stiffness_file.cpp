@@ -7,6 +7,32 @@ namespace g0lab::io {
 
 namespace {
 
+nlohmann::json tensor_json(const Eigen::Matrix<double, 6, 6>& c) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    std::vector<double> row(6);
+    for (int j = 0; j < 6; ++j)
+      row[j] = c(i, j) / 1e6;
+    rows.push_back(row);
+  }
+  const linear::EngineeringConstants e = linear::engineering_constants(c);
+  const auto mpa = [](const Vec3& v) {
+    return std::vector<double>{v[0] / 1e6, v[1] / 1e6, v[2] / 1e6};
+  };
+  std::vector<std::vector<double>> poisson(3, std::vector<double>(3));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      poisson[i][j] = e.poisson(i, j);
+  return {{"C_MPa", rows},
+          {"young_MPa", mpa(e.young)},
+          {"shear_MPa_yz_xz_xy", mpa(e.shear)},
+          {"poisson_ij", poisson},
+          {"triaxial_G0_MPa_xyz", mpa(e.triaxial_g0)},
+          {"triaxial_nu0_xyz",
+           std::vector<double>{e.triaxial_nu0[0], e.triaxial_nu0[1], e.triaxial_nu0[2]}},
+          {"zener_ratio", e.zener}};
+}
+
 nlohmann::json to_json_mpa(const std::array<Vec3, 3>& columns) {
   Mat3 m;
   for (int j = 0; j < 3; ++j)
@@ -107,6 +133,20 @@ void write_stiffness_file(const linear::StiffnessReport& report, const std::stri
   nlohmann::json j = to_json(report);
   j["state"] = state;
   write_json(j, path);
+}
+
+void write_tensor_file(const linear::CellTensor& t, const std::string& state,
+                       const std::filesystem::path& path) {
+  write_json({{"state", state},
+              {"voigt_order", "xx, yy, zz, yz, xz, xy (engineering shear strains)"},
+              {"relaxed", tensor_json(t.relaxed)},
+              {"affine", tensor_json(t.affine)},
+              {"contacts", t.contacts},
+              {"rattlers_removed", t.rattlers_removed},
+              {"fixed_dofs", t.fixed_dofs},
+              {"dofs", t.dofs},
+              {"solve_time_s", t.solve_time_s}},
+             path);
 }
 
 StoredStiffness read_stiffness_file(const std::filesystem::path& path) {

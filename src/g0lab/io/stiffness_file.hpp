@@ -22,6 +22,12 @@ nlohmann::json to_json(const linear::StiffnessReport& report);
 void write_stiffness_file(const linear::StiffnessReport& report, const std::string& state,
                           const std::filesystem::path& path);
 
+// Writes DIR/tensor.json atomically: a periodic specimen's stiffness tensor (linear::CellTensor)
+// of `state`, the relaxed and the affine 6x6 ("C_MPa", Voigt order xx, yy, zz, yz, xz, xy) each
+// with its engineering constants, and the network's size and cost.
+void write_tensor_file(const linear::CellTensor& tensor, const std::string& state,
+                       const std::filesystem::path& path);
+
 // What a study reads back from a stiffness.json (of this version or an older one).
 struct StoredStiffness {
   std::string state = "specimen";

@@ -164,7 +164,7 @@ void Simulation::check_state() const {
           (box.lower(a).active && c.position[k][a] < box.lower(a).position - largest_size_) ||
           (box.upper(a).active && c.position[k][a] > box.upper(a).position + largest_size_);
   }
-  if (specimen_.cell)
+  if (specimen_.cell) // a collapsed cell is as broken as an escaped clump
     escaped = !(specimen_.cell->h.determinant() > 0.0) || !specimen_.cell->h_rate.allFinite();
   else
     for (const Wall& wall : box.walls)

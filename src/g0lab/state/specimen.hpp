@@ -184,9 +184,9 @@ struct Specimen {
   }
   // The specimen's length along `axis`: between its walls, or the cell's edge h_aa.
   double boundary_length(int axis) const { return cell ? cell->h(axis, axis) : box.length(axis); }
-  double void_ratio() const {
-    return (cell ? cell->volume() : box.volume()) / solid_volume() - 1.0;
-  }
+  // The volume the specimen fills: its box's, or its periodic cell's.
+  double volume() const { return cell ? cell->volume() : box.volume(); }
+  double void_ratio() const { return volume() / solid_volume() - 1.0; }
 };
 
 } // namespace g0lab

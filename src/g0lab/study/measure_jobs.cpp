@@ -117,69 +117,23 @@ std::string stiffness_state(const std::filesystem::path& dir) {
 }
 
 linear::StiffnessReport stiffness_of_directory(const std::filesystem::path& dir,
-                                               const linear::StiffnessOptions& options) {
+                                               const linear::StiffnessOptions& options,
+                                               std::optional<linear::CellTensor>* tensor) {
   const std::string state = stiffness_state(dir);
   const Specimen specimen = io::load_specimen(dir / state);
-  // A periodic specimen: its cell's tensor (tensor.json), reported as the walled solve's answers.
-  const linear::StiffnessReport report =
-      specimen.cell ? linear::report_of_tensor(cell_tensor_of_directory(dir, options.skin), options)
-                    : linear::stiffness_report(specimen, options);
-  io::write_stiffness_file(report, state, dir / "stiffness.json");
-  return report;
-}
-
-} // namespace g0lab::study
-
-namespace g0lab::study {
-
-namespace {
-
-nlohmann::json tensor_json(const Eigen::Matrix<double, 6, 6>& c) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int i = 0; i < 6; ++i) {
-    std::vector<double> row(6);
-    for (int j = 0; j < 6; ++j)
-      row[j] = c(i, j) / 1e6;
-    rows.push_back(row);
+  if (!specimen.cell) {
+    const linear::StiffnessReport report = linear::stiffness_report(specimen, options);
+    io::write_stiffness_file(report, state, dir / "stiffness.json");
+    return report;
   }
-  const linear::EngineeringConstants e = linear::engineering_constants(c);
-  const auto mpa = [](const Vec3& v) {
-    return std::vector<double>{v[0] / 1e6, v[1] / 1e6, v[2] / 1e6};
-  };
-  std::vector<std::vector<double>> poisson(3, std::vector<double>(3));
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      poisson[i][j] = e.poisson(i, j);
-  return {{"C_MPa", rows},
-          {"young_MPa", mpa(e.young)},
-          {"shear_MPa_yz_xz_xy", mpa(e.shear)},
-          {"poisson_ij", poisson},
-          {"triaxial_G0_MPa_xyz", mpa(e.triaxial_g0)},
-          {"triaxial_nu0_xyz",
-           std::vector<double>{e.triaxial_nu0[0], e.triaxial_nu0[1], e.triaxial_nu0[2]}},
-          {"zener_ratio", e.zener}};
-}
-
-} // namespace
-
-bool periodic_directory(const std::filesystem::path& dir) {
-  return io::load_specimen(dir / "specimen").cell.has_value();
-}
-
-linear::CellTensor cell_tensor_of_directory(const std::filesystem::path& dir, double skin) {
-  const std::string state = stiffness_state(dir);
-  const linear::CellTensor t = linear::cell_tensor(io::load_specimen(dir / state), skin);
-  io::write_json({{"state", state},
-                  {"voigt_order", "xx, yy, zz, yz, xz, xy (engineering shear strains)"},
-                  {"relaxed", tensor_json(t.relaxed)},
-                  {"affine", tensor_json(t.affine)},
-                  {"contacts", t.contacts},
-                  {"rattlers_removed", t.rattlers_removed},
-                  {"fixed_dofs", t.fixed_dofs},
-                  {"dofs", t.dofs},
-                  {"solve_time_s", t.solve_time_s}},
-                 dir / "tensor.json");
-  return t;
+  // A periodic specimen: its cell's tensor (tensor.json), reported as the walled solve's answers.
+  const linear::CellTensor t = linear::cell_tensor(specimen, options.skin);
+  io::write_tensor_file(t, state, dir / "tensor.json");
+  const linear::StiffnessReport report = linear::report_of_tensor(t, options);
+  io::write_stiffness_file(report, state, dir / "stiffness.json");
+  if (tensor)
+    *tensor = t;
+  return report;
 }
 
 } // namespace g0lab::study

@@ -47,19 +47,16 @@ AnalysisReport analyse_directory(const std::filesystem::path& dir);
 ProbeReport probe_directory(const std::filesystem::path& dir, const ProbeOptions& options,
                             Reporter& reporter);
 
-// A periodic specimen's stiffness tensor (linear::cell_tensor) of its stiffness_state ->
-// DIR/tensor.json: the relaxed and affine 6x6 (MPa) and each one's engineering constants.
-linear::CellTensor cell_tensor_of_directory(const std::filesystem::path& dir, double skin);
-// Whether the specimen in DIR is periodic (its specimen file carries a cell).
-bool periodic_directory(const std::filesystem::path& dir);
-
 // The state file in DIR that a linear solve measures: probe_start (written by the dynamic probe
 // once its creep holds have passed) where it exists, so that both measure the same state, else
 // the prepared specimen.
 std::string stiffness_state(const std::filesystem::path& dir);
 
-// The linear solve of DIR: loads that state and writes DIR/stiffness.json.
+// The linear solve of DIR: loads that state and writes DIR/stiffness.json. A periodic specimen's
+// is its cell's stiffness tensor (linear::cell_tensor), written to DIR/tensor.json and into
+// `tensor` where given, and reported as the walled solve's answers (linear::report_of_tensor).
 linear::StiffnessReport stiffness_of_directory(const std::filesystem::path& dir,
-                                               const linear::StiffnessOptions& options);
+                                               const linear::StiffnessOptions& options,
+                                               std::optional<linear::CellTensor>* tensor = nullptr);
 
 } // namespace g0lab::study
