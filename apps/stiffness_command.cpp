@@ -46,21 +46,7 @@ Command stiffness_command(CLI::App& app, int& threads) {
               for (const auto& a : o->axes)
                 o->solve.axes.push_back(axis_index(a));
             }
-            std::optional<linear::CellTensor> tensor;
-            const linear::StiffnessReport report =
-                study::stiffness_of_directory(dir, o->solve, &tensor);
-            if (tensor) { // a periodic specimen: the tensor of its cell's six strains
-              const auto e = linear::engineering_constants(tensor->relaxed);
-              const auto a = linear::engineering_constants(tensor->affine);
-              fmt::print("stiffness tensor of {}: relaxed G0 z {:.2f} MPa (nu0 {:.4f}), G_yz "
-                         "{:.2f}, G_xz {:.2f}, G_xy {:.2f} MPa, Zener ratio {:.3f}; affine G_xy "
-                         "{:.2f} MPa; {} contacts, {} dofs, {} rattlers, {:.2f} s -> {}\n",
-                         study::stiffness_state(dir), e.triaxial_g0[2] / 1e6, e.triaxial_nu0[2],
-                         e.shear[0] / 1e6, e.shear[1] / 1e6, e.shear[2] / 1e6, e.zener,
-                         a.shear[2] / 1e6, tensor->contacts, tensor->dofs, tensor->rattlers_removed,
-                         tensor->solve_time_s, (dir / "tensor.json").string());
-              return 0;
-            }
+            const linear::StiffnessReport report = study::stiffness_of_directory(dir, o->solve);
             std::string moduli;
             for (const linear::AxisStiffness& a : report.axes)
               moduli += fmt::format("G0 {} {:.2f} MPa (nu0 {:.4f}, {} sliding; elastic {:.2f}), ",
@@ -69,6 +55,17 @@ Command stiffness_command(CLI::App& app, int& threads) {
             fmt::print("stiffness of {}: {}{} dofs, {} rattlers, {} floppy modes, {:.2f} s -> {}\n",
                        study::stiffness_state(dir), moduli, report.dofs, report.rattlers_removed,
                        report.floppy_modes, report.solve_time_s, (dir / "stiffness.json").string());
+            if (const auto& t = report.tensor) { // a periodic specimen: its cell's six strains
+              const auto e = linear::engineering_constants(t->relaxed);
+              const auto slide = linear::engineering_constants(t->coulomb);
+              const auto affine = linear::engineering_constants(t->affine);
+              fmt::print(
+                  "stiffness tensor: relaxed G_yz {:.2f}, G_xz {:.2f}, G_xy {:.2f} MPa, "
+                  "Zener ratio {:.3f}; with the Coulomb limit G_xy {:.2f} MPa; affine G_xy {:.2f} "
+                  "MPa -> {}\n",
+                  e.shear[0] / 1e6, e.shear[1] / 1e6, e.shear[2] / 1e6, e.zener,
+                  slide.shear[2] / 1e6, affine.shear[2] / 1e6, (dir / "tensor.json").string());
+            }
             std::fflush(stdout); // the warnings below qualify the line
             for (const std::string& warning : linear::stiffness_warnings(report))
               fmt::print(stderr, "g0lab: warning: {}: {}\n", o->dir, warning);

@@ -55,7 +55,20 @@ ResultRow linear_row() {
   r.g0_mpa = 160.0;
   r.nu0 = 0.19;
   r.measure_wall_time_s = 1.25;
-  r.solve = SolveColumns{"specimen", false, linear::Moduli{158.5, 0.195}};
+  r.solve = SolveColumns{"specimen", false, linear::Moduli{158.5, 0.195}, {}};
+  return r;
+}
+
+// A periodic specimen's linear row, with its cell tensor's columns.
+ResultRow periodic_row() {
+  ResultRow r = linear_row();
+  r.solve->prestress.reset();
+  r.solve->tensor = TensorColumns{{1400.5, 1410.25, 1390.0},
+                                  {670.5, 675.0, 676.25},
+                                  {1300.0, 1310.0, 1290.0},
+                                  {600.0, 610.0, 620.0},
+                                  0.997,
+                                  1.125};
   return r;
 }
 
@@ -64,7 +77,7 @@ ResultRow read_back(const json& j) {
 }
 
 TEST(ResultRows, WhatARowWritesItReadsBack) {
-  for (const ResultRow& row : {probe_row(), linear_row(), ResultRow{}}) {
+  for (const ResultRow& row : {probe_row(), linear_row(), periodic_row(), ResultRow{}}) {
     const json j = to_json(row);
     EXPECT_EQ(to_json(read_back(j)).dump(), j.dump());
   }
@@ -81,6 +94,13 @@ TEST(ResultRows, WhatARowWritesItReadsBack) {
   EXPECT_EQ(linear.solve->prestress->g0, 158.5);
   EXPECT_FALSE(linear.solve->slip_converged);
   EXPECT_FALSE(linear.probe || linear.held || linear.prepared);
+  EXPECT_FALSE(linear.solve->tensor);
+  const ResultRow periodic = read_back(to_json(periodic_row()));
+  ASSERT_TRUE(periodic.solve && periodic.solve->tensor);
+  EXPECT_EQ(number(periodic, "G_xz_MPa"), 675.0);
+  EXPECT_EQ(number(periodic, "E_z_coulomb_MPa"), 1290.0);
+  EXPECT_EQ(number(periodic, "zener_ratio"), 0.997);
+  EXPECT_TRUE(std::isnan(number(linear, "G_xz_MPa")));
 }
 
 // A measurement not made has G0, nu0 and not_elastic null; the probe's columns are there exactly
@@ -172,6 +192,31 @@ TEST(ResultRows, CsvHasTheTableColumnsEmptyWhereNull) {
                    R"x(0.05,0.003,0.006,0.04,41.5,12.5,)x");
   EXPECT_EQ(linear, R"x("","","","linear","s2",0.0,"random",,0.0,,0.0,0,0,,,,,,,,,,160.0,0.19,)x"
                     R"x(158.5,0.195,,,,,,,,,,,,,,,1.25,)x");
+}
+
+// A periodic specimen's tensor adds its columns after the prestressed answer's, on every row
+// (empty where a row has none); a walled study's table has none of them (above).
+TEST(ResultRows, CsvHasTheTensorColumnsWhereARowHasATensor) {
+  const fs::path file =
+      fs::temp_directory_path() / ("g0lab_rows_tensor_" + std::to_string(getpid()) + ".csv");
+  write_results_csv({probe_row(), periodic_row()}, file);
+  std::ifstream in(file);
+  std::string header, probe, periodic;
+  std::getline(in, header);
+  std::getline(in, probe);
+  std::getline(in, periodic);
+  fs::remove(file);
+  EXPECT_NE(header.find("G0_prestress_MPa,nu0_prestress,E_x_MPa,E_y_MPa,E_z_MPa,G_yz_MPa,G_xz_MPa,"
+                        "G_xy_MPa,zener_ratio,E_x_coulomb_MPa,E_y_coulomb_MPa,E_z_coulomb_MPa,"
+                        "G_yz_coulomb_MPa,G_xz_coulomb_MPa,G_xy_coulomb_MPa,affine_shear_ratio,"
+                        "small_strain"),
+            std::string::npos)
+      << header;
+  EXPECT_NE(periodic.find(",160.0,0.19,,,1400.5,1410.25,1390.0,670.5,675.0,676.25,0.997,1300.0,"
+                          "1310.0,1290.0,600.0,610.0,620.0,1.125,"),
+            std::string::npos)
+      << periodic;
+  EXPECT_NE(probe.find(",,,,,,,,,,,,,,"), std::string::npos) << probe;
 }
 
 } // namespace

@@ -185,8 +185,10 @@ TEST(PeriodicCell, PreparationReachesTheCriteriaByTheCellServo) {
   Specimen sheared = s;
   settings.shear = std::array{0, 2};
   const ProbeResult shear = run_probe(sheared, settings, nullptr);
+  linear::StiffnessOptions options;
+  options.skin = p.skin;
   const linear::EngineeringConstants e =
-      linear::engineering_constants(linear::cell_tensor(*held, p.skin).relaxed);
+      linear::engineering_constants(linear::cell_tensor(*held, options).relaxed);
   EXPECT_NEAR(axial.levels.back().g0 / e.triaxial_g0[2], 1.0, 0.01);
   EXPECT_NEAR(axial.levels.back().nu0, e.triaxial_nu0[2], 0.01);
   EXPECT_NEAR(shear.levels.back().g0 / e.shear[1], 1.0, 0.01);

@@ -4,6 +4,7 @@
 #include "g0lab/io/atomic_file.hpp"
 #include "g0lab/io/results.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -55,6 +56,27 @@ private:
   const json& row_;
   bool found_ = false;
 };
+
+// The tensor columns' names, each with its member, in the order of the CSV.
+struct TensorColumn {
+  const char* name;
+  std::array<double, 3> TensorColumns::*values;
+  int index;
+};
+constexpr std::array<TensorColumn, 12> tensor_columns{{
+    {"E_x_MPa", &TensorColumns::young, 0},
+    {"E_y_MPa", &TensorColumns::young, 1},
+    {"E_z_MPa", &TensorColumns::young, 2},
+    {"G_yz_MPa", &TensorColumns::shear, 0},
+    {"G_xz_MPa", &TensorColumns::shear, 1},
+    {"G_xy_MPa", &TensorColumns::shear, 2},
+    {"E_x_coulomb_MPa", &TensorColumns::young_coulomb, 0},
+    {"E_y_coulomb_MPa", &TensorColumns::young_coulomb, 1},
+    {"E_z_coulomb_MPa", &TensorColumns::young_coulomb, 2},
+    {"G_yz_coulomb_MPa", &TensorColumns::shear_coulomb, 0},
+    {"G_xz_coulomb_MPa", &TensorColumns::shear_coulomb, 1},
+    {"G_xy_coulomb_MPa", &TensorColumns::shear_coulomb, 2},
+}};
 
 std::string near_limit_column(std::size_t k) {
   return "near_limit_" + near_limit_suffix(k);
@@ -152,7 +174,15 @@ ResultRow row_from_json(const json& j) {
   solve.slip_converged = c.value("slip_converged", solve.slip_converged);
   if (const auto g0 = c.optional_number("G0_prestress_MPa"))
     solve.prestress = linear::Moduli{*g0, c.number("nu0_prestress")};
+  const bool any_solve = c.found();
+  TensorColumns tensor;
+  for (const TensorColumn& t : tensor_columns)
+    (tensor.*t.values)[t.index] = c.number(t.name);
+  tensor.zener = c.number("zener_ratio");
+  tensor.affine_shear_ratio = c.number("affine_shear_ratio");
   if (c.found())
+    solve.tensor = tensor;
+  if (any_solve || solve.tensor)
     r.solve = solve;
   return r;
 }
@@ -221,6 +251,12 @@ json to_json(const ResultRow& r) {
       j["G0_prestress_MPa"] = s->prestress->g0;
       j["nu0_prestress"] = s->prestress->nu0;
     }
+    if (const auto& t = s->tensor) {
+      for (const TensorColumn& c : tensor_columns)
+        j[c.name] = ((*t).*c.values)[c.index];
+      j["zener_ratio"] = t->zener;
+      j["affine_shear_ratio"] = t->affine_shear_ratio;
+    }
   }
   return j;
 }
@@ -271,6 +307,14 @@ double number(const ResultRow& r, std::string_view column) {
     return prepared(&PreparedColumns::cn_sphere_mech);
   if (column == "sliding_fraction")
     return r.probe ? r.probe->sliding_fraction : nan;
+  const TensorColumns* tensor = r.solve && r.solve->tensor ? &*r.solve->tensor : nullptr;
+  for (const TensorColumn& t : tensor_columns)
+    if (column == t.name)
+      return tensor ? (tensor->*t.values)[t.index] : nan;
+  if (column == "zener_ratio")
+    return tensor ? tensor->zener : nan;
+  if (column == "affine_shear_ratio")
+    return tensor ? tensor->affine_shear_ratio : nan;
   for (std::size_t k = 0; k < MobilisedFriction::tolerances.size(); ++k) {
     if (column == near_limit_column(k))
       return r.friction ? r.friction->friction.fraction_near_limit[k] : nan;
@@ -281,48 +325,70 @@ double number(const ResultRow& r, std::string_view column) {
 }
 
 void write_results_csv(const std::vector<ResultRow>& rows, const std::filesystem::path& path) {
-  const std::vector<std::string> columns = {"series",
-                                            "sweep",
-                                            "density",
-                                            "measurement",
-                                            "specimen",
-                                            "aspect_ratio",
-                                            "orientation",
-                                            "deposition_angle_deg",
-                                            "friction_prep",
-                                            "preparation_method",
-                                            "p0_kPa",
-                                            "particles",
-                                            "seed",
-                                            "e0",
-                                            "cn_particle",
-                                            "cn_sphere",
-                                            "cn_particle_mech",
-                                            "cn_sphere_mech",
-                                            "orientation_anisotropy",
-                                            "e0_start",
-                                            "cn_particle_start",
-                                            "cn_sphere_start",
-                                            "G0_MPa",
-                                            "nu0",
-                                            "G0_prestress_MPa",
-                                            "nu0_prestress",
-                                            "small_strain",
-                                            "crept_per_s",
-                                            "G0_creep_uncertainty_MPa",
-                                            "not_elastic",
-                                            "sliding_fraction",
-                                            "limit_state",
-                                            "mobilised_friction_mean",
-                                            "near_limit_0.1pct",
-                                            "near_limit_1pct",
-                                            "near_limit_5pct",
-                                            "near_limit_kt_0.1pct",
-                                            "near_limit_kt_1pct",
-                                            "near_limit_kt_5pct",
-                                            "prepare_wall_time_s",
-                                            "measure_wall_time_s",
-                                            "error"};
+  std::vector<std::string> columns = {"series",
+                                      "sweep",
+                                      "density",
+                                      "measurement",
+                                      "specimen",
+                                      "aspect_ratio",
+                                      "orientation",
+                                      "deposition_angle_deg",
+                                      "friction_prep",
+                                      "preparation_method",
+                                      "p0_kPa",
+                                      "particles",
+                                      "seed",
+                                      "e0",
+                                      "cn_particle",
+                                      "cn_sphere",
+                                      "cn_particle_mech",
+                                      "cn_sphere_mech",
+                                      "orientation_anisotropy",
+                                      "e0_start",
+                                      "cn_particle_start",
+                                      "cn_sphere_start",
+                                      "G0_MPa",
+                                      "nu0",
+                                      "G0_prestress_MPa",
+                                      "nu0_prestress",
+                                      "E_x_MPa",
+                                      "E_y_MPa",
+                                      "E_z_MPa",
+                                      "G_yz_MPa",
+                                      "G_xz_MPa",
+                                      "G_xy_MPa",
+                                      "zener_ratio",
+                                      "E_x_coulomb_MPa",
+                                      "E_y_coulomb_MPa",
+                                      "E_z_coulomb_MPa",
+                                      "G_yz_coulomb_MPa",
+                                      "G_xz_coulomb_MPa",
+                                      "G_xy_coulomb_MPa",
+                                      "affine_shear_ratio",
+                                      "small_strain",
+                                      "crept_per_s",
+                                      "G0_creep_uncertainty_MPa",
+                                      "not_elastic",
+                                      "sliding_fraction",
+                                      "limit_state",
+                                      "mobilised_friction_mean",
+                                      "near_limit_0.1pct",
+                                      "near_limit_1pct",
+                                      "near_limit_5pct",
+                                      "near_limit_kt_0.1pct",
+                                      "near_limit_kt_1pct",
+                                      "near_limit_kt_5pct",
+                                      "prepare_wall_time_s",
+                                      "measure_wall_time_s",
+                                      "error"};
+  // The tensor's columns only where a row has them: a walled study's table stays as it was.
+  if (std::none_of(rows.begin(), rows.end(),
+                   [](const ResultRow& r) { return r.solve && r.solve->tensor; }))
+    std::erase_if(columns, [](const std::string& c) {
+      return c == "zener_ratio" || c == "affine_shear_ratio" ||
+             std::any_of(tensor_columns.begin(), tensor_columns.end(),
+                         [&](const TensorColumn& t) { return c == t.name; });
+    });
   std::string out;
   for (std::size_t c = 0; c < columns.size(); ++c)
     out += (c ? "," : "") + columns[c];

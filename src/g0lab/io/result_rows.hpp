@@ -7,6 +7,7 @@
 #include "g0lab/analysis/mobilised_friction.hpp"
 #include "g0lab/linear/stiffness_solver.hpp"
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -54,11 +55,23 @@ struct ProbeColumns {
   std::optional<double> rate_change;              // of the rate check, where run
 };
 
+// A periodic specimen's cell tensor (tensor.json), MPa: the engineering constants of the relaxed
+// tensor (every contact sticking) and of the one with the Coulomb limit, the Zener ratio of the
+// relaxed one and the affine estimate's mean shear modulus over the relaxed one's.
+struct TensorColumns {
+  std::array<double, 3> young{}, shear{}; // "E_x_MPa".., "G_yz_MPa", "G_xz_MPa", "G_xy_MPa"
+  std::array<double, 3> young_coulomb{},
+      shear_coulomb{};             // "E_x_coulomb_MPa".., "G_yz_coulomb_MPa"..
+  double zener = 0.0;              // "zener_ratio"
+  double affine_shear_ratio = 0.0; // "affine_shear_ratio"
+};
+
 // The linear solve's record (stiffness.json), on its row and on its elastic answer's.
 struct SolveColumns {
   std::string state; // the state file it measured
   bool slip_converged = true;
   std::optional<linear::Moduli> prestress; // "G0_prestress_MPa" (g0 in MPa), "nu0_prestress"
+  std::optional<TensorColumns> tensor;     // a periodic specimen's
 };
 
 // A row read back takes NaN for a number it lacks, "" for a text, 0 for a count, and none for a

@@ -1,7 +1,10 @@
 #include "g0lab/io/stiffness_file.hpp"
 
 #include "g0lab/core/axes.hpp"
+#include "g0lab/io/result_rows.hpp"
 #include "g0lab/io/results.hpp"
+
+#include <limits>
 
 namespace g0lab::io {
 
@@ -112,7 +115,10 @@ nlohmann::json to_json(const linear::StiffnessReport& r) {
   report["slip_converged"] = r.slip_converged();
   report["path_followed"] = r.path_followed();
   report["prestress"] = r.options.prestress;
-  report["path_prestress"] = true; // files without it come from a version whose path lacked it
+  // Files without it come from a version whose path lacked it; a periodic cell's has none.
+  report["path_prestress"] = !r.tensor;
+  if (r.tensor) // files of a periodic specimen without it have the all-sticking tensor's answers
+    report["boundary"] = "periodic";
   report["path_slip_within_step"] = true; // without: contacts slid from the next increment only
   report["rotation_locked"] = r.rotation_locked;
   report["contacts"] = r.contacts;
@@ -135,26 +141,57 @@ void write_stiffness_file(const linear::StiffnessReport& report, const std::stri
   write_json(j, path);
 }
 
-void write_tensor_file(const linear::CellTensor& t, const std::string& state,
+void write_tensor_file(const linear::CellTensor& t, const std::string& state, double strain,
                        const std::filesystem::path& path) {
   write_json({{"state", state},
               {"voigt_order", "xx, yy, zz, yz, xz, xy (engineering shear strains)"},
               {"relaxed", tensor_json(t.relaxed)},
+              {"coulomb", tensor_json(t.coulomb)},
+              {"coulomb_strain", strain},
+              {"coulomb_column_followed", t.followed},
+              {"coulomb_tangent_sliding_contacts", t.sliding_contacts},
+              {"coulomb_tangent_contacts_reaching_limit", t.contacts_reaching_limit},
+              {"slip_converged", t.slip_converged},
               {"affine", tensor_json(t.affine)},
               {"contacts", t.contacts},
+              {"contacts_at_limit", t.contacts_at_limit},
               {"rattlers_removed", t.rattlers_removed},
-              {"fixed_dofs", t.fixed_dofs},
+              {"floppy_modes", t.floppy_modes},
               {"dofs", t.dofs},
               {"solve_time_s", t.solve_time_s}},
              path);
+}
+
+TensorColumns read_tensor_columns(const std::filesystem::path& path) {
+  const nlohmann::json j = read_json(path);
+  TensorColumns t;
+  const auto three = [&](const char* tensor, const char* key) {
+    std::array<double, 3> v;
+    v.fill(std::numeric_limits<double>::quiet_NaN());
+    if (j.contains(tensor))
+      for (int i = 0; i < 3; ++i)
+        if (const nlohmann::json& x = j[tensor].at(key).at(i); !x.is_null())
+          v[i] = x.get<double>();
+    return v;
+  };
+  t.young = three("relaxed", "young_MPa");
+  t.shear = three("relaxed", "shear_MPa_yz_xz_xy");
+  t.young_coulomb = three("coulomb", "young_MPa");
+  t.shear_coulomb = three("coulomb", "shear_MPa_yz_xz_xy");
+  t.zener = number_or_nan(j.at("relaxed"), "zener_ratio");
+  const std::array<double, 3> affine = three("affine", "shear_MPa_yz_xz_xy");
+  t.affine_shear_ratio =
+      (affine[0] + affine[1] + affine[2]) / (t.shear[0] + t.shear[1] + t.shear[2]);
+  return t;
 }
 
 StoredStiffness read_stiffness_file(const std::filesystem::path& path) {
   const nlohmann::json j = read_json(path);
   StoredStiffness s;
   s.state = j.value("state", s.state);
+  s.periodic = j.value("boundary", "walls") == "periodic";
   s.current_path_model =
-      j.value("path_prestress", false) && j.value("path_slip_within_step", false);
+      j.value("path_prestress", false) != s.periodic && j.value("path_slip_within_step", false);
   s.strain = j.value("strain", s.strain);
   s.path_steps = j.value("path_steps", s.path_steps);
   if (j.contains("prestress"))

@@ -23,10 +23,15 @@ void write_stiffness_file(const linear::StiffnessReport& report, const std::stri
                           const std::filesystem::path& path);
 
 // Writes DIR/tensor.json atomically: a periodic specimen's stiffness tensor (linear::CellTensor)
-// of `state`, the relaxed and the affine 6x6 ("C_MPa", Voigt order xx, yy, zz, yz, xz, xy) each
-// with its engineering constants, and the network's size and cost.
-void write_tensor_file(const linear::CellTensor& tensor, const std::string& state,
+// of `state`, the relaxed, the coulomb (its columns at the strain -`strain`) and the affine 6x6
+// ("C_MPa", Voigt order xx, yy, zz, yz, xz, xy) each with its engineering constants, and the
+// network's size and cost.
+void write_tensor_file(const linear::CellTensor& tensor, const std::string& state, double strain,
                        const std::filesystem::path& path);
+
+struct TensorColumns;
+// What a study's rows take from a tensor.json (NaN for what a file of an older version lacks).
+TensorColumns read_tensor_columns(const std::filesystem::path& path);
 
 // What a study reads back from a stiffness.json (of this version or an older one).
 struct StoredStiffness {
@@ -34,6 +39,7 @@ struct StoredStiffness {
   // Whether its followed path had the geometric stiffness and the sliding within an increment
   // (files of older versions lack both).
   bool current_path_model = false;
+  bool periodic = false; // of a periodic specimen, its cell's probes (and tensor.json beside it)
   double strain = -1.0;
   int path_steps = -1;
   std::optional<bool> prestress;

@@ -37,13 +37,39 @@ template <class Blocks> void scatter(const Network& net, int k, const Blocks& bl
   add_block(m, net.block_start[id[3]], blocks.template block<6, 6>(6, 6));
 }
 
-// The symmetric part of a tangent (factorised): particle matrix, particle-wall coupling
-// (symmetric: walls see only kn) and the wall block.
+// The symmetric part of a tangent (factorised): particle matrix, particle-boundary coupling and
+// the boundary block (symmetric for walls, which see only kn; in a periodic cell the sliding
+// contacts' non-symmetric part goes to BoundaryNonsym).
 struct Assembly {
   Sparse sym;
   Eigen::MatrixXd coupling; // dofs x 6
   Mat6 walls = Mat6::Zero();
 };
+
+// A pair contact's 3x3 law L on its boundary DOFs in a periodic cell (d = B q + E e): B^T L E
+// into the particle rows of the coupling, E^T L B into the boundary rows (the transpose of the
+// former where L is symmetric) and E^T L E into the boundary block.
+struct BoundaryNonsym {
+  Eigen::MatrixXd coupling; // dofs x 6: particle rows
+  Eigen::MatrixXd forces;   // 6 x dofs: boundary rows
+  Mat6 walls = Mat6::Zero();
+};
+
+void add_pair_boundary(const Network& net, const Contact& c, const Mat3& law,
+                       Eigen::MatrixXd& coupling, Eigen::MatrixXd* forces, Mat6& walls) {
+  const int p = net.kept[c.clump1], q = net.kept[c.clump2];
+  const Mat3x12 b = pair_map(c, net.length[p], net.length[q]);
+  const Mat36 e = strain_map(c);
+  const Eigen::Matrix<double, 12, 6> particle_rows = b.transpose() * law * e;
+  coupling.middleRows<6>(6 * p) += particle_rows.topRows<6>();
+  coupling.middleRows<6>(6 * q) += particle_rows.bottomRows<6>();
+  if (forces) {
+    const Eigen::Matrix<double, 6, 12> boundary_rows = e.transpose() * law * b;
+    forces->middleCols<6>(6 * p) += boundary_rows.leftCols<6>();
+    forces->middleCols<6>(6 * q) += boundary_rows.rightCols<6>();
+  }
+  walls += e.transpose() * law * e;
+}
 
 // The sticking law of every contact: the tangent with no slip and no prestress.
 Assembly assemble_sticking(const Network& net) {
@@ -59,6 +85,8 @@ Assembly assemble_sticking(const Network& net) {
       continue;
     }
     scatter(net, k, pair_sticking(c, net.length[p], net.length[net.kept[c.clump2]]), a.sym);
+    if (net.periodic)
+      add_pair_boundary(net, c, sticking_law(c), a.coupling, nullptr, a.walls);
   }
   return a;
 }
@@ -77,9 +105,11 @@ Sparse assemble_geometric(const Network& net) {
   return m;
 }
 
-// Adds what the sliding contacts change: the symmetric part into sym, the coupling into nonsym.
-void add_sliding(const Network& net, const SlipSet& sliding, double mu, Sparse* sym,
-                 Sparse* nonsym) {
+// Adds what the sliding contacts change: the symmetric part into sym (with its boundary coupling
+// in a periodic cell), the non-symmetric coupling into nonsym's particle matrix and, in a
+// periodic cell, into nonsym_boundary.
+void add_sliding(const Network& net, const SlipSet& sliding, double mu, Assembly* sym,
+                 Sparse* nonsym, BoundaryNonsym* nonsym_boundary = nullptr) {
   for (std::size_t i = 0; i < sliding.size(); ++i) {
     const int k = sliding.contacts[i];
     const Contact& c = net.contacts[k];
@@ -87,9 +117,18 @@ void add_sliding(const Network& net, const SlipSet& sliding, double mu, Sparse* 
         pair_sliding(c, net.length[net.kept[c.clump1]], net.length[net.kept[c.clump2]],
                      sliding.fraction[i], sliding.direction[i], mu);
     if (sym)
-      scatter(net, k, b.sym, *sym);
+      scatter(net, k, b.sym, sym->sym);
     if (nonsym)
       scatter(net, k, b.nonsym, *nonsym);
+    if (!net.periodic)
+      continue;
+    Mat3 law_sym, law_nonsym;
+    sliding_change(c, sliding.fraction[i], sliding.direction[i], mu, law_sym, law_nonsym);
+    if (sym)
+      add_pair_boundary(net, c, law_sym, sym->coupling, nullptr, sym->walls);
+    if (nonsym_boundary)
+      add_pair_boundary(net, c, law_nonsym, nonsym_boundary->coupling, &nonsym_boundary->forces,
+                        nonsym_boundary->walls);
   }
 }
 

@@ -84,6 +84,19 @@ Mat36 point_map(const Vec3& arm, double length) {
   return b;
 }
 
+// The affine part of a pair's relative contact displacement in a periodic cell (body 1 minus body
+// 2, as pair_map) for the strain in Voigt order (e_xx, e_yy, e_zz, g_yz, g_xz, g_xy; engineering
+// shears): the cell's strain moves the centroid of clump 2's image by E l relative to clump 1's,
+// l = arm1 - arm2 the branch between them, so the pair's d changes by -E l.
+Mat36 strain_map(const Contact& c) {
+  const Vec3 l = c.arm1 - c.arm2;
+  Mat36 m;
+  m << l[0], 0, 0, 0, 0.5 * l[2], 0.5 * l[1], //
+      0, l[1], 0, 0.5 * l[2], 0, 0.5 * l[0],  //
+      0, 0, l[2], 0.5 * l[1], 0.5 * l[0], 0;
+  return -m;
+}
+
 // The contact law's 3x3 tangent on the relative contact displacement d (force on body 1 is
 // -K d) while the contact sticks.
 Mat3 sticking_law(const Contact& c) {
@@ -200,7 +213,10 @@ struct SlipSet {
 
 // The load-bearing network: the contacts among the clumps left after removing rattlers, their
 // DOF numbering and the block sparsity pattern of the particle matrix (both triangles stored).
+// Its six boundary DOFs are the walls' displacements, or in a periodic cell the cell's strain
+// (Voigt order, strain_map), which every pair contact feels.
 struct Network {
+  bool periodic = false;
   std::vector<Contact> contacts;
   std::vector<int> kept;              // per specimen clump: network index, -1 for a rattler
   std::vector<double> length;         // rotation scale per network clump: its bounding radius
@@ -319,6 +335,7 @@ void number_blocks(Network& net) {
 
 Network build_network(const Specimen& s, double skin) {
   Network net;
+  net.periodic = s.cell.has_value();
   const std::vector<Contact> all = gather_contacts(s, skin);
   for (const Contact& c : all)
     if (c.wall >= 0)

@@ -9,14 +9,25 @@
 namespace g0lab::linear {
 namespace {
 
-// The box as the walls measure it.
+// The box as the walls measure it, or a periodic cell (its six DOFs the strain in Voigt order,
+// tension positive, whose generalised forces are the volume times the stress increments).
 struct Boundary {
+  bool periodic = false;
+  double volume = 0.0; // of the cell
   std::array<double, 3> length{}, area{}, stress{};
   std::array<double, 6> inward{};
 };
 
 Boundary boundary(const Specimen& s, const Network& net) {
   Boundary b;
+  if (s.cell) {
+    b.periodic = true;
+    b.volume = s.cell->volume();
+    for (int a = 0; a < 3; ++a)
+      b.stress[a] = s.boundary_stress(a); // the stepper's, as the dynamic probe starts from
+    b.inward.fill(1.0);
+    return b;
+  }
   for (int a = 0; a < 3; ++a) {
     b.length[a] = s.box.length(a);
     b.area[a] = s.box.area(a);
@@ -29,7 +40,9 @@ Boundary boundary(const Specimen& s, const Network& net) {
 
 // Triaxial: the axial walls move in by strain * L / 2 each, each lateral pair keeps its stress
 // (lower wall fixed: the assembly may translate freely between two force-controlled walls).
-// Uniaxial: the axial walls move, the other four stay.
+// Uniaxial: the axial walls move, the other four stay. In a periodic cell the strain component
+// `axis` (0-5, Voigt) is -strain (compression positive, as the walls'), the others held at zero
+// but, in the triaxial case, the two lateral normal strains, which keep their stresses.
 struct LoadCase {
   int axis;
   bool triaxial;
@@ -59,6 +72,21 @@ struct WallConditions {
 WallConditions wall_conditions(const Mat6& wall_stiffness, const LoadCase& load, double strain,
                                bool prestress, const Boundary& b) {
   WallConditions c;
+  if (b.periodic) {
+    if (prestress)
+      throw std::logic_error("the geometric stiffness of a periodic cell's strain is not modelled");
+    c.prescribed[load.axis] = -strain;
+    if (load.triaxial)
+      for (int a : {(load.axis + 1) % 3, (load.axis + 2) % 3}) {
+        if (wall_stiffness(a, a) <= 0.0)
+          throw RunError(fmt::format("stiffness: no load-bearing contact resists the cell's {} "
+                                     "strain, so the {} probe's lateral stress is undetermined",
+                                     axis_name(a), axis_name(load.axis)));
+        c.free.push_back(a);
+        c.prestress_row.push_back(Vec6::Zero());
+      }
+    return c;
+  }
   const double h = 0.5 * strain * b.length[load.axis];
   for (int w = 0; w < 6; ++w) {
     const int axis = w / 2;
@@ -102,6 +130,11 @@ struct Increment {
 // wall forces f.
 Increment increments(const Vec6& w, const Vec6& f, bool prestress, const Boundary& b) {
   Increment inc;
+  if (b.periodic) {
+    inc.strain = -w.head<3>();
+    inc.stress = -f.head<3>() / b.volume;
+    return inc;
+  }
   for (int a = 0; a < 3; ++a) {
     inc.strain[a] = strain_row(a, b).dot(w);
     inc.stress[a] =

@@ -54,13 +54,15 @@ int contacts_reaching_limit(const Network& net, const Vec6& w, const Eigen::Vect
   return reached;
 }
 
-// The triaxial probe followed in `steps` equal increments to `strain`: each is solved on the
-// tangent of the contact state the previous ones left (sliding set iterated), so contacts that
-// are near the Coulomb limit and reach it during the probe slide from then on, as in the dynamic
-// probe; the curve is fitted exactly like the dynamic one.
-FollowedPath follow_probe(const Network& start, const Boundary& b, int axis, double strain, int steps,
-                        const Material& material, bool rotation_locked, bool prestress,
-                        std::size_t single_from) {
+// A load case followed in `steps` equal increments to `strain`: each is solved on the tangent of
+// the contact state the previous ones left (sliding set iterated), so contacts that are near the
+// Coulomb limit and reach it during the probe slide from then on, as in the dynamic probe. A
+// triaxial probe's curve is fitted exactly like the dynamic one; every path sums its boundary
+// DOFs and forces (a periodic cell's tensor column is their secant).
+FollowedPath follow_probe(const Network& start, const Boundary& b, const LoadCase& load,
+                          double strain, int steps, const Material& material, bool rotation_locked,
+                          bool prestress, std::size_t single_from) {
+  const int axis = load.axis;
   Network net = start;
   FollowedPath out;
   std::vector<ProbePoint> curve(1);
@@ -72,29 +74,34 @@ FollowedPath follow_probe(const Network& start, const Boundary& b, int axis, dou
   for (int s = 1; s <= steps; ++s) {
     Vec6 w;
     Eigen::VectorXd x;
-    const LoadAnswer p = iterate_slip(solver, net, b, {axis, true}, strain / steps, prestress,
-                                      sliding, material.friction, true, &w, &x);
+    const LoadAnswer p = iterate_slip(solver, net, b, load, strain / steps, prestress, sliding,
+                                      material.friction, true, &w, &x);
     out.converged = out.converged && p.converged;
     if (!p.converged)
       out.unconverged_change = std::max(out.unconverged_change, p.change);
     out.max_sliding = std::max(out.max_sliding, p.sliding.size());
+    out.boundary += p.walls;
+    out.boundary_forces += p.forces;
     ProbePoint point = curve.back();
     for (int a = 0; a < 3; ++a) {
       point.strain[a] += p.answer.strain[a];
       point.stress[a] += p.answer.stress[a];
     }
-    const auto lat = std::array<int, 2>{(axis + 1) % 3, (axis + 2) % 3};
-    point.gamma = point.strain[axis] - 0.5 * (point.strain[lat[0]] + point.strain[lat[1]]);
+    if (load.triaxial) {
+      const auto lat = std::array<int, 2>{(axis + 1) % 3, (axis + 2) % 3};
+      point.gamma = point.strain[axis] - 0.5 * (point.strain[lat[0]] + point.strain[lat[1]]);
+    }
     curve.push_back(point);
     advance_contacts(net, w, x, material);
     solver.network_advanced();
-    sliding = slip_set(net, x, material.friction, true); // the next increment starts from it
+    sliding = slip_set(net, x, w, material.friction, true); // the next increment starts from it
     ++out.increments;
   }
   out.factorizations = solver.factorizations();
   out.gmres_iterations = solver.gmres_iterations();
   out.lu_factorizations = solver.lu_factorizations();
-  out.fit = fit_probe(curve, axis, std::abs(curve.back().gamma));
+  if (load.triaxial)
+    out.fit = fit_probe(curve, axis, std::abs(curve.back().gamma));
   return out;
 }
 

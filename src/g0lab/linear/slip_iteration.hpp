@@ -65,30 +65,43 @@ std::optional<Crossing> crossing(const Contact& c, const Vec3& d, double mu) {
                   crossing_change(c, d, trial, cap_rate, reached, w, mu)};
 }
 
-// The slip set that the step x implies. A contact at the limit slides for the whole step where x
-// loads it further: the elastic trial shear along the slip direction grows faster than mu dFn
-// (neutral loading, within rounding, sticks). With `within_step` (the finite increments of the
-// followed path) a contact below the limit that the step's elastic trial carries past it slides
-// for the part of the step after it reaches the limit, along its shear there: the step's tangent
-// is then the average of the two laws over the step, as the return mapping of advance_contact
-// has it, instead of sticking for the whole step and sliding only from the next one.
-SlipSet slip_set(const Network& net, const Eigen::VectorXd& x, double mu, bool within_step) {
+// The slip set that the step (x, w) implies. A contact at the limit slides for the whole step where
+// the step loads it further: the elastic trial shear along the slip direction grows faster than
+// mu dFn. Neutral loading sticks: a difference within rounding of the network's largest contact
+// rate (kt |d_t| + mu kn |d_n|; a symmetric lattice moves its contacts across their shear by
+// rounding alone) loads none. With `within_step` (the finite increments of the followed path) a
+// contact below the limit that the step's elastic trial carries past it slides for the part of
+// the step after it reaches the limit, along its shear there: the step's tangent is then the
+// average of the two laws over the step, as the return mapping of advance_contact has it, instead
+// of sticking for the whole step and sliding only from the next one.
+SlipSet slip_set(const Network& net, const Eigen::VectorXd& x, const Vec6& w, double mu,
+                 bool within_step) {
+  std::vector<Vec3> d(net.contacts.size(), Vec3::Zero());
+  double largest_rate = 0.0;
+  for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
+    const Contact& c = net.contacts[k];
+    if (c.wall >= 0 || c.kt == 0.0)
+      continue;
+    d[k] = contact_displacement(net, c, x, w);
+    const double normal_motion = c.normal.dot(d[k]);
+    largest_rate = std::max(largest_rate, c.kt * (d[k] - normal_motion * c.normal).norm() +
+                                              mu * c.kn * std::abs(normal_motion));
+  }
   SlipSet out;
   for (int k = 0; k < static_cast<int>(net.contacts.size()); ++k) {
     const Contact& c = net.contacts[k];
     if (c.wall >= 0 || c.kt == 0.0 || (!c.at_limit && !within_step))
       continue;
-    const Vec3 d = contact_displacement(net, c, x, Vec6::Zero()); // pair contacts only
-    const double normal_motion = c.normal.dot(d);
+    const double normal_motion = c.normal.dot(d[k]);
     if (c.at_limit) {
       const Vec3 t = c.shear.normalized();
-      const double shear_rate = -c.kt * t.dot(d);
+      const double shear_rate = -c.kt * t.dot(d[k]);
       const double cap_rate = mu * c.kn * normal_motion;
-      if (shear_rate - cap_rate > limit_tolerance * (std::abs(shear_rate) + std::abs(cap_rate)))
+      if (shear_rate - cap_rate > limit_tolerance * largest_rate)
         out.add(k, 1.0, t);
       continue;
     }
-    if (const std::optional<Crossing> x = crossing(c, d, mu))
+    if (const std::optional<Crossing> x = crossing(c, d[k], mu))
       out.add(k, x->fraction, x->direction, x->change);
   }
   return out;
@@ -138,6 +151,7 @@ double answer_change(const Increment& a, const Increment& b) {
 
 struct LoadAnswer {
   Increment no_slip, answer;
+  Vec6 walls = Vec6::Zero(), forces = Vec6::Zero(); // of the answer: boundary DOFs and forces
   SlipSet sliding;
   int iterations = 0;
   bool converged = true;
@@ -164,8 +178,10 @@ LoadAnswer iterate_slip(Solver& solver, const Network& net, const Boundary& b, c
     CaseSolution c =
         solver.solve_case(p.sliding, prestress, load, strain, b, newton && p.iterations > 0);
     p.answer = increments(c.walls, c.forces, prestress, b);
+    p.walls = c.walls;
+    p.forces = c.forces;
     p.floppy = c.floppy;
-    SlipSet next = slip_set(net, c.particles, mu, within_step);
+    SlipSet next = slip_set(net, c.particles, c.walls, mu, within_step);
     if (walls)
       *walls = c.walls;
     if (particles)

@@ -21,7 +21,6 @@
 #include <optional>
 #include <tuple>
 
-#include "g0lab/linear/cell_tensor.hpp"
 #include "g0lab/linear/probe_path.hpp"
 
 namespace g0lab::linear {
@@ -66,19 +65,26 @@ namespace {
 
 void check_options(const Specimen& s, const StiffnessOptions& o) {
   check_stiffness_options(o);
-  if (s.cell)
-    throw RunError("stiffness: the wall probes need walls, and this specimen is periodic; its "
-                   "tensor is cell_tensor's (g0lab stiffness DIR solves it)");
+  if (s.cell) {
+    if (o.prestress)
+      throw InputError("stiffness.prestress",
+                       "the geometric stiffness is modelled between walls only; a periodic "
+                       "specimen's answers leave it out (set it false, or drop --prestress)");
+    return;
+  }
   if (s.material.wall_friction != 0.0)
     throw RunError(fmt::format("stiffness: the probe's walls are frictionless, but this specimen "
                                "has wall friction {}",
                                s.material.wall_friction));
 }
 
-// One probe axis's path to follow, with or without the geometric stiffness.
+// One probe axis's path to follow, with or without the geometric stiffness: the answer, or the
+// path without it that --prestress compares the answer with.
 struct PathJob {
-  std::size_t axis; // index into the report's axes
+  LoadCase load;
+  std::size_t slot; // index into the report's axes (triaxial), or the tensor's column
   bool prestress;
+  bool comparison;
   FollowedPath answer;
 };
 
@@ -91,6 +97,8 @@ struct TangentAnswers {
 TangentAnswers probe_tangents(Solver& solver, const Network& net, const Boundary& box,
                               const Specimen& specimen, const StiffnessOptions& options) {
   const double mu = specimen.material.friction, strain = options.strain;
+  // The geometric stiffness of the forces under the cell's strain is not modelled.
+  const bool geometric = !box.periodic;
   TangentAnswers out;
   for (int axis : options.axes) {
     const LoadCase load{axis, true};
@@ -116,19 +124,19 @@ TangentAnswers probe_tangents(Solver& solver, const Network& net, const Boundary
     const bool follow =
         options.path_steps > 0 && a.contacts_reaching_limit > path_threshold * net.pair_contacts;
     if (follow) {
-      out.jobs.push_back({out.axes.size(), true, {}});
+      out.jobs.push_back({load, out.axes.size(), geometric, false, {}});
       if (options.prestress)
-        out.jobs.push_back({out.axes.size(), false, {}});
+        out.jobs.push_back({load, out.axes.size(), false, true, {}});
     }
     // The elastic answer: every contact sticking (no Coulomb limit), with the geometric stiffness
     // wherever the answer has it (the followed path), so that G0_elastic / G0 - 1 is what the
     // contacts at the limit take away and nothing else.
     a.elastic = a.no_slip;
-    if (follow) {
+    if (follow && geometric) {
       const CaseSolution e = solver.solve_case(SlipSet{}, true, load, strain, box);
       a.elastic = moduli(increments(e.walls, e.forces, true, box), axis);
     }
-    a.elastic_prestress = follow;
+    a.elastic_prestress = follow && geometric;
     if (options.prestress) {
       const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);
       const Moduli mg = moduli(g.answer, axis);
@@ -141,9 +149,8 @@ TangentAnswers probe_tangents(Solver& solver, const Network& net, const Boundary
 }
 
 // Follows the paths of `jobs` (each on a solver of its own).
-void follow_paths(std::vector<PathJob>& jobs, const std::vector<AxisStiffness>& axes,
-                  const Network& net, const Boundary& box, const Specimen& specimen,
-                  const StiffnessOptions& options) {
+void follow_paths(std::vector<PathJob>& jobs, const Network& net, const Boundary& box,
+                  const Specimen& specimen, const StiffnessOptions& options) {
   const double strain = options.strain;
   // With more than one thread every path gets a thread of its own, even beyond the cores, each
   // with a one-thread BLAS: the paths never synchronise, so the system shares the cores among
@@ -159,7 +166,7 @@ void follow_paths(std::vector<PathJob>& jobs, const std::vector<AxisStiffness>& 
 #pragma omp parallel for schedule(static, 1) num_threads(path_threads) if (parallel_paths)
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     try {
-      jobs[i].answer = follow_probe(net, box, axes[jobs[i].axis].axis, strain, options.path_steps,
+      jobs[i].answer = follow_probe(net, box, jobs[i].load, strain, options.path_steps,
                                     specimen.material, specimen.rotation_locked, jobs[i].prestress,
                                     options.single_precision_nonzeros);
     } catch (...) {
@@ -178,8 +185,10 @@ void follow_paths(std::vector<PathJob>& jobs, const std::vector<AxisStiffness>& 
 void add_paths(std::vector<AxisStiffness>& axes, const std::vector<PathJob>& jobs,
                const StiffnessOptions& options) {
   for (const PathJob& job : jobs) {
-    AxisStiffness& a = axes[job.axis];
-    if (job.prestress)
+    if (!job.load.triaxial)
+      continue;
+    AxisStiffness& a = axes[job.slot];
+    if (!job.comparison)
       a.path = job.answer;
     else
       a.path_no_prestress = Moduli{job.answer.fit.g0, job.answer.fit.nu0};
@@ -194,6 +203,50 @@ void add_paths(std::vector<AxisStiffness>& axes, const std::vector<PathJob>& job
         a.prestress_change = a.prestress_tangent->change;
       }
     }
+}
+
+// A periodic cell's tensor on the solver of its network: the no-slip response to the six strains
+// (the condensed K_ee - K_eu K_uu^-1 K_ue over the volume), the sticking one without relaxation
+// (K_ee / V) and each strain's tangent with the sliding set iterated; the columns whose tangent
+// carries contacts to the Coulomb limit go to `jobs`, to be followed (add_column_paths).
+CellTensor solve_tensor(Solver& solver, const Network& net, const Boundary& box,
+                        const Specimen& specimen, const StiffnessOptions& options,
+                        std::vector<PathJob>& jobs) {
+  CellTensor t;
+  const Response& r = solver.no_slip();
+  t.relaxed = 0.5 * (r.walls + r.walls.transpose()) / box.volume;
+  t.affine = solver.unrelaxed_boundary() / box.volume;
+  for (int j = 0; j < 6; ++j) {
+    const LoadCase load{j, false};
+    Vec6 w;
+    Eigen::VectorXd x;
+    const LoadAnswer p = iterate_slip(solver, net, box, load, options.strain, false, {},
+                                      specimen.material.friction, false, &w, &x);
+    t.coulomb.col(j) = p.forces / (box.volume * p.walls[j]);
+    t.sliding_contacts[j] = p.sliding.size();
+    t.slip_converged = t.slip_converged && p.converged;
+    t.contacts_reaching_limit[j] = contacts_reaching_limit(net, w, x, specimen.material);
+    if (options.path_steps > 0 && t.contacts_reaching_limit[j] > path_threshold * net.pair_contacts)
+      jobs.push_back({load, static_cast<std::size_t>(j), false, false, {}});
+  }
+  t.contacts = net.pair_contacts;
+  t.contacts_at_limit = net.at_limit.size();
+  t.rattlers_removed = net.rattlers;
+  t.floppy_modes = r.floppy;
+  t.dofs = net.dofs();
+  return t;
+}
+
+// The followed columns of `jobs` into the tensor: each the secant of its path.
+void add_column_paths(CellTensor& t, const std::vector<PathJob>& jobs, const Boundary& box) {
+  for (const PathJob& job : jobs) {
+    if (job.load.triaxial)
+      continue;
+    const FollowedPath& p = job.answer;
+    t.coulomb.col(job.slot) = p.boundary_forces / (box.volume * p.boundary[job.slot]);
+    t.followed[job.slot] = true;
+    t.slip_converged = t.slip_converged && p.converged;
+  }
 }
 
 // The normal-stiffness block: uniaxial strain along each axis with the other four walls fixed.
@@ -215,32 +268,21 @@ void add_normal_stiffness(StiffnessReport& report, Solver& solver, const Network
 
 } // namespace
 
-CellTensor cell_tensor(const Specimen& specimen, double skin) {
+CellTensor cell_tensor(const Specimen& specimen, const StiffnessOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
   if (!specimen.cell)
     throw RunError("stiffness: the tensor of the cell's six strains needs a periodic specimen");
-  return solve_cell_tensor(specimen, skin);
-}
-
-StiffnessReport report_of_tensor(const CellTensor& tensor, const StiffnessOptions& options) {
-  const EngineeringConstants e = engineering_constants(tensor.relaxed);
-  StiffnessReport r;
-  r.options = options;
-  for (int axis : options.axes) {
-    AxisStiffness a;
-    a.axis = axis;
-    a.tangent = a.no_slip = a.elastic = {e.triaxial_g0[axis], e.triaxial_nu0[axis]};
-    r.axes.push_back(a);
-  }
-  for (int j = 0; j < 3; ++j)
-    for (int i = 0; i < 3; ++i)
-      r.normal[j][i] = r.normal_no_slip[j][i] = tensor.relaxed(i, j);
-  r.contacts = tensor.contacts;
-  r.rattlers_removed = tensor.rattlers_removed;
-  r.floppy_modes = tensor.fixed_dofs;
-  r.dofs = tensor.dofs;
-  r.factorizations = 1;
-  r.solve_time_s = tensor.solve_time_s;
-  return r;
+  check_options(specimen, options);
+  const Network net = build_network(specimen, options.skin);
+  Solver solver(net, specimen.material, specimen.rotation_locked,
+                options.single_precision_nonzeros);
+  const Boundary box = boundary(specimen, net);
+  std::vector<PathJob> jobs;
+  CellTensor t = solve_tensor(solver, net, box, specimen, options, jobs);
+  follow_paths(jobs, net, box, specimen, options);
+  add_column_paths(t, jobs, box);
+  t.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return t;
 }
 
 EngineeringConstants engineering_constants(const Eigen::Matrix<double, 6, 6>& c) {
@@ -274,12 +316,18 @@ StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOption
   solver.no_slip();
   // The tangents share the solver; the followed paths (jobs) are independent and run after.
   TangentAnswers answers = probe_tangents(solver, net, box, specimen, options);
-  follow_paths(answers.jobs, answers.axes, net, box, specimen, options);
+  std::optional<CellTensor> tensor;
+  if (box.periodic)
+    tensor = solve_tensor(solver, net, box, specimen, options, answers.jobs);
+  follow_paths(answers.jobs, net, box, specimen, options);
   add_paths(answers.axes, answers.jobs, options);
+  if (tensor)
+    add_column_paths(*tensor, answers.jobs, box);
   StiffnessReport report;
   report.options = options;
   report.axes = std::move(answers.axes);
   add_normal_stiffness(report, solver, net, box, specimen, options);
+  report.tensor = std::move(tensor);
   report.rotation_locked = specimen.rotation_locked;
   report.contacts = net.pair_contacts;
   report.wall_contacts = net.contacts.size() - net.pair_contacts;
@@ -310,6 +358,10 @@ std::vector<std::string> stiffness_warnings(const StiffnessReport& report) {
           axis_name(a.axis), max_slip_iterations, a.path->unconverged_change, answer_tolerance,
           a.answer().g0 / 1e6));
   }
+  if (report.tensor && !report.tensor->slip_converged)
+    out.push_back(fmt::format("the sliding set of a column of the cell's sliding tensor "
+                              "alternates between two sets without settling; that column is the "
+                              "last set's"));
   return out;
 }
 

@@ -67,9 +67,13 @@ struct Moduli {
   double g0 = 0.0, nu0 = 0.0;
 };
 
-// The triaxial probe followed in path_steps increments (with the geometric stiffness).
+// The triaxial probe (or a periodic cell's strain column) followed in path_steps increments (with
+// the geometric stiffness between walls).
 struct FollowedPath {
-  LevelResult fit;             // least-squares and secant moduli over the path, as the probe fits
+  LevelResult fit; // least-squares and secant moduli over the path, as the probe fits
+  // The boundary DOFs (wall displacements or cell strain) at the path's end, and their forces.
+  Eigen::Matrix<double, 6, 1> boundary = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> boundary_forces = boundary;
   std::size_t max_sliding = 0; // largest sliding set of an increment
   int increments = 0;
   bool converged = true;
@@ -111,6 +115,27 @@ struct AxisStiffness {
   bool converged() const { return slip_converged && (!path || path->converged); }
 };
 
+// The stiffness tensor of a periodic specimen, Voigt order (xx, yy, zz, yz, xz, xy; engineering
+// shear strains), Pa, without the geometric stiffness of the forces: relaxed (the clumps at
+// equilibrium under each imposed strain, every contact sticking), coulomb (the same with the
+// Coulomb limit: column j is the response to the strain component j of -strain, compression for
+// the normal ones, the others held at zero; the tangent with its sliding set iterated, or where
+// that carries more than 1 in 1000 contacts to the limit the secant of the path followed in
+// path_steps increments as the triaxial probe is; not symmetric, and it depends on the sign of
+// the strain) and affine (the clumps following the strain, an upper bound).
+struct CellTensor {
+  Eigen::Matrix<double, 6, 6> relaxed = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> coulomb = relaxed;
+  Eigen::Matrix<double, 6, 6> affine = relaxed;
+  std::array<std::size_t, 6> sliding_contacts{}; // per column, of its tangent
+  std::array<int, 6> contacts_reaching_limit{};  // per column, carried there by its tangent
+  std::array<bool, 6> followed{};                // per column: the path's secant
+  bool slip_converged = true;
+  std::size_t contacts = 0, contacts_at_limit = 0;
+  int rattlers_removed = 0, floppy_modes = 0, dofs = 0;
+  double solve_time_s = 0.0;
+};
+
 struct StiffnessReport {
   StiffnessOptions options;
   std::vector<AxisStiffness> axes; // in the order of options.axes; the first is the answer
@@ -125,6 +150,7 @@ struct StiffnessReport {
   std::int64_t nonzeros = 0;
   double factor_nonzeros = 0.0;
   double solve_time_s = 0.0;
+  std::optional<CellTensor> tensor; // a periodic specimen's
 
   bool slip_converged() const;
   bool path_followed() const;
@@ -140,21 +166,13 @@ struct StiffnessReport {
 // change of the wall areas under the constant lateral stress (as the dynamic probe does). With
 // prestress they are added to the tangents too, and the answer with them is compared with the
 // path followed without them or the plain tangent. Clumps stay rotation-free if the specimen has
-// rotation_locked. Throws InputError for bad options, RunError for a specimen it cannot solve.
-// io/stiffness_file writes it as stiffness.json.
+// rotation_locked. A periodic specimen's probes are the cell's (the axial strain imposed, the
+// lateral normal stresses held, the shear strains zero), without the geometric stiffness (the
+// dynamic probe's differs by about p0 / G0, PeriodicCell tests), and its report carries the
+// cell's tensor. Throws InputError for bad options (prestress in a periodic cell among them),
+// RunError for a specimen it cannot solve. io/stiffness_file writes it as stiffness.json.
 StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
 
-// The stiffness tensor of a periodic specimen, Voigt order (xx, yy, zz, yz, xz, xy; engineering
-// shear strains), Pa: relaxed (the clumps at equilibrium under each imposed strain, every contact
-// sticking, without the geometric stiffness of the forces) and affine (the clumps following the
-// strain, an upper bound).
-struct CellTensor {
-  Eigen::Matrix<double, 6, 6> relaxed = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 6> affine = relaxed;
-  std::size_t contacts = 0;
-  int rattlers_removed = 0, fixed_dofs = 0, dofs = 0;
-  double solve_time_s = 0.0;
-};
 // Engineering constants of a 6x6 stiffness: Young's moduli E_i = 1/S_ii, shear moduli G_yz, G_xz,
 // G_xy = 1/S_44.., Poisson's ratios nu_ij = -S_ij / S_ii (strain along j under stress along i),
 // the drained triaxial probe's G0 and nu0 along each axis (lateral stresses held), and the
@@ -167,12 +185,8 @@ struct EngineeringConstants {
   double zener = 0.0;
 };
 EngineeringConstants engineering_constants(const Eigen::Matrix<double, 6, 6>& stiffness);
-// Throws RunError for a walled specimen (stiffness_report measures those).
-CellTensor cell_tensor(const Specimen& specimen, double skin);
-// A periodic specimen's tensor as the report of a walled one's solve, so that a study's rows take
-// it alike: each axis's triaxial G0 and nu0 from the relaxed tensor (every contact sticking: the
-// tangent, its no-slip and its elastic answer are the same), the normal block its C_ij, i, j < 3.
-StiffnessReport report_of_tensor(const CellTensor& tensor, const StiffnessOptions& options);
+// The tensor alone (options.strain and skin). Throws RunError for a walled specimen.
+CellTensor cell_tensor(const Specimen& specimen, const StiffnessOptions& options);
 
 // What a user should know about a report's answer (sliding sets that did not settle), one
 // sentence each; empty when there is nothing.

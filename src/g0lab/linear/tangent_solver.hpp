@@ -133,7 +133,7 @@ public:
         system.rhs -= apply(v);
         options.tolerance = std::clamp(gmres_options.tolerance * norm / system.rhs.norm(),
                                        gmres_options.tolerance, newton_step_tolerance);
-        add_crossing_changes(sliding, system.k);
+        add_crossing_changes(sliding, c, b, system);
         x.setZero();
       }
       const GmresResult g = gmres(apply, precondition, system.rhs, x, options);
@@ -153,12 +153,19 @@ public:
           out.walls[c.free[i]] = v[n + i];
         out.particles = v.head(n);
         out.forces = assembly_.walls * out.walls + assembly_.coupling.transpose() * out.particles;
+        if (net_.periodic)
+          out.forces +=
+              boundary_nonsym_.walls * out.walls + boundary_nonsym_.forces * out.particles;
         out.floppy = floppy_;
         return out;
       }
       factorize(sliding);
     }
   }
+
+  // The boundary block of the sticking law with the particles held: the walls' own stiffness, or
+  // a periodic cell's affine K_ee.
+  const Mat6& unrelaxed_boundary() { return sticking().walls; }
 
   int factorizations() const { return factor_.factorizations(); }
   double factor_nonzeros() const { return factor_.nonzeros(); }
@@ -188,7 +195,27 @@ private:
         s.e(i, j) = row[c.free[j]];
       s.rhs[n + i] = -row.dot(c.prescribed);
     }
+    if (net_.periodic) {
+      add_boundary(boundary_nonsym_, c, b, s);
+      s.rhs.head(n) -= boundary_nonsym_.coupling * c.prescribed;
+      for (int i = 0; i < m; ++i)
+        s.rhs[n + i] -=
+            b.inward[c.free[i]] * boundary_nonsym_.walls.row(c.free[i]).dot(c.prescribed);
+    }
     return s;
+  }
+
+  // Adds a periodic cell's non-symmetric boundary parts x to the matrices of s.
+  static void add_boundary(const BoundaryNonsym& x, const WallConditions& c, const Boundary& b,
+                           Bordered& s) {
+    const int m = static_cast<int>(c.free.size());
+    for (int i = 0; i < m; ++i) {
+      const int w = c.free[i];
+      s.free_coupling.col(i) += x.coupling.col(w);
+      s.d.row(i) += b.inward[w] * x.forces.row(w);
+      for (int j = 0; j < m; ++j)
+        s.e(i, j) += b.inward[w] * x.walls(w, c.free[j]);
+    }
   }
 
   // Where GMRES starts for `load`: its last solution on this solver, else the no-slip one.
@@ -233,20 +260,39 @@ private:
     return *geometric_;
   }
 
-  // Adds E of solve_case's Newton step to the particle tangent k.
-  void add_crossing_changes(const SlipSet& sliding, Sparse& k) const {
+  // Adds E of solve_case's Newton step to the bordered system s of load conditions c: to its
+  // particle tangent and, in a periodic cell, to its free strains' rows and columns.
+  void add_crossing_changes(const SlipSet& sliding, const WallConditions& conditions,
+                            const Boundary& b, Bordered& s) const {
     Sparse e = net_.pattern;
+    BoundaryNonsym boundary = zero_boundary();
     for (std::size_t i = 0; i < sliding.size(); ++i) {
       const int contact = sliding.contacts[i];
       const Contact& c = net_.contacts[contact];
       const Mat3x12 map =
           pair_map(c, net_.length[net_.kept[c.clump1]], net_.length[net_.kept[c.clump2]]);
       scatter(net_, contact, Mat12(map.transpose() * sliding.change[i] * map), e);
+      if (net_.periodic)
+        add_pair_boundary(net_, c, sliding.change[i], boundary.coupling, &boundary.forces,
+                          boundary.walls);
     }
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
         constrain(e, d, 0.0);
-    add_values(k, e);
+    add_values(s.k, e);
+    if (!net_.periodic)
+      return;
+    for (int d = 0; d < net_.dofs(); ++d)
+      if (fixed_[d]) {
+        boundary.coupling.row(d).setZero();
+        boundary.forces.col(d).setZero();
+      }
+    add_boundary(boundary, conditions, b, s);
+  }
+
+  BoundaryNonsym zero_boundary() const {
+    const int n = net_.periodic ? net_.dofs() : 0;
+    return {Eigen::MatrixXd::Zero(n, 6), Eigen::MatrixXd::Zero(6, n), Mat6::Zero()};
   }
 
   // A near-mechanism of the tangent that GMRES does not get through even on the slip set's own
@@ -287,7 +333,8 @@ private:
     if (assembled_ && sliding == assembled_slip_)
       return;
     assembly_ = sticking();
-    add_sliding(net_, sliding, mu_, &assembly_.sym, nullptr);
+    boundary_nonsym_ = zero_boundary();
+    add_sliding(net_, sliding, mu_, &assembly_, nullptr, &boundary_nonsym_);
     diagonal_ = assembly_.sym.diagonal().mean();
     for (int d = 0; d < net_.dofs(); ++d)
       if (fixed_[d])
@@ -299,6 +346,10 @@ private:
   void fix_in_assembly(int d) {
     constrain(assembly_.sym, d, diagonal_);
     assembly_.coupling.row(d).setZero();
+    if (net_.periodic) {
+      boundary_nonsym_.coupling.row(d).setZero();
+      boundary_nonsym_.forces.col(d).setZero();
+    }
   }
 
   // Assembles and factorises the symmetric part of slip set `sliding`, finding its floppy modes
@@ -358,7 +409,8 @@ private:
   SlipSet factored_slip_;
   Eigen::MatrixXd solved_coupling_; // dofs x 6: the factor applied to the coupling
   Assembly assembly_;
-  double diagonal_ = 0.0; // of the fixed DOFs in assembly_.sym
+  BoundaryNonsym boundary_nonsym_; // periodic cell: the sliding contacts' non-symmetric part
+  double diagonal_ = 0.0;          // of the fixed DOFs in assembly_.sym
   bool assembled_ = false;
   SlipSet assembled_slip_;
   std::vector<char> fixed_;
@@ -371,7 +423,8 @@ private:
 };
 
 // Relative displacement d of a contact's point (body 1 minus body 2, or minus the wall) for the
-// scaled particle displacements x and the wall displacements w; the contact law acts on it.
+// scaled particle displacements x and the boundary DOFs w (the walls' displacements, or a periodic
+// cell's strain); the contact law acts on it.
 Vec3 contact_displacement(const Network& net, const Contact& c, const Eigen::VectorXd& x,
                           const Vec6& w) {
   const int p = net.kept[c.clump1];
@@ -379,7 +432,10 @@ Vec3 contact_displacement(const Network& net, const Contact& c, const Eigen::Vec
   if (c.wall >= 0)
     return d - w[c.wall] * Vec3::Unit(c.wall / 2);
   const int q = net.kept[c.clump2];
-  return d - point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
+  d -= point_map(c.arm2, net.length[q]) * x.segment<6>(6 * q);
+  if (net.periodic)
+    d += strain_map(c) * w;
+  return d;
 }
 
 } // namespace

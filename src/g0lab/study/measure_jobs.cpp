@@ -117,22 +117,13 @@ std::string stiffness_state(const std::filesystem::path& dir) {
 }
 
 linear::StiffnessReport stiffness_of_directory(const std::filesystem::path& dir,
-                                               const linear::StiffnessOptions& options,
-                                               std::optional<linear::CellTensor>* tensor) {
+                                               const linear::StiffnessOptions& options) {
   const std::string state = stiffness_state(dir);
-  const Specimen specimen = io::load_specimen(dir / state);
-  if (!specimen.cell) {
-    const linear::StiffnessReport report = linear::stiffness_report(specimen, options);
-    io::write_stiffness_file(report, state, dir / "stiffness.json");
-    return report;
-  }
-  // A periodic specimen: its cell's tensor (tensor.json), reported as the walled solve's answers.
-  const linear::CellTensor t = linear::cell_tensor(specimen, options.skin);
-  io::write_tensor_file(t, state, dir / "tensor.json");
-  const linear::StiffnessReport report = linear::report_of_tensor(t, options);
+  const linear::StiffnessReport report =
+      linear::stiffness_report(io::load_specimen(dir / state), options);
+  if (report.tensor)
+    io::write_tensor_file(*report.tensor, state, options.strain, dir / "tensor.json");
   io::write_stiffness_file(report, state, dir / "stiffness.json");
-  if (tensor)
-    *tensor = t;
   return report;
 }
 

@@ -52,11 +52,9 @@ ProbeReport probe_directory(const std::filesystem::path& dir, const ProbeOptions
 // the prepared specimen.
 std::string stiffness_state(const std::filesystem::path& dir);
 
-// The linear solve of DIR: loads that state and writes DIR/stiffness.json. A periodic specimen's
-// is its cell's stiffness tensor (linear::cell_tensor), written to DIR/tensor.json and into
-// `tensor` where given, and reported as the walled solve's answers (linear::report_of_tensor).
+// The linear solve of DIR: loads that state and writes DIR/stiffness.json, and for a periodic
+// specimen its cell's stiffness tensor (the report's tensor) to DIR/tensor.json.
 linear::StiffnessReport stiffness_of_directory(const std::filesystem::path& dir,
-                                               const linear::StiffnessOptions& options,
-                                               std::optional<linear::CellTensor>* tensor = nullptr);
+                                               const linear::StiffnessOptions& options);
 
 } // namespace g0lab::study

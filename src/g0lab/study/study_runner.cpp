@@ -57,12 +57,14 @@ bool probe_is_current(const fs::path& file, const ProbeOptions& o) {
 
 // A stiffness.json of another strain or path (or of a version whose path lacked the geometric
 // stiffness or the sliding within an increment) reruns.
-// One of another state (the probe has since written probe_start) reruns too.
+// One of another state (the probe has since written probe_start) reruns too, and so does a
+// periodic specimen's without its tensor.json.
 bool stiffness_is_current(const fs::path& file, const linear::StiffnessOptions& options) {
   if (!fs::exists(file))
     return false;
   const io::StoredStiffness s = io::read_stiffness_file(file);
   return s.state == stiffness_state(file.parent_path()) && s.current_path_model &&
+         s.periodic == fs::exists(file.parent_path() / "tensor.json") &&
          s.strain == options.strain && s.path_steps == options.path_steps &&
          s.prestress == options.prestress && s.axes == options.axes;
 }
@@ -195,7 +197,9 @@ std::vector<io::ResultRow> measured_rows(io::ResultRow row, const std::string& m
     row.g0_mpa = r.g0_mpa;
     row.nu0 = r.nu0;
     row.measure_wall_time_s = r.solve_time_s;
-    row.solve = io::SolveColumns{r.state, r.slip_converged, r.prestress_mpa};
+    row.solve = io::SolveColumns{r.state, r.slip_converged, r.prestress_mpa, {}};
+    if (r.periodic)
+      row.solve->tensor = io::read_tensor_columns(dir / "tensor.json");
     check(row, response(r.g0_mpa * 1e6, r.nu0));
     if (r.elastic_mpa) {
       io::ResultRow elastic = row;
