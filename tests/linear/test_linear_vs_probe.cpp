@@ -22,11 +22,12 @@ struct Comparison {
   linear::StiffnessOptions options;
 };
 
-Comparison probe_both_ways(double preparation_friction, int seed) {
+Comparison probe_both_ways(double preparation_friction, int seed, bool periodic = false) {
   PreparationSettings prep;
   prep.friction = preparation_friction;
   prep.confining_pressure = 500e3;
-  test::PreparedSpecimen p = test::prepared(test::generated_specimen(250, 1.5, seed), prep);
+  test::PreparedSpecimen p =
+      test::prepared(test::generated_specimen(250, 1.5, seed, std::nullopt, periodic), prep);
   // As the study does: the linear solve measures the state the probe starts from.
   Comparison c;
   c.dynamic = run_probe(p.specimen, test::probe_settings(p), nullptr, [&](const Specimen& state) {
@@ -136,6 +137,32 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
   // iterations (its rounding, ~1e-7, costs none).
   EXPECT_LE(in_single["path_gmres_iterations"].get<int>(),
             z["path_gmres_iterations"].get<int>() + 2);
+}
+
+// A loose specimen in a periodic cell: the same solver with the cell's strain as its boundary,
+// its triaxial probe followed where contacts reach the limit. The cell's path leaves out the
+// geometric stiffness (which the walled path has), and on the 9 loose periodic specimens of
+// docs/results/size-periodic (500-2000 clumps) it came out 1.6 % above the dynamic probe on
+// average (-0.05 to +2.9 %), on this 250-clump one 2.6 % (100.9 against 98.4 MPa). So the path
+// may be up to 4 % above the probe and 1 % below it. With every contact sticking the answer is
+// 65 % above it here, and the Coulomb tensor's columns are followed too.
+TEST(LinearVersusProbe, LoosePeriodicSpecimenAgreesAlongTheFollowedPath) {
+  const Comparison c = probe_both_ways(0.5, 5, true);
+  const auto& z = c.linear["z"];
+  EXPECT_GT(z["contacts_reaching_limit"].get<int>(), 0);
+  EXPECT_EQ(z["path_increments"], linear::StiffnessOptions{}.path_steps);
+  EXPECT_FALSE(z["elastic_prestress"].get<bool>());
+  const double ratio = z["G0_MPa"].get<double>() * 1e6 / c.dynamic.g0;
+  EXPECT_GT(ratio, 0.99);
+  EXPECT_LT(ratio, 1.04);
+  EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02);
+  EXPECT_GT(z["G0_elastic_MPa"].get<double>() * 1e6 / c.dynamic.g0, 1.1);
+  const linear::CellTensor t = linear::cell_tensor(c.held, c.options);
+  EXPECT_TRUE(std::any_of(t.followed.begin(), t.followed.end(), [](bool f) { return f; }));
+  const auto coulomb = linear::engineering_constants(t.coulomb);
+  const auto relaxed = linear::engineering_constants(t.relaxed);
+  for (int a = 0; a < 3; ++a)
+    EXPECT_LT(coulomb.shear[a], relaxed.shear[a]) << a;
 }
 
 } // namespace
