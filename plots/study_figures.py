@@ -368,6 +368,48 @@ def plot_g0_vs_deposition_angle(study):
     return fig
 
 
+# The cell tensor's moduli, one colour per axis (or shear plane).
+TENSOR_PANELS = (
+    ("Young's modulus E (MPa)", (("E_x_MPa", "E_x"), ("E_y_MPa", "E_y"), ("E_z_MPa", "E_z"))),
+    ("shear modulus G (MPa)", (("G_yz_MPa", "G_yz"), ("G_xz_MPa", "G_xz"), ("G_xy_MPa", "G_xy"))),
+)
+TENSOR_STYLES = ({"color": "tab:blue", "marker": "o"}, {"color": "tab:green", "marker": "s"},
+                 {"color": "tab:red", "marker": "^"})
+
+
+def plot_tensor_vs_deposition_angle(study):
+    """The anisotropy of the periodic cell's relaxed stiffness tensor against the deposition
+    angle: its three Young's moduli and three shear moduli (the linear rows' tensor columns),
+    means over seeds with their scatter; random orientation as horizontal lines."""
+    rows = [r for r in study.measured if r.get("sweep") == "deposition_angle"
+            and measurement_of(r) == "linear" and num(r, "E_x_MPa") is not None]
+    if not any(num(r, "deposition_angle_deg") is not None for r in rows):
+        raise Skip("no linear rows with sweep \"deposition_angle\", a deposition angle and a "
+                   "cell tensor (E_x_MPa: a periodic specimen's)")
+    fig, axes = new_figure(
+        panels=2,
+        title=f"Cell stiffness tensor versus deposition angle, AR "
+              f"{values_text(rows, 'aspect_ratio')}, p0 {values_text(rows, 'p0_kPa', ' kPa')}")
+    densities = sorted({r.get("density") for r in rows})
+    for ax, (ylabel, columns) in zip(axes, TENSOR_PANELS):
+        for (column, name), s in zip(columns, TENSOR_STYLES):
+            for density in densities:
+                group = [r for r in rows if r.get("density") == density]
+                label = f"{density}: {name}" if len(densities) > 1 else name
+                linestyle = "-" if density == "dense" else ":"
+                draw_means(ax, [(num(r, "deposition_angle_deg"), num(r, column)) for r in group
+                                if num(r, "deposition_angle_deg") is not None],
+                           label, s, "linear", linestyle)
+                randoms = [num(r, column) for r in group
+                           if num(r, "deposition_angle_deg") is None]
+                if randoms:
+                    ax.axhline(mean_and_std(randoms)[0], color=s["color"], linewidth=0.8,
+                               linestyle="--", label=f"{label}, random")
+        ax.set_xticks(range(0, 91, 15))
+        finish_axes(ax, ANGLE_LABEL, ylabel)
+    return fig
+
+
 def plot_g0_vs_aspect_ratio(study):
     rows = sweep_rows(study.measured, "aspect_ratio", "aspect_ratio")
     fig, (ax,) = new_figure(
@@ -621,6 +663,7 @@ FIGURES = (
     ("g0_vs_p0", plot_g0_vs_p0),
     ("g0_vs_e0", plot_g0_vs_e0),
     ("g0_vs_deposition_angle", plot_g0_vs_deposition_angle),
+    ("tensor_vs_deposition_angle", plot_tensor_vs_deposition_angle),
     ("g0_vs_aspect_ratio", plot_g0_vs_aspect_ratio),
     ("cn_vs_deposition_angle", plot_cn_vs_deposition_angle),
     ("cn_vs_aspect_ratio", plot_cn_vs_aspect_ratio),

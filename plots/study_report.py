@@ -23,6 +23,9 @@ FIGURE_CAPTIONS = (
     ("g0_vs_e0", "G0 versus void ratio e0 (AR 1.5, preparation friction 0.0 to 0.525)"),
     ("g0_vs_deposition_angle",
      "G0 versus deposition angle (dense and loose), random orientation dashed"),
+    ("tensor_vs_deposition_angle",
+     "Young's and shear moduli of the periodic cell's relaxed tensor versus deposition angle, "
+     "random orientation dashed"),
     ("g0_vs_aspect_ratio", "G0 versus aspect ratio (random orientation)"),
     ("cn_vs_deposition_angle", "CN-particle and CN-sphere versus deposition angle"),
     ("cn_vs_aspect_ratio", "CN-particle and CN-sphere versus aspect ratio"),

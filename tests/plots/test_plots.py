@@ -15,7 +15,8 @@ import unittest
 
 PLOTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plots")
 sys.path.insert(0, PLOTS)  # the scripts import their shared module (empirical.py)
-FIGURES = ("g0_vs_p0", "g0_vs_e0", "g0_vs_deposition_angle", "g0_vs_aspect_ratio",
+FIGURES = ("g0_vs_p0", "g0_vs_e0", "g0_vs_deposition_angle", "tensor_vs_deposition_angle",
+           "g0_vs_aspect_ratio",
            "cn_vs_deposition_angle", "cn_vs_aspect_ratio", "g0norm_vs_cn_particle",
            "g0norm_vs_cn_sphere", "nu0_vs_cn_particle", "nu0_vs_g0norm", "orientation_density",
            "mobilised_friction", "g0norm_vs_cn_particle_by_limit", "size_effect")
@@ -91,6 +92,17 @@ def synthetic_rows():
         r = row("friction", density, friction=friction, name=f"friction-{friction:g}")
         r["e0"] = 0.56 + 0.3 * friction
         r["G0_MPa"] *= 1 - 0.6 * friction
+        rows.append(r)
+    # The periodic cell's tensor of the dense deposition series, on its linear rows: stiffer
+    # along the deposition direction.
+    for angle in (0.0, 45.0, 90.0, None):
+        r = row("deposition_angle", "dense", angle=angle, measurement="linear",
+                orientation="random" if angle is None else "deposition")
+        c = math.cos(math.radians(angle if angle is not None else 54.7)) ** 2
+        for axis, share in (("x", c), ("y", 0.5 * (1 - c)), ("z", 1 - c)):
+            r[f"E_{axis}_MPa"] = 1400.0 + 400.0 * share
+        for plane in ("yz", "xz", "xy"):
+            r[f"G_{plane}_MPa"] = 670.0 + (30.0 if plane == "xz" else 0.0)
         rows.append(r)
     # The linear solve's elastic answer (no Coulomb limit) for the dense pressure series.
     for p0 in (100.0, 200.0, 500.0, 1000.0, 2000.0):
@@ -449,6 +461,49 @@ class Seeds(unittest.TestCase):
         self.assertIn("## Claims of the reference study", md)
         self.assertIn("| 4a | dense: G0 levels off | d1 against d2 | d1 = 50 ± 8 | contradicted |",
                       md)
+
+
+@unittest.skipUnless(HAVE_MATPLOTLIB, f"{sys.executable} has no matplotlib")
+class CellTensorFigure(unittest.TestCase):
+    """The periodic cell's moduli against the deposition angle: a mean per angle and modulus over
+    the seeds, random orientation as a line; no tensor columns, no figure."""
+
+    @staticmethod
+    def tensor_rows():
+        rows = []
+        for angle in (0.0, 90.0, None):
+            for seed, e_x in ((1, 1800.0), (2, 1810.0)):
+                r = row("deposition_angle", "dense", angle=angle, measurement="linear",
+                        orientation="random" if angle is None else "deposition",
+                        name=f"a{angle}-s{seed}")
+                r["seed"] = seed
+                for column in ("E_x_MPa", "E_y_MPa", "E_z_MPa", "G_yz_MPa", "G_xz_MPa",
+                               "G_xy_MPa"):
+                    r[column] = 700.0
+                r["E_x_MPa"] = e_x if angle == 0.0 else 1400.0
+                rows.append(r)
+        return rows
+
+    def test_each_modulus_is_a_mean_over_seeds_per_angle(self):
+        figures = load("study_figures")
+        fig = figures.plot_tensor_vs_deposition_angle(figures.Study({"rows": self.tensor_rows()}))
+        young, shear = fig.axes
+        bars = [c for c in young.containers if type(c).__name__ == "ErrorbarContainer"]
+        self.assertEqual(len(bars), 3)
+        e_x = next(b for b in bars if b.get_label() == "E_x")
+        self.assertEqual(list(e_x.lines[0].get_xdata()), [0.0, 90.0])
+        self.assertEqual(list(e_x.lines[0].get_ydata()), [1805.0, 1400.0])
+        self.assertIn("E_x, random", [line.get_label() for line in young.lines])
+        self.assertEqual(len([c for c in shear.containers
+                              if type(c).__name__ == "ErrorbarContainer"]), 3)
+
+    def test_rows_without_a_tensor_are_no_figure(self):
+        figures = load("study_figures")
+        rows = self.tensor_rows()
+        for r in rows:
+            del r["E_x_MPa"]
+        with self.assertRaises(figures.Skip):
+            figures.plot_tensor_vs_deposition_angle(figures.Study({"rows": rows}))
 
 
 @unittest.skipUnless(HAVE_MATPLOTLIB, f"{sys.executable} has no matplotlib")
