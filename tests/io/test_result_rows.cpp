@@ -177,21 +177,24 @@ TEST(ResultRows, CsvHasTheTableColumnsEmptyWhereNull) {
   std::getline(in, linear);
   EXPECT_FALSE(std::getline(in, end));
   fs::remove(file);
-  EXPECT_EQ(header,
-            "series,sweep,density,measurement,specimen,aspect_ratio,orientation,"
-            "deposition_angle_deg,friction_prep,preparation_method,p0_kPa,particles,seed,e0,"
-            "cn_particle,cn_sphere,cn_particle_mech,cn_sphere_mech,orientation_anisotropy,e0_start,"
-            "cn_particle_start,cn_sphere_start,G0_MPa,nu0,G0_prestress_MPa,nu0_prestress,"
-            "small_strain,crept_per_s,G0_creep_uncertainty_MPa,not_elastic,sliding_fraction,"
-            "limit_state,mobilised_friction_mean,near_limit_0.1pct,near_limit_1pct,near_limit_5pct,"
-            "near_limit_kt_0.1pct,near_limit_kt_1pct,near_limit_kt_5pct,prepare_wall_time_s,"
-            "measure_wall_time_s,error");
-  EXPECT_EQ(probe, R"x("pressure, dense","p0","dense","probe","s1",1.5,"deposition",45.0,0.25,)x"
-                   R"x("fire",500.0,300,3,0.61,5.2,7.9,4.8,7.1,0.13,0.6,5.25,7.95,151.25,0.21,,,)x"
-                   R"x(true,2.5e-06,3.5,"negative nu0 (-0.1)",0.012,"probe_start",0.31,0.01,0.02,)x"
-                   R"x(0.05,0.003,0.006,0.04,41.5,12.5,)x");
-  EXPECT_EQ(linear, R"x("","","","linear","s2",0.0,"random",,0.0,,0.0,0,0,,,,,,,,,,160.0,0.19,)x"
-                    R"x(158.5,0.195,,,,,,,,,,,,,,,1.25,)x");
+  EXPECT_EQ(
+      header,
+      "series,sweep,density,measurement,specimen,aspect_ratio,orientation,"
+      "deposition_angle_deg,friction_prep,preparation_method,p0_kPa,particles,boundary,seed,e0,"
+      "cn_particle,cn_sphere,cn_particle_mech,cn_sphere_mech,orientation_anisotropy,e0_start,"
+      "cn_particle_start,cn_sphere_start,G0_MPa,nu0,G0_prestress_MPa,nu0_prestress,"
+      "small_strain,crept_per_s,G0_creep_uncertainty_MPa,not_elastic,sliding_fraction,"
+      "limit_state,mobilised_friction_mean,near_limit_0.1pct,near_limit_1pct,near_limit_5pct,"
+      "near_limit_kt_0.1pct,near_limit_kt_1pct,near_limit_kt_5pct,prepare_wall_time_s,"
+      "measure_wall_time_s,error");
+  EXPECT_EQ(probe,
+            R"x("pressure, dense","p0","dense","probe","s1",1.5,"deposition",45.0,0.25,)x"
+            R"x("fire",500.0,300,"walls",3,0.61,5.2,7.9,4.8,7.1,0.13,0.6,5.25,7.95,151.25,0.21,,,)x"
+            R"x(true,2.5e-06,3.5,"negative nu0 (-0.1)",0.012,"probe_start",0.31,0.01,0.02,)x"
+            R"x(0.05,0.003,0.006,0.04,41.5,12.5,)x");
+  EXPECT_EQ(linear,
+            R"x("","","","linear","s2",0.0,"random",,0.0,,0.0,0,"walls",0,,,,,,,,,,160.0,0.19,)x"
+            R"x(158.5,0.195,,,,,,,,,,,,,,,1.25,)x");
 }
 
 // A periodic specimen's tensor adds its columns after the prestressed answer's, on every row

@@ -8,6 +8,7 @@
 #include "g0lab/study/study_plan.hpp"
 #include "g0lab/study/study_runner.hpp"
 #include "g0lab/study/study_status.hpp"
+#include "g0lab/study/summary.hpp"
 
 #include <gtest/gtest.h>
 
@@ -492,6 +493,33 @@ TEST(StudyPlan, SharedSpecimensArePreparedOnce) {
   for (const auto& sp : plan.specimens)
     rows += static_cast<int>(sp.rows.size());
   EXPECT_EQ(rows, 6);
+}
+
+// A boundary sweep: the same specimen between walls and in a periodic cell, two folders, the
+// rows telling them apart and the summary labelling them by name.
+TEST(StudyPlan, ABoundarySweepPutsOneSpecimenBetweenWallsAndInACell) {
+  const fs::path dir = write_study("boundary", R"(
+[[series]]
+name = "boundary"
+sweep = "boundary"
+values = ["walls", "periodic"]
+)");
+  const StudyPlan plan = read_study((dir / "study.toml").string());
+  ASSERT_EQ(plan.specimens.size(), 2u);
+  EXPECT_FALSE(plan.specimens[0].input.specimen.generation.periodic);
+  EXPECT_TRUE(plan.specimens[1].input.specimen.generation.periodic);
+  EXPECT_EQ(plan.specimens[1].id.find("-periodic-") != std::string::npos, true);
+  EXPECT_EQ(plan.specimens[0].id.find("periodic"), std::string::npos);
+  io::ResultRow walls, cell;
+  walls.sweep = cell.sweep = "boundary";
+  walls.g0_mpa = cell.g0_mpa = 100.0;
+  cell.periodic = true;
+  const nlohmann::json summary = summary_json(summarise({walls, cell}));
+  ASSERT_EQ(summary.size(), 2u);
+  EXPECT_EQ(summary[0]["label"], "walls");
+  EXPECT_EQ(summary[1]["label"], "periodic");
+  EXPECT_EQ(rejected_key("[[series]]\nsweep = \"boundary\"\nvalues = [\"box\"]\n"),
+            "series[0].values");
 }
 
 TEST(StudyPlan, SelectedSeriesKeepTheirSpecimensAndWholePressureChains) {

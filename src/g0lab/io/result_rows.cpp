@@ -111,6 +111,7 @@ ResultRow row_from_json(const json& j) {
   r.p0_kPa = c.number("p0_kPa");
   r.deposition_angle_deg = c.optional_number("deposition_angle_deg");
   r.particles = c.value("particles", 0);
+  r.periodic = c.value("boundary", std::string("walls")) == "periodic";
   r.seed = c.value("seed", std::uint64_t{0});
   r.error = c.optional_text("error");
   if (const json* h = c.find("orientation_histogram"))
@@ -201,6 +202,7 @@ json to_json(const ResultRow& r) {
             {"friction_prep", r.friction_prep},
             {"p0_kPa", r.p0_kPa},
             {"particles", r.particles},
+            {"boundary", r.periodic ? "periodic" : "walls"},
             {"seed", r.seed},
             {"G0_MPa", or_null(r.g0_mpa)},
             {"nu0", or_null(r.nu0)},
@@ -291,6 +293,8 @@ double number(const ResultRow& r, std::string_view column) {
     return r.deposition_angle_deg.value_or(nan);
   if (column == "particles")
     return r.particles;
+  if (column == "periodic")
+    return r.periodic ? 1.0 : 0.0;
   if (column == "G0_MPa")
     return r.g0_mpa.value_or(nan);
   if (column == "nu0")
@@ -337,6 +341,7 @@ void write_results_csv(const std::vector<ResultRow>& rows, const std::filesystem
                                       "preparation_method",
                                       "p0_kPa",
                                       "particles",
+                                      "boundary",
                                       "seed",
                                       "e0",
                                       "cn_particle",

@@ -83,6 +83,7 @@ struct ResultRow {
   double aspect_ratio = 0.0, friction_prep = 0.0, p0_kPa = 0.0;
   std::optional<double> deposition_angle_deg; // none: random orientations ("orientation")
   int particles = 0;
+  bool periodic = false; // "boundary": "walls" or "periodic"
   std::uint64_t seed = 0;
   std::optional<std::string> error;                    // failed.json's message
   std::optional<PreparedColumns> prepared;             // summary.json

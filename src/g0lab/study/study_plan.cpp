@@ -17,11 +17,12 @@ namespace g0lab::study {
 namespace {
 
 const std::vector<std::string> sweep_names = {
-    "p0", "friction", "deposition_angle", "aspect_ratio", "particles", "seed", "base"};
+    "p0", "friction", "deposition_angle", "aspect_ratio", "particles", "seed", "boundary", "base"};
 const std::vector<std::string> measurement_names = {"probe", "linear"};
 
 // The base specimen with one swept parameter set, in the units of its key. A negative
-// deposition angle stands for random orientation.
+// deposition angle stands for random orientation; a boundary sweep's values are 0 for walls and
+// 1 for a periodic cell.
 toml::table with_sweep(toml::table base, const std::string& sweep, double value) {
   for (const char* section : {"specimen", "material", "preparation"})
     if (!base.contains(section))
@@ -38,6 +39,8 @@ toml::table with_sweep(toml::table base, const std::string& sweep, double value)
     specimen.insert_or_assign("particles", static_cast<std::int64_t>(value));
   if (sweep == "seed")
     specimen.insert_or_assign("seed", static_cast<std::int64_t>(value));
+  if (sweep == "boundary")
+    specimen.insert_or_assign("boundary", value > 0 ? "periodic" : "walls");
   if (sweep == "deposition_angle") {
     specimen.erase("orientation");
     specimen.erase("deposition_angle_deg");
@@ -157,7 +160,13 @@ SeriesSpec read_series(const toml::node& node, std::size_t k, const StudyDefault
   s.sweep = r.choice("sweep", "", sweep_names);
   if (s.sweep.empty())
     throw InputError(r.dotted("sweep"), "is required (one of p0, friction, ...)");
-  s.values = s.sweep == "base" ? std::vector<double>{0.0} : r.numbers("values", {}, -1e9, 1e9);
+  if (s.sweep == "base")
+    s.values = {0.0};
+  else if (s.sweep == "boundary")
+    for (const std::string& b : r.strings("values", {}, {"walls", "periodic"}))
+      s.values.push_back(b == "periodic" ? 1.0 : 0.0);
+  else
+    s.values = r.numbers("values", {}, -1e9, 1e9);
   if (s.values.empty())
     throw InputError(r.dotted("values"), "is required: the values the sweep takes");
   if (s.sweep == "particles" || s.sweep == "seed")

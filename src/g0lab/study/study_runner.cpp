@@ -111,6 +111,7 @@ io::ResultRow specimen_columns(const SpecimenPlan& sp, const fs::path& dir,
   common.friction_prep = sp.input.preparation.friction;
   common.p0_kPa = sp.input.preparation.confining_pressure / 1e3;
   common.particles = g.particles;
+  common.periodic = g.periodic;
   common.seed = g.seed;
   if (fs::exists(dir / failed_file))
     common.error = io::read_json(dir / failed_file).at("error").get<std::string>();

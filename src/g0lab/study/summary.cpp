@@ -19,7 +19,8 @@ std::optional<double> sweep_value(const io::ResultRow& row) {
       {"friction", "friction_prep"},
       {"deposition_angle", "deposition_angle_deg"},
       {"aspect_ratio", "aspect_ratio"},
-      {"particles", "particles"}};
+      {"particles", "particles"},
+      {"boundary", "periodic"}};
   const auto key = key_of.find(row.sweep);
   if (key == key_of.end())
     return std::nullopt;
@@ -28,6 +29,8 @@ std::optional<double> sweep_value(const io::ResultRow& row) {
 }
 
 std::string label_of(const std::string& sweep, std::optional<double> value) {
+  if (value && sweep == "boundary")
+    return *value > 0 ? "periodic" : "walls";
   if (value)
     return fmt::format("{:g}", *value);
   return sweep == "deposition_angle" ? "random" : "all";
