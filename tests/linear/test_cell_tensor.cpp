@@ -4,6 +4,7 @@
 
 #include "../support/lattice.hpp"
 #include "../support/specimens.hpp"
+#include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/core/error.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
 
@@ -86,6 +87,99 @@ TEST(CellTensor, ChainsAtTheCoulombLimitSlideInTheColumnThatLoadsThem) {
   EXPECT_LT((t.coulomb - expected).norm(), 1e-10 * expected.norm()) << t.coulomb;
   // The tangent is exact here (the sliding contacts' shear stays at the cap): no path.
   EXPECT_EQ(t.followed, (std::array<bool, 6>{}));
+}
+
+// A face-centred cubic lattice of equal spheres in a periodic cell at isotropic pressure p0: n^3
+// conventional cells of side a = sqrt(2) d, every sphere touching its 12 neighbours at the centre
+// distance d = 2 r - delta. Its Love-Weber stress per sphere (volume d^3 / sqrt(2)) is
+// p0 = 2 sqrt(2) F / d^2, which with Hertz, F = (4/3) E* sqrt(r / 2) delta^1.5, fixes F, delta
+// and d (found together by fixed-point iteration), kn = 2 E* sqrt(r delta / 2) and the Mindlin
+// kt = 8 G* sqrt(r delta / 2). Every sphere is a centre of symmetry, so a homogeneous strain
+// moves none of them relative to the affine field and turns none: relaxed = affine. The energy
+// per volume, (sqrt(2) / (4 d)) sum over the 12 neighbours of kn (n.e.n)^2 + kt (|e n|^2 -
+// (n.e.n)^2), gives C_11 = sqrt(2) (kn + kt) / d, C_12 = (kn - kt) / (sqrt(2) d), C_44 = (kn + kt)
+// / (sqrt(2) d), cubic (Zener ratio 2 (kn + kt) / (kn + 3 kt), 2 for central forces, where the
+// Cauchy relation C_12 = C_44 holds). Without the geometric stiffness, as the tensor has none.
+struct FaceCentredCubic {
+  double spacing = 0.0, kn = 0.0, kt = 0.0;
+  Mat6 tensor() const {
+    const double c11 = std::sqrt(2.0) * (kn + kt) / spacing;
+    const double c12 = (kn - kt) / (std::sqrt(2.0) * spacing);
+    const double c44 = (kn + kt) / (std::sqrt(2.0) * spacing);
+    Mat6 c = Mat6::Zero();
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j)
+        c(i, j) = i == j ? c11 : c12;
+      c(i + 3, i + 3) = c44;
+    }
+    return c;
+  }
+};
+
+FaceCentredCubic face_centred_cubic_geometry(double radius, double p0, const Material& m) {
+  const double e_star = m.shear_modulus / (1.0 - m.poisson_ratio);
+  const double g_star = m.shear_modulus / (2.0 * (2.0 - m.poisson_ratio));
+  FaceCentredCubic g;
+  g.spacing = 2.0 * radius;
+  double overlap = 0.0;
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    const double force = p0 * g.spacing * g.spacing / (2.0 * std::sqrt(2.0));
+    overlap = std::pow(3.0 * force / (4.0 * e_star * std::sqrt(0.5 * radius)), 2.0 / 3.0);
+    const double next = 2.0 * radius - overlap;
+    const bool same = next == g.spacing;
+    g.spacing = next;
+    if (same)
+      break;
+  }
+  g.kn = 2.0 * e_star * std::sqrt(0.5 * radius * overlap);
+  g.kt = 8.0 * g_star * std::sqrt(0.5 * radius * overlap);
+  return g;
+}
+
+Specimen face_centred_cubic_lattice(int n, double radius, double p0, const Material& material) {
+  Specimen s;
+  s.material = material;
+  s.templates.push_back(shape::collinear_template(1.0, 1, radius));
+  const double r = s.templates[0].sphere_radii[0];
+  const FaceCentredCubic g = face_centred_cubic_geometry(r, p0, material);
+  for (Wall& wall : s.box.walls)
+    wall.active = false;
+  const double a = std::sqrt(2.0) * g.spacing;
+  PeriodicCell cell;
+  cell.h = (n * a) * Mat3::Identity();
+  s.cell = cell;
+  const std::array<Vec3, 4> basis{Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5),
+                                  Vec3(0, 0.5, 0.5)};
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const Vec3& b : basis) // a quarter cell in from the faces: none sits on one
+          s.add_clump(0, a * (Vec3(i, j, k) + b + Vec3::Constant(0.25)), Quat::Identity());
+  return s;
+}
+
+TEST(CellTensor, FaceCentredCubicLatticeGivesItsAnalyticHertzMindlinModuli) {
+  Material material;
+  material.friction = 0.5; // kt > 0
+  const double radius = 1e-3, p0 = 500e3;
+  const Specimen s = face_centred_cubic_lattice(3, radius, p0, material);
+  const FaceCentredCubic g =
+      face_centred_cubic_geometry(s.templates[0].sphere_radii[0], p0, material);
+  StiffnessOptions options;
+  options.skin = 1e-5;
+  // The contacts' own stress is p0 I: the force per contact and the spacing are the lattice's.
+  const Mat3 stress = measure_specimen(s, options.skin).love_weber;
+  EXPECT_LT((stress - p0 * Mat3::Identity()).norm(), 1e-9 * p0) << stress;
+  const CellTensor t = cell_tensor(s, options);
+  EXPECT_EQ(t.contacts, 108u * 12 / 2);
+  EXPECT_EQ(t.rattlers_removed, 0);
+  const Mat6 expected = g.tensor();
+  // Rounding: the overlaps come from inverting Hertz (pow) to ~1e-15. The issue asks for 1 %.
+  EXPECT_LT((t.relaxed - expected).norm(), 1e-9 * expected.norm()) << t.relaxed;
+  EXPECT_LT((t.affine - expected).norm(), 1e-9 * expected.norm()) << t.affine;
+  EXPECT_LT((t.coulomb - expected).norm(), 1e-9 * expected.norm()) << t.coulomb;
+  EXPECT_NEAR(engineering_constants(t.relaxed).zener, 2.0 * (g.kn + g.kt) / (g.kn + 3.0 * g.kt),
+              1e-9);
 }
 
 TEST(CellTensor, AWalledSpecimenIsRefused) {
