@@ -78,6 +78,26 @@ void BM_NeighborBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_NeighborBuild)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+// A build of the same particles between walls or in a periodic cell (as BM_StepPeriodic).
+void BM_NeighborBuildPeriodic(benchmark::State& state) {
+  auto s = walled_or_periodic(state);
+  g0lab::NeighborList list(0.1e-3);
+  list.wrap_into_cell(s);
+  for (auto _ : state) {
+    list.build(s);
+    benchmark::DoNotOptimize(list.partner.data());
+  }
+  state.counters["entries_per_sphere"] = double(list.pair_entries()) / s.spheres.size();
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_NeighborBuildPeriodic)
+    ->ArgNames({"shape", "periodic"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_ContactForces(benchmark::State& state) {
   auto s = packed_clumps(state);
   g0lab::NeighborList list(0.1e-3);
@@ -139,9 +159,12 @@ BENCHMARK(BM_Step)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 void BM_StepPeriodic(benchmark::State& state) {
   auto s = walled_or_periodic(state);
   g0lab::Simulation sim(s, 0.1e-3, 1e-9);
+  const int builds_before = sim.neighbors().builds();
   for (auto _ : state)
     sim.step();
   state.counters["entries_per_sphere"] = double(sim.neighbors().pair_entries()) / s.spheres.size();
+  state.counters["builds_per_1000_steps"] =
+      1000.0 * (sim.neighbors().builds() - builds_before) / state.iterations();
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
 BENCHMARK(BM_StepPeriodic)

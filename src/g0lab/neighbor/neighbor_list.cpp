@@ -70,8 +70,15 @@ struct PeriodicGrid {
   std::array<int, 3> dims{};
   std::vector<std::array<int, 3>> bin, lattice; // per point
   std::vector<int> cell_start, members;
+  // The members' wrapped positions (x - h lattice, inside the cell), radii and lattice steps in
+  // member order, so that the search streams through a run of bins instead of gathering each
+  // candidate.
+  std::vector<Vec3> wrapped, member_position; // per point, per member
+  std::vector<double> member_radius;
+  std::vector<std::array<int, 3>> member_lattice;
 
-  PeriodicGrid(const std::vector<Vec3>& points, const PeriodicCell& cell, double reach) {
+  PeriodicGrid(const std::vector<Vec3>& points, const std::vector<double>& radii,
+               const PeriodicCell& cell, double reach) {
     const Mat3 reduced = cell.h.inverse();
     for (int a = 0; a < 3; ++a) {
       const double width = 1.0 / reduced.row(a).norm(); // between the faces normal to s_a
@@ -98,6 +105,17 @@ struct PeriodicGrid {
       cell_of[i] = index(bin[i]);
     }
     sort_into_cells(cell_of, dims, cell_start, members);
+    wrapped.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      wrapped[i] = points[i] - cell.h * Vec3(lattice[i][0], lattice[i][1], lattice[i][2]);
+    member_position.resize(n);
+    member_radius.resize(n);
+    member_lattice.resize(n);
+    for (std::size_t m = 0; m < n; ++m) {
+      member_position[m] = wrapped[members[m]];
+      member_radius[m] = radii[members[m]];
+      member_lattice[m] = lattice[members[m]];
+    }
   }
 
   int index(const std::array<int, 3>& c) const { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; }
@@ -293,10 +311,7 @@ PartnerRows find_periodic_partners(const Specimen& specimen, double skin) {
   const PeriodicCell& cell = *specimen.cell;
   const int n = static_cast<int>(sph.size());
   const double max_radius = n > 0 ? *std::max_element(sph.radius.begin(), sph.radius.end()) : 0.0;
-  const PeriodicGrid grid(sph.position, cell, 2.0 * max_radius + skin);
-  std::array<Vec3, PeriodicCell::images> shift;
-  for (int code = 0; code < PeriodicCell::images; ++code)
-    shift[code] = cell.shift(code);
+  const PeriodicGrid grid(sph.position, sph.radius, cell, 2.0 * max_radius + skin);
   std::vector<std::vector<std::int64_t>> local_key(thread_count());
   std::vector<int> count(n, 0);
   PartnerRows rows;
@@ -307,45 +322,64 @@ PartnerRows find_periodic_partners(const Specimen& specimen, double skin) {
     auto& mine = local_key[thread_id()];
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
-      const Vec3 pi_ = sph.position[i];
+      const double ri = sph.radius[i];
       const int end_of_clump = specimen.clumps.first_sphere[sph.clump[i] + 1];
       const auto& b = grid.bin[i];
       const auto& li = grid.lattice[i];
       const std::size_t row_begin = mine.size();
+      // The grid's arrays as locals: the entries pushed below cannot alias them.
+      const int* members = grid.members.data();
+      const Vec3* member_position = grid.member_position.data();
+      const double* member_radius = grid.member_radius.data();
+      const std::array<int, 3>* member_lattice = grid.member_lattice.data();
+      // The members of the bins first .. last (consecutive in memory), reached across the faces
+      // `crossed` (lattice steps per axis): between wrapped points the image of j is at
+      // w_j + h crossed, and relative to their own positions it is image crossed + l_i - l_j.
+      const auto scan = [&](int first, int last, const std::array<int, 3>& crossed) {
+        const Vec3 from =
+            grid.wrapped[i] - cell.h * Vec3(crossed[0], crossed[1], crossed[2]); // w_i - h crossed
+        const int end = grid.cell_start[last + 1];
+        for (int m = grid.cell_start[first]; m < end; ++m) {
+          const int j = members[m];
+          if (j < end_of_clump)
+            continue; // j > i only, and no intra-clump contacts
+          const double contact = ri + member_radius[m], cut = contact + skin;
+          const double d2 = (member_position[m] - from).squaredNorm();
+          if (d2 >= cut * cut)
+            continue;
+          const auto& lj = member_lattice[m];
+          const int i0 = crossed[0] + li[0] - lj[0], i1 = crossed[1] + li[1] - lj[1],
+                    i2 = crossed[2] + li[2] - lj[2];
+          if (std::abs(i0) > 1 || std::abs(i1) > 1 || std::abs(i2) > 1) {
+            out_of_cell = true; // a clump far outside the cell, or one spanning it
+            continue;
+          }
+          mine.push_back(std::int64_t{PeriodicCell::images} * j +
+                         PeriodicCell::image_code(i0, i1, i2));
+          rows.cost[i] += d2 < contact * contact ? touching_cost : 1;
+        }
+      };
       // The neighbour bin b + db of axis a, wrapped, and the lattice step the wrap took.
       const auto wrap = [&](int a, int db, int& crossed) {
         const int c = b[a] + db;
         crossed = c < 0 ? -1 : (c >= grid.dims[a] ? 1 : 0);
         return c - crossed * grid.dims[a];
       };
+      const int last_x = grid.dims[0] - 1;
       for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            std::array<int, 3> crossed;
-            const int bin = grid.index(
-                {wrap(0, dx, crossed[0]), wrap(1, dy, crossed[1]), wrap(2, dz, crossed[2])});
-            for (int m = grid.cell_start[bin]; m < grid.cell_start[bin + 1]; ++m) {
-              const int j = grid.members[m];
-              if (j < end_of_clump)
-                continue; // j > i only, and no intra-clump contacts
-              // The bins hold wrapped points x - h lattice; back to j's own position.
-              const auto& lj = grid.lattice[j];
-              std::array<int, 3> image;
-              for (int a = 0; a < 3; ++a)
-                image[a] = crossed[a] + li[a] - lj[a];
-              if (std::abs(image[0]) > 1 || std::abs(image[1]) > 1 || std::abs(image[2]) > 1) {
-                out_of_cell = true; // a clump far outside the cell, or one spanning it
-                continue;
-              }
-              const int code = PeriodicCell::image_code(image[0], image[1], image[2]);
-              const double contact = sph.radius[i] + sph.radius[j], cut = contact + skin;
-              const double d2 = (sph.position[j] + shift[code] - pi_).squaredNorm();
-              if (d2 < cut * cut) {
-                mine.push_back(std::int64_t{PeriodicCell::images} * j + code);
-                rows.cost[i] += d2 < contact * contact ? touching_cost : 1;
-              }
-            }
+        for (int dy = -1; dy <= 1; ++dy) {
+          // The three bins along x are one run of members unless one of them is across a face
+          // (dims >= 3: never both).
+          std::array<int, 3> crossed{0, 0, 0};
+          const int y = wrap(1, dy, crossed[1]), z = wrap(2, dz, crossed[2]);
+          const int lo = std::max(b[0] - 1, 0), hi = std::min(b[0] + 1, last_x);
+          scan(grid.index({lo, y, z}), grid.index({hi, y, z}), crossed);
+          if (b[0] == 0 || b[0] == last_x) {
+            crossed[0] = b[0] == 0 ? -1 : 1;
+            const int across = grid.index({b[0] == 0 ? last_x : 0, y, z});
+            scan(across, across, crossed);
           }
+        }
       std::sort(mine.begin() + row_begin, mine.end());
       count[i] = static_cast<int>(mine.size() - row_begin);
     }
