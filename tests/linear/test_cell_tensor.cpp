@@ -44,6 +44,35 @@ TEST(CellTensor, SimpleCubicLatticeGivesItsAnalyticModuliRelaxedAndAffine) {
   }
 }
 
+// The cell's drained triaxial probe with the geometric stiffness, on the same lattice: the axial
+// strain e (compression) shortens the chains across the axis' cross-section spacing, so to hold
+// the lateral Cauchy stress F_b / (s_a s_c) at p0 the lateral chains must unload: lateral strain
+// e_l = p0 e / (E + p0) in extension, E = kn / s, and the axial stress rises by E e - 2 p0 e_l.
+// So G0 = (E e - 2 p0 e_l) / (2 (e + e_l)) = (E - p0) / 2 and nu0 = p0 / (E + p0), to first
+// order; without the geometric stiffness G0 = E / 2 and nu0 = 0.
+TEST(CellTensor, TheCellProbeOfTheLatticeHasItsGeometricStiffness) {
+  Material material;
+  material.friction = 0.5;
+  const double radius = 1e-3, p0 = 500e3;
+  const Specimen s = test::periodic_simple_cubic_lattice(4, 5, 6, radius, p0, material);
+  const auto g = test::periodic_simple_cubic_geometry(s.templates[0].sphere_radii[0], p0, material);
+  StiffnessOptions options;
+  options.skin = 1e-5;
+  options.prestress = true;
+  const StiffnessReport r = stiffness_report(s, options);
+  const double e = g.stiffness / g.spacing;
+  ASSERT_EQ(r.axes.size(), 3u);
+  for (const AxisStiffness& a : r.axes) {
+    SCOPED_TRACE(a.axis);
+    EXPECT_NEAR(a.tangent.g0 / (0.5 * e), 1.0, 1e-9);
+    EXPECT_NEAR(a.tangent.nu0, 0.0, 1e-12);
+    ASSERT_TRUE(a.prestress);
+    // First order in p0 / E = 1.1e-3: the second-order terms are ~1e-6 of G0.
+    EXPECT_NEAR(a.prestress->g0 / (0.5 * (e - p0)), 1.0, 1e-5);
+    EXPECT_NEAR(a.prestress->nu0 / (p0 / (e + p0)), 1.0, 1e-2);
+  }
+}
+
 // The Coulomb limit in the tensor: the same lattice, rotation-locked, with every contact of the
 // chains along x holding the full shear mu Fn along z (on the sphere at the contact's -x side
 // along -z: each sphere's two such contacts cancel). The column of g_xz at the solve's strain

@@ -140,21 +140,20 @@ TEST(LinearVersusProbe, LooseClumpSpecimensAgreeAlongTheFollowedPath) {
 }
 
 // A loose specimen in a periodic cell: the same solver with the cell's strain as its boundary,
-// its triaxial probe followed where contacts reach the limit. The cell's path leaves out the
-// geometric stiffness (which the walled path has), and on the 9 loose periodic specimens of
-// docs/results/size-periodic (500-2000 clumps) it came out 1.6 % above the dynamic probe on
-// average (-0.05 to +2.9 %), on this 250-clump one 2.6 % (100.9 against 98.4 MPa). So the path
-// may be up to 4 % above the probe and 1 % below it. With every contact sticking the answer is
-// 65 % above it here, and the Coulomb tensor's columns are followed too.
+// its triaxial probe followed where contacts reach the limit, with the geometric stiffness of the
+// forces under the particles' motion and the cell's strain and the lateral Cauchy stresses held,
+// as the dynamic probe does. On this 250-clump specimen the path is 0.6 % below the dynamic probe
+// (97.8 against 98.4 MPa; without the geometric stiffness it was 2.6 % above), held to the 2 %
+// of the walled comparisons. With every contact sticking the answer is 65 % above the probe, and
+// the Coulomb tensor's columns are followed too.
 TEST(LinearVersusProbe, LoosePeriodicSpecimenAgreesAlongTheFollowedPath) {
   const Comparison c = probe_both_ways(0.5, 5, true);
   const auto& z = c.linear["z"];
   EXPECT_GT(z["contacts_reaching_limit"].get<int>(), 0);
   EXPECT_EQ(z["path_increments"], linear::StiffnessOptions{}.path_steps);
-  EXPECT_FALSE(z["elastic_prestress"].get<bool>());
+  EXPECT_TRUE(z["elastic_prestress"].get<bool>());
   const double ratio = z["G0_MPa"].get<double>() * 1e6 / c.dynamic.g0;
-  EXPECT_GT(ratio, 0.99);
-  EXPECT_LT(ratio, 1.04);
+  EXPECT_NEAR(ratio, 1.0, 0.02);
   EXPECT_NEAR(c.dynamic.nu0, z["nu0"].get<double>(), 0.02);
   EXPECT_GT(z["G0_elastic_MPa"].get<double>() * 1e6 / c.dynamic.g0, 1.1);
   const linear::CellTensor t = linear::cell_tensor(c.held, c.options);

@@ -1,6 +1,7 @@
 #include "g0lab/linear/stiffness_solver.hpp"
 
 #include "../support/lattice.hpp"
+#include "../support/periodic_specimens.hpp"
 #include "../support/stiffness.hpp"
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/contact/contact_geometry.hpp"
@@ -416,6 +417,102 @@ Specimen sphere_row(double force) {
   s.add_clump(0, a, Quat::Identity());
   s.add_clump(0, b, Quat::Identity());
   return s;
+}
+
+// The same in a periodic cell, with its six strains as DOFs: 40 AR 1.5 clumps squeezed into a
+// cell they overlap across (triclinic, so that the images' shifts have every component), every
+// touching pair given a shear of 0.4 mu Fn. A strain E moves the clumps and the cell affinely,
+// x -> x + E (x - origin) and h -> h + E h, over one step; its generalised force is the volume
+// times the contacts' compressive stress (the stepper's measurement; its dynamic term is
+// quadratic in the motion and drops out of central differences).
+TEST(StiffnessSolver, PeriodicTangentMatchesFiniteDifferencesOfTheForceKernel) {
+  Specimen s = test::periodic_specimen(40, 1.5, 4, 0.8, 0.1);
+  const int n = static_cast<int>(s.clumps.size());
+  const int dofs = 6 * n + 6;
+  NeighborList list(skin);
+  list.wrap_into_cell(s);
+  list.build(s);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss;
+  int inside = 0, across = 0;
+  for (int i = 0; i + 1 < static_cast<int>(list.row_start.size()); ++i)
+    for (int e = list.row_start[i]; e < list.row_start[i + 1]; ++e) {
+      const auto g = contact::sphere_pair_geometry(s.spheres, i, list.partner[e],
+                                                   s.cell->shift(list.image[e]));
+      if (!g.touching())
+        continue;
+      const double fn =
+          contact::hertz_normal(s.material.effective_young(), g.radius, g.overlap).force;
+      Vec3 t(gauss(rng), gauss(rng), gauss(rng));
+      t = (t - t.dot(g.normal) * g.normal).normalized();
+      list.shear[e] = 0.4 * s.material.friction * fn * t;
+      ++(list.image[e] == PeriodicCell::no_image ? inside : across);
+    }
+  ASSERT_GE(inside, 3);
+  ASSERT_GE(across, 3);
+  list.export_history(s.pair_history, s.wall_history);
+  const auto shear = list.shear;
+  ContactForces forces;
+  const double dt = 1e-7;
+  const auto voigt = [](const Eigen::Matrix<double, 6, 1>& e) {
+    Mat3 m;
+    m << e[0], 0.5 * e[5], 0.5 * e[4], 0.5 * e[5], e[1], 0.5 * e[3], 0.5 * e[4], 0.5 * e[3], e[2];
+    return m;
+  };
+  const auto generalised = [&](const Eigen::VectorXd& dq) {
+    Specimen p = s;
+    const Mat3 strain = voigt(Eigen::Matrix<double, 6, 1>(dq.tail<6>()));
+    PeriodicCell& cell = *p.cell;
+    for (int c = 0; c < n; ++c) {
+      const Vec3 u = dq.segment<3>(6 * c) + strain * (p.clumps.position[c] - cell.origin);
+      const Vec3 theta = dq.segment<3>(6 * c + 3);
+      p.clumps.position[c] += u;
+      p.clumps.velocity[c] = u / dt;
+      if (theta.norm() > 0)
+        p.clumps.orientation[c] =
+            (Quat(Eigen::AngleAxisd(theta.norm(), theta.normalized())) * p.clumps.orientation[c])
+                .normalized();
+      p.clumps.angular_velocity[c] = theta / dt;
+    }
+    cell.h_rate = strain * cell.h / dt;
+    cell.h += strain * cell.h;
+    p.update_sphere_positions();
+    list.shear = shear;
+    forces.compute(p, list, dt, true);
+    Eigen::VectorXd g(dofs);
+    for (int c = 0; c < n; ++c) {
+      g.segment<3>(6 * c) = p.clumps.force[c];
+      g.segment<3>(6 * c + 3) = p.clumps.torque[c];
+    }
+    const Mat3 moment = cell.volume() * cell.stress;
+    g.tail<6>() << moment(0, 0), moment(1, 1), moment(2, 2), moment(1, 2), moment(0, 2),
+        moment(0, 1);
+    return g;
+  };
+  // DOFs scaled to N/m: rotations times the subsphere radius, strains times the cell's size.
+  const double l = s.spheres.radius[0], size = std::cbrt(s.cell->volume());
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(dofs);
+  for (int c = 0; c < n; ++c)
+    scale.segment<3>(6 * c + 3).setConstant(1.0 / l);
+  scale.tail<6>().setConstant(1.0 / size);
+  Eigen::MatrixXd fd(dofs, dofs);
+  for (int j = 0; j < dofs; ++j) {
+    const double h = 1e-10 * scale[j];
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(dofs);
+    dq[j] = h;
+    fd.col(j) = -(generalised(dq) - generalised(-dq)) / (2.0 * h);
+  }
+  const auto scaled = [&](const Eigen::MatrixXd& k) {
+    return Eigen::MatrixXd(scale.asDiagonal() * k * scale.asDiagonal());
+  };
+  const Eigen::MatrixXd k = scaled(Eigen::MatrixXd(contact_tangent(s, skin, true)));
+  const Eigen::MatrixXd material = scaled(Eigen::MatrixXd(contact_tangent(s, skin, false)));
+  const Eigen::MatrixXd reference = scaled(fd);
+  const double largest = reference.cwiseAbs().maxCoeff();
+  EXPECT_LT((reference - k).cwiseAbs().maxCoeff(), 1e-7 * largest)
+      << "strain rows:\n"
+      << reference.bottomRows<6>() - k.bottomRows<6>();
+  EXPECT_GT((reference - material).cwiseAbs().maxCoeff(), 1e-4 * largest);
 }
 
 TEST(StiffnessSolver, FloppyModesAreFixedExplicitlyAndCounted) {

@@ -300,10 +300,6 @@ TEST(StudyPlan, MalformedStudiesNameTheKey) {
             "stiffness.path_steps");
   EXPECT_EQ(rejected_key("[stiffness]\nprestress = \"yes\"\n[[series]]\nsweep = \"base\"\n"),
             "stiffness.prestress");
-  EXPECT_EQ(rejected_key("[stiffness]\nprestress = true\n[base.specimen]\nboundary = "
-                         "\"periodic\"\n[study]\nmeasurements = [\"linear\"]\n[[series]]\n"
-                         "sweep = \"base\"\n"),
-            "stiffness.prestress");
   EXPECT_EQ(rejected_key("[study]\nseeds = [1, 1]\n[[series]]\nsweep = \"base\"\n"), "study.seeds");
   EXPECT_EQ(rejected_key("[study]\nseeds = [1.5]\n[[series]]\nsweep = \"base\"\n"), "study.seeds");
   EXPECT_EQ(rejected_key("[[series]]\nsweep = \"seed\"\nvalues = [1]\nseeds = [2]\n"),

@@ -115,8 +115,7 @@ nlohmann::json to_json(const linear::StiffnessReport& r) {
   report["slip_converged"] = r.slip_converged();
   report["path_followed"] = r.path_followed();
   report["prestress"] = r.options.prestress;
-  // Files without it come from a version whose path lacked it; a periodic cell's has none.
-  report["path_prestress"] = !r.tensor;
+  report["path_prestress"] = true; // files without it come from a version whose path lacked it
   if (r.tensor) // files of a periodic specimen without it have the all-sticking tensor's answers
     report["boundary"] = "periodic";
   report["path_slip_within_step"] = true; // without: contacts slid from the next increment only
@@ -191,7 +190,7 @@ StoredStiffness read_stiffness_file(const std::filesystem::path& path) {
   s.state = j.value("state", s.state);
   s.periodic = j.value("boundary", "walls") == "periodic";
   s.current_path_model =
-      j.value("path_prestress", false) != s.periodic && j.value("path_slip_within_step", false);
+      j.value("path_prestress", false) && j.value("path_slip_within_step", false);
   s.strain = j.value("strain", s.strain);
   s.path_steps = j.value("path_steps", s.path_steps);
   if (j.contains("prestress"))

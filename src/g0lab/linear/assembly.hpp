@@ -105,6 +105,32 @@ Sparse assemble_geometric(const Network& net) {
   return m;
 }
 
+// A periodic cell's geometric stiffness on its strain: the pairs' particle rows against the
+// strain, the strain's rows (the virial's geometric increment, pair_geometric_strain_rows)
+// against the particles and the strain, on the scaled DOFs. Zero-sized between walls.
+BoundaryNonsym assemble_geometric_boundary(const Network& net) {
+  const int n = net.periodic ? net.dofs() : 0;
+  BoundaryNonsym g{Eigen::MatrixXd::Zero(n, 6), Eigen::MatrixXd::Zero(6, n), Mat6::Zero()};
+  if (!net.periodic)
+    return g;
+  for (const Contact& c : net.contacts) {
+    const int p = net.kept[c.clump1], q = net.kept[c.clump2];
+    const Eigen::Matrix<double, 12, 6> particle_rows = pair_geometric_strain(c);
+    const StrainRows strain_rows = pair_geometric_strain_rows(c, pair_geometric(c), particle_rows);
+    const double lp = net.length[p], lq = net.length[q];
+    for (const auto& [clump, offset, length] : {std::tuple{p, 0, lp}, std::tuple{q, 6, lq}}) {
+      Eigen::Matrix<double, 6, 6> rows = particle_rows.middleRows<6>(offset);
+      rows.bottomRows<3>() /= length; // the rotation rows act on l theta
+      g.coupling.middleRows<6>(6 * clump) += rows;
+      Eigen::Matrix<double, 6, 6> cols = strain_rows.particles.middleCols<6>(offset);
+      cols.rightCols<3>() /= length;
+      g.forces.middleCols<6>(6 * clump) += cols;
+    }
+    g.walls += strain_rows.strain;
+  }
+  return g;
+}
+
 // Adds what the sliding contacts change: the symmetric part into sym (with its boundary coupling
 // in a periodic cell), the non-symmetric coupling into nonsym's particle matrix and, in a
 // periodic cell, into nonsym_boundary.

@@ -140,6 +140,59 @@ Mat12 pair_geometric(const Contact& c) {
   return -dgen;
 }
 
+// In a periodic cell, the geometric response of a pair to the cell's strain (Voigt columns): the
+// strain moves the centre of subsphere 2's image relative to subsphere 1's by E l (l = arm1 - arm2,
+// the branch between the centroids; the bodies do not turn), which turns the normal as a relative
+// translation does. Particle rows (u1, theta1, u2, theta2, unscaled) as pair_geometric's.
+Eigen::Matrix<double, 12, 6> pair_geometric_strain(const Contact& c) {
+  const Vec3& n = c.normal;
+  const Mat36 centres = -strain_map(c); // increment of subsphere centre 2 minus centre 1
+  const Mat36 dn = (Mat3::Identity() - n * n.transpose()) * centres / c.distance;
+  const Mat36 dforce = -c.fn * dn - n * (c.shear.transpose() * dn);
+  const Mat36 darm1 = 0.5 * n * n.transpose() * centres + c.reach1 * dn;
+  const Mat36 darm2 = -0.5 * n * n.transpose() * centres - c.reach2 * dn;
+  const Vec3 f1 = c.shear - c.fn * n;
+  Eigen::Matrix<double, 12, 6> dgen;
+  dgen.middleRows<3>(0) = dforce;
+  dgen.middleRows<3>(3) = -cross_matrix(f1) * darm1 + cross_matrix(c.arm1) * dforce;
+  dgen.middleRows<3>(6) = -dforce;
+  dgen.middleRows<3>(9) = cross_matrix(f1) * darm2 - cross_matrix(c.arm2) * dforce;
+  return -dgen;
+}
+
+// The strain's generalised force of a pair, M(l)^T F1 (the virial of the force on body 1 along
+// the branch, Voigt; strain_map is -M), is the cell's volume times its stress (tension positive)
+// summed over the pairs. Its geometric increment: M^T of the force's geometric increment, and
+// M(dl)^T F1 with dl = du2 - du1 + E l, the branch's own increment (translations only).
+// Returned: the rows on (u1, theta1, u2, theta2) (unscaled) and on the strain.
+struct StrainRows {
+  Eigen::Matrix<double, 6, 12> particles;
+  Mat6 strain;
+};
+StrainRows pair_geometric_strain_rows(const Contact& c, const Mat12& geometric,
+                                      const Eigen::Matrix<double, 12, 6>& geometric_strain) {
+  const Mat36 m = -strain_map(c);
+  const Vec3 f1 = c.shear - c.fn * c.normal;
+  StrainRows r;
+  // The force's increment is minus the top rows of the (stiffness-signed) geometric blocks.
+  r.particles = -m.transpose() * geometric.topRows<3>();
+  r.strain = -m.transpose() * geometric_strain.topRows<3>();
+  // M(v)^T F1 = sum_j F1 . (E_j v): per strain j the row F1^T E_j.
+  Mat36 virial_rows; // row-wise: column j is E_j^T F1
+  for (int j = 0; j < 6; ++j) {
+    Vec6 unit = Vec6::Unit(j);
+    Mat3 e;
+    e << unit[0], 0.5 * unit[5], 0.5 * unit[4], //
+        0.5 * unit[5], unit[1], 0.5 * unit[3],  //
+        0.5 * unit[4], 0.5 * unit[3], unit[2];
+    virial_rows.col(j) = e.transpose() * f1;
+  }
+  r.particles.middleCols<3>(0) -= virial_rows.transpose(); // dl = -du1 ...
+  r.particles.middleCols<3>(6) += virial_rows.transpose(); // ... + du2
+  r.strain += virial_rows.transpose() * m;                 // ... + E l
+  return r;
+}
+
 struct PairBlocks {
   Mat12 sym, nonsym;
 };

@@ -21,10 +21,14 @@ struct Boundary {
 Boundary boundary(const Specimen& s, const Network& net) {
   Boundary b;
   if (s.cell) {
+    // The contacts' own (static Love-Weber) stress, compression positive: sum of F1 l per axis.
     b.periodic = true;
     b.volume = s.cell->volume();
-    for (int a = 0; a < 3; ++a)
-      b.stress[a] = s.boundary_stress(a); // the stepper's, as the dynamic probe starts from
+    for (const Contact& c : net.contacts) {
+      const Vec3 f1 = c.shear - c.fn * c.normal, l = c.arm1 - c.arm2;
+      for (int a = 0; a < 3; ++a)
+        b.stress[a] -= f1[a] * l[a] / b.volume;
+    }
     b.inward.fill(1.0);
     return b;
   }
@@ -73,8 +77,8 @@ WallConditions wall_conditions(const Mat6& wall_stiffness, const LoadCase& load,
                                bool prestress, const Boundary& b) {
   WallConditions c;
   if (b.periodic) {
-    if (prestress)
-      throw std::logic_error("the geometric stiffness of a periodic cell's strain is not modelled");
+    // A free strain keeps its Cauchy stress: the virial's increment F less sigma dV, i.e.
+    // F + sigma_compressive V (e_xx + e_yy + e_zz) = 0 with the geometric stiffness.
     c.prescribed[load.axis] = -strain;
     if (load.triaxial)
       for (int a : {(load.axis + 1) % 3, (load.axis + 2) % 3}) {
@@ -82,8 +86,11 @@ WallConditions wall_conditions(const Mat6& wall_stiffness, const LoadCase& load,
           throw RunError(fmt::format("stiffness: no load-bearing contact resists the cell's {} "
                                      "strain, so the {} probe's lateral stress is undetermined",
                                      axis_name(a), axis_name(load.axis)));
+        Vec6 row = Vec6::Zero();
+        if (prestress)
+          row.head<3>().setConstant(b.stress[a] * b.volume);
         c.free.push_back(a);
-        c.prestress_row.push_back(Vec6::Zero());
+        c.prestress_row.push_back(row);
       }
     return c;
   }
@@ -131,8 +138,12 @@ struct Increment {
 Increment increments(const Vec6& w, const Vec6& f, bool prestress, const Boundary& b) {
   Increment inc;
   if (b.periodic) {
+    // Cauchy: the virial's increment over V, less sigma dV / V = sigma tr(e).
     inc.strain = -w.head<3>();
     inc.stress = -f.head<3>() / b.volume;
+    if (prestress)
+      for (int a = 0; a < 3; ++a)
+        inc.stress[a] += b.stress[a] * inc.strain.sum();
     return inc;
   }
   for (int a = 0; a < 3; ++a) {

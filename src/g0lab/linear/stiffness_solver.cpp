@@ -65,13 +65,8 @@ namespace {
 
 void check_options(const Specimen& s, const StiffnessOptions& o) {
   check_stiffness_options(o);
-  if (s.cell) {
-    if (o.prestress)
-      throw InputError("stiffness.prestress",
-                       "the geometric stiffness is modelled between walls only; a periodic "
-                       "specimen's answers leave it out (set it false, or drop --prestress)");
+  if (s.cell)
     return;
-  }
   if (s.material.wall_friction != 0.0)
     throw RunError(fmt::format("stiffness: the probe's walls are frictionless, but this specimen "
                                "has wall friction {}",
@@ -97,8 +92,6 @@ struct TangentAnswers {
 TangentAnswers probe_tangents(Solver& solver, const Network& net, const Boundary& box,
                               const Specimen& specimen, const StiffnessOptions& options) {
   const double mu = specimen.material.friction, strain = options.strain;
-  // The geometric stiffness of the forces under the cell's strain is not modelled.
-  const bool geometric = !box.periodic;
   TangentAnswers out;
   for (int axis : options.axes) {
     const LoadCase load{axis, true};
@@ -124,7 +117,7 @@ TangentAnswers probe_tangents(Solver& solver, const Network& net, const Boundary
     const bool follow =
         options.path_steps > 0 && a.contacts_reaching_limit > path_threshold * net.pair_contacts;
     if (follow) {
-      out.jobs.push_back({load, out.axes.size(), geometric, false, {}});
+      out.jobs.push_back({load, out.axes.size(), true, false, {}});
       if (options.prestress)
         out.jobs.push_back({load, out.axes.size(), false, true, {}});
     }
@@ -132,11 +125,11 @@ TangentAnswers probe_tangents(Solver& solver, const Network& net, const Boundary
     // wherever the answer has it (the followed path), so that G0_elastic / G0 - 1 is what the
     // contacts at the limit take away and nothing else.
     a.elastic = a.no_slip;
-    if (follow && geometric) {
+    if (follow) {
       const CaseSolution e = solver.solve_case(SlipSet{}, true, load, strain, box);
       a.elastic = moduli(increments(e.walls, e.forces, true, box), axis);
     }
-    a.elastic_prestress = follow && geometric;
+    a.elastic_prestress = follow;
     if (options.prestress) {
       const LoadAnswer g = solve_load(solver, net, box, load, strain, true, p.sliding, mu);
       const Moduli mg = moduli(g.answer, axis);
@@ -401,6 +394,23 @@ Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double ski
       const WallBlocks b = wall_blocks(c, 1.0, prestress);
       k = b.sym + b.nonsym;
       dof.push_back(walls + c.wall);
+    } else if (specimen.cell) { // the pair and the cell's strain
+      Eigen::Matrix<double, 3, 18> map;
+      map << pair_map(c, 1.0, 1.0), strain_map(c);
+      k = map.transpose() * sticking_law(c) * map;
+      if (prestress) {
+        const Mat12 g = pair_geometric(c);
+        const Eigen::Matrix<double, 12, 6> g_strain = pair_geometric_strain(c);
+        const StrainRows rows = pair_geometric_strain_rows(c, g, g_strain);
+        k.topLeftCorner<12, 12>() += g;
+        k.topRightCorner<12, 6>() += g_strain;
+        k.bottomLeftCorner<6, 12>() += rows.particles;
+        k.bottomRightCorner<6, 6>() += rows.strain;
+      }
+      for (int i = 0; i < 6; ++i)
+        dof.push_back(6 * c.clump2 + i);
+      for (int i = 0; i < 6; ++i)
+        dof.push_back(walls + i);
     } else {
       k = pair_sticking(c, 1.0, 1.0);
       if (prestress)

@@ -195,7 +195,9 @@ std::vector<std::string> stiffness_warnings(const StiffnessReport& report);
 // No-slip tangent of every touching contact (rattlers kept, no constraints) on the unscaled DOFs
 // (u, theta) of each clump followed by the six walls (displacement along +axis): the increment of
 // the generalised contact forces (force, torque about the centroid, force on a wall along +axis)
-// is -K dq. With prestress the geometric stiffness is included. For tests and diagnostics.
+// is -K dq. With prestress the geometric stiffness is included. A periodic specimen's last six
+// DOFs are its cell's strain (Voigt), whose generalised force is the volume times the contacts'
+// compressive stress (minus the virial). For tests and diagnostics.
 Eigen::SparseMatrix<double> contact_tangent(const Specimen& specimen, double skin, bool prestress);
 
 // One contact's law over a load step of relative contact displacement d (body 1 minus body 2)

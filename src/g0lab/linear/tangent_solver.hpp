@@ -50,6 +50,7 @@ public:
     no_slip_.reset();
     sticking_.reset();
     geometric_.reset();
+    geometric_boundary_.reset();
     assembled_ = false;
     factor_current_ = false;
   }
@@ -99,7 +100,8 @@ public:
     for (;;) {
       assemble(sliding);
       const WallConditions c = wall_conditions(assembly_.walls, load, strain, prestress, b);
-      Bordered system = bordered(sliding, prestress, c, b);
+      const BoundaryNonsym extra = boundary_extra(prestress);
+      Bordered system = bordered(sliding, prestress, extra, c, b);
       const int n = net_.dofs(), m = static_cast<int>(c.free.size());
       const auto apply = [&](const Eigen::MatrixXd& z) -> Eigen::MatrixXd {
         Eigen::MatrixXd out(n + m, z.cols());
@@ -154,8 +156,7 @@ public:
         out.particles = v.head(n);
         out.forces = assembly_.walls * out.walls + assembly_.coupling.transpose() * out.particles;
         if (net_.periodic)
-          out.forces +=
-              boundary_nonsym_.walls * out.walls + boundary_nonsym_.forces * out.particles;
+          out.forces += extra.walls * out.walls + extra.forces * out.particles;
         out.floppy = floppy_;
         return out;
       }
@@ -181,8 +182,8 @@ private:
     Eigen::VectorXd rhs;
   };
 
-  Bordered bordered(const SlipSet& sliding, bool prestress, const WallConditions& c,
-                    const Boundary& b) {
+  Bordered bordered(const SlipSet& sliding, bool prestress, const BoundaryNonsym& extra,
+                    const WallConditions& c, const Boundary& b) {
     const int n = net_.dofs(), m = static_cast<int>(c.free.size());
     Bordered s{tangent(sliding, prestress), assembly_.coupling(Eigen::all, c.free),
                Eigen::MatrixXd(m, n), Eigen::MatrixXd(m, m), Eigen::VectorXd(n + m)};
@@ -196,13 +197,32 @@ private:
       s.rhs[n + i] = -row.dot(c.prescribed);
     }
     if (net_.periodic) {
-      add_boundary(boundary_nonsym_, c, b, s);
-      s.rhs.head(n) -= boundary_nonsym_.coupling * c.prescribed;
+      add_boundary(extra, c, b, s);
+      s.rhs.head(n) -= extra.coupling * c.prescribed;
       for (int i = 0; i < m; ++i)
-        s.rhs[n + i] -=
-            b.inward[c.free[i]] * boundary_nonsym_.walls.row(c.free[i]).dot(c.prescribed);
+        s.rhs[n + i] -= b.inward[c.free[i]] * extra.walls.row(c.free[i]).dot(c.prescribed);
     }
     return s;
+  }
+
+  // A periodic cell's non-symmetric boundary parts of the current slip set's tangent (after
+  // assemble): the sliding contacts', and with `prestress` the geometric stiffness's, fixed DOFs
+  // cleared. Zero-sized between walls.
+  BoundaryNonsym boundary_extra(bool prestress) {
+    BoundaryNonsym out = boundary_nonsym_;
+    if (!net_.periodic || !prestress)
+      return out;
+    if (!geometric_boundary_)
+      geometric_boundary_ = assemble_geometric_boundary(net_);
+    out.coupling += geometric_boundary_->coupling;
+    out.forces += geometric_boundary_->forces;
+    out.walls += geometric_boundary_->walls;
+    for (int d = 0; d < net_.dofs(); ++d)
+      if (fixed_[d]) {
+        out.coupling.row(d).setZero();
+        out.forces.col(d).setZero();
+      }
+    return out;
   }
 
   // Adds a periodic cell's non-symmetric boundary parts x to the matrices of s.
@@ -418,7 +438,8 @@ private:
   std::optional<Response> no_slip_;
   std::optional<Assembly> sticking_;
   std::optional<Sparse> geometric_;
-  std::map<LoadCase, Eigen::VectorXd> guesses_; // the last solution of each load case
+  std::optional<BoundaryNonsym> geometric_boundary_; // periodic: assemble_geometric_boundary
+  std::map<LoadCase, Eigen::VectorXd> guesses_;      // the last solution of each load case
   int gmres_iterations_ = 0, lu_factorizations_ = 0;
 };
 

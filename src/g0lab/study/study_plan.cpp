@@ -292,15 +292,8 @@ StudyPlan read_study(const std::string& path) {
   for (std::size_t k = 0; k < series->size(); ++k)
     builder.add_series(read_series((*series)[k], k, defaults, names));
   add_single_chains(plan);
-  for (const SpecimenPlan& sp : plan.specimens) {
+  for (const SpecimenPlan& sp : plan.specimens)
     check_conditioning(plan.probe.conditioning, sp.input.preparation.probe_friction);
-    const bool linear = std::find(sp.measurements.begin(), sp.measurements.end(), "linear") !=
-                        sp.measurements.end();
-    if (linear && plan.stiffness.prestress && sp.input.specimen.generation.periodic)
-      throw InputError("stiffness.prestress",
-                       "the geometric stiffness is modelled between walls only, and this study "
-                       "solves periodic specimens; set it false");
-  }
   if (!defaults.reference.empty()) {
     namespace fs = std::filesystem;
     plan.reference_file = fs::path(defaults.reference).is_absolute()
