@@ -51,6 +51,14 @@ g0lab::Specimen packed_clumps(const benchmark::State& state, int particles = 400
 // that cube (argument periodic 0), or periodic in it (1: the walls take no part). The same
 // clumps at the same density, so that the two differ by what a periodic cell costs: the pairs
 // across its faces with their images in place of the contacts with the walls.
+// The cases of walled_or_periodic: spheres and clumps, each between walls and in a cell.
+void walled_and_periodic(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"shape", "periodic"});
+  for (int shape : {1, 2})
+    for (int periodic : {0, 1})
+      b->Args({shape, periodic});
+}
+
 g0lab::Specimen walled_or_periodic(const benchmark::State& state) {
   g0lab::Specimen s = packed_clumps(state);
   const double side = pull(state) * s.box.length(0);
@@ -90,13 +98,7 @@ void BM_NeighborBuildPeriodic(benchmark::State& state) {
   state.counters["entries_per_sphere"] = double(list.pair_entries()) / s.spheres.size();
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
-BENCHMARK(BM_NeighborBuildPeriodic)
-    ->ArgNames({"shape", "periodic"})
-    ->Args({1, 0})
-    ->Args({1, 1})
-    ->Args({2, 0})
-    ->Args({2, 1})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NeighborBuildPeriodic)->Apply(walled_and_periodic)->Unit(benchmark::kMillisecond);
 
 void BM_ContactForces(benchmark::State& state) {
   auto s = packed_clumps(state);
@@ -128,13 +130,7 @@ void BM_ContactForcesPeriodic(benchmark::State& state) {
   state.counters["entries_per_sphere"] = double(list.pair_entries()) / s.spheres.size();
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
-BENCHMARK(BM_ContactForcesPeriodic)
-    ->ArgNames({"shape", "periodic"})
-    ->Args({1, 0})
-    ->Args({1, 1})
-    ->Args({2, 0})
-    ->Args({2, 1})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContactForcesPeriodic)->Apply(walled_and_periodic)->Unit(benchmark::kMillisecond);
 
 void BM_AdvanceClumps(benchmark::State& state) {
   auto s = packed_clumps(state);
@@ -167,13 +163,7 @@ void BM_StepPeriodic(benchmark::State& state) {
       1000.0 * (sim.neighbors().builds() - builds_before) / state.iterations();
   state.SetItemsProcessed(state.iterations() * s.spheres.size());
 }
-BENCHMARK(BM_StepPeriodic)
-    ->ArgNames({"shape", "periodic"})
-    ->Args({1, 0})
-    ->Args({1, 1})
-    ->Args({2, 0})
-    ->Args({2, 1})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepPeriodic)->Apply(walled_and_periodic)->Unit(benchmark::kMillisecond);
 
 // The blow-up check alone: its cost per step is this / Simulation::check_interval_steps.
 void BM_CheckState(benchmark::State& state) {

@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <random>
 
 namespace g0lab::linear {
@@ -335,6 +336,32 @@ TEST(StiffnessSolver, CrossingStepLawAndItsDerivative) {
   EXPECT_LT((numeric - law.derivative).norm(), 1e-6 * law.derivative.norm());
 }
 
+// Central differences of the stepper's generalised forces g(dq) (dq on the unscaled DOFs of
+// contact_tangent) against the tangent, -dg/dq = K, on the DOFs scaled by `scale` (to N/m), to
+// 1e-7 of the largest entry; without the geometric stiffness the tangent does not match.
+void expect_tangent_matches_differences(
+    const Specimen& s, const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& generalised,
+    const Eigen::VectorXd& scale) {
+  const Eigen::Index dofs = scale.size();
+  Eigen::MatrixXd fd(dofs, dofs);
+  for (Eigen::Index j = 0; j < dofs; ++j) {
+    const double h = 1e-10 * scale[j];
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(dofs);
+    dq[j] = h;
+    fd.col(j) = -(generalised(dq) - generalised(-dq)) / (2.0 * h);
+  }
+  const auto scaled = [&](const Eigen::MatrixXd& k) {
+    return Eigen::MatrixXd(scale.asDiagonal() * k * scale.asDiagonal());
+  };
+  const Eigen::MatrixXd k = scaled(Eigen::MatrixXd(contact_tangent(s, skin, true)));
+  const Eigen::MatrixXd material = scaled(Eigen::MatrixXd(contact_tangent(s, skin, false)));
+  const Eigen::MatrixXd reference = scaled(fd);
+  const double size = reference.cwiseAbs().maxCoeff();
+  EXPECT_LT((reference - k).cwiseAbs().maxCoeff(), 1e-7 * size);
+  // The geometric part is what makes the difference: without it the kernel is not matched.
+  EXPECT_GT((reference - material).cwiseAbs().maxCoeff(), 1e-4 * size);
+}
+
 TEST(StiffnessSolver, TangentMatchesFiniteDifferencesOfTheForceKernel) {
   const Specimen s = frictional_cluster();
   const int n = static_cast<int>(s.clumps.size());
@@ -381,27 +408,10 @@ TEST(StiffnessSolver, TangentMatchesFiniteDifferencesOfTheForceKernel) {
   };
 
   // Compare on DOFs scaled to N/m (rotations times the subsphere radius).
-  const double l = s.spheres.radius[0];
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(dofs);
   for (int c = 0; c < n; ++c)
-    scale.segment<3>(6 * c + 3).setConstant(1.0 / l);
-  Eigen::MatrixXd fd(dofs, dofs);
-  for (int j = 0; j < dofs; ++j) {
-    const double h = 1e-10 * scale[j];
-    Eigen::VectorXd dq = Eigen::VectorXd::Zero(dofs);
-    dq[j] = h;
-    fd.col(j) = -(generalised(dq) - generalised(-dq)) / (2.0 * h);
-  }
-  const auto scaled = [&](const Eigen::MatrixXd& k) {
-    return Eigen::MatrixXd(scale.asDiagonal() * k * scale.asDiagonal());
-  };
-  const Eigen::MatrixXd k = scaled(Eigen::MatrixXd(contact_tangent(s, skin, true)));
-  const Eigen::MatrixXd material = scaled(Eigen::MatrixXd(contact_tangent(s, skin, false)));
-  const Eigen::MatrixXd reference = scaled(fd);
-  const double size = reference.cwiseAbs().maxCoeff();
-  EXPECT_LT((reference - k).cwiseAbs().maxCoeff(), 1e-7 * size);
-  // The geometric part is what makes the difference: without it the kernel is not matched.
-  EXPECT_GT((reference - material).cwiseAbs().maxCoeff(), 1e-4 * size);
+    scale.segment<3>(6 * c + 3).setConstant(1.0 / s.spheres.radius[0]);
+  expect_tangent_matches_differences(s, generalised, scale);
 }
 
 // Two spheres in a row along x between the x walls, nothing else: each can pivot about its
@@ -490,29 +500,11 @@ TEST(StiffnessSolver, PeriodicTangentMatchesFiniteDifferencesOfTheForceKernel) {
     return g;
   };
   // DOFs scaled to N/m: rotations times the subsphere radius, strains times the cell's size.
-  const double l = s.spheres.radius[0], size = std::cbrt(s.cell->volume());
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(dofs);
   for (int c = 0; c < n; ++c)
-    scale.segment<3>(6 * c + 3).setConstant(1.0 / l);
-  scale.tail<6>().setConstant(1.0 / size);
-  Eigen::MatrixXd fd(dofs, dofs);
-  for (int j = 0; j < dofs; ++j) {
-    const double h = 1e-10 * scale[j];
-    Eigen::VectorXd dq = Eigen::VectorXd::Zero(dofs);
-    dq[j] = h;
-    fd.col(j) = -(generalised(dq) - generalised(-dq)) / (2.0 * h);
-  }
-  const auto scaled = [&](const Eigen::MatrixXd& k) {
-    return Eigen::MatrixXd(scale.asDiagonal() * k * scale.asDiagonal());
-  };
-  const Eigen::MatrixXd k = scaled(Eigen::MatrixXd(contact_tangent(s, skin, true)));
-  const Eigen::MatrixXd material = scaled(Eigen::MatrixXd(contact_tangent(s, skin, false)));
-  const Eigen::MatrixXd reference = scaled(fd);
-  const double largest = reference.cwiseAbs().maxCoeff();
-  EXPECT_LT((reference - k).cwiseAbs().maxCoeff(), 1e-7 * largest)
-      << "strain rows:\n"
-      << reference.bottomRows<6>() - k.bottomRows<6>();
-  EXPECT_GT((reference - material).cwiseAbs().maxCoeff(), 1e-4 * largest);
+    scale.segment<3>(6 * c + 3).setConstant(1.0 / s.spheres.radius[0]);
+  scale.tail<6>().setConstant(1.0 / std::cbrt(s.cell->volume()));
+  expect_tangent_matches_differences(s, generalised, scale);
 }
 
 TEST(StiffnessSolver, FloppyModesAreFixedExplicitlyAndCounted) {
