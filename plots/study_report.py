@@ -372,6 +372,40 @@ def summary_rows(results):
     return table
 
 
+TENSOR_COLUMNS = ("series", "density", "value", "n", "E_x", "E_y", "E_z", "G_yz", "G_xz", "G_xy",
+                  "Zener ratio", "G_yz, G_xz, G_xy with the Coulomb limit", "affine / relaxed G")
+TENSOR_NOTE = ("The stiffness tensor of the periodic specimens' cells (their linear solve's "
+               "tensor.json), MPa, mean ± standard deviation over the seeds: the relaxed tensor's "
+               "Young's and shear moduli (every contact sticking) and Zener ratio 2 C44 / "
+               "(C11 - C12), 1 where isotropic; its shear moduli with the Coulomb limit (each "
+               "strain followed to 1e-6 where contacts reach it); the affine estimate's mean shear "
+               "modulus over the relaxed one's.")
+
+
+def tensor_rows(results):
+    """One row per condition whose linear rows carry a cell tensor."""
+    table = []
+    for c in results.get("summary") or []:
+        stats = c.get("statistics", {})
+        if c.get("measurement") != "linear" or not stats.get("E_x_MPa", {}).get("n"):
+            continue
+
+        def spread(key, spec=".1f"):
+            s = stats.get(key, {})
+            mean, std = num(s, "mean"), num(s, "std")
+            if mean is None:
+                return MISSING
+            return format(mean, spec) + ("" if std is None else " ± " + format(std, spec))
+
+        table.append([c.get("series", MISSING), c.get("density", MISSING),
+                      c.get("label", MISSING), stats["E_x_MPa"]["n"]]
+                     + [spread(f"{q}_MPa") for q in ("E_x", "E_y", "E_z", "G_yz", "G_xz", "G_xy")]
+                     + [spread("zener_ratio", ".3f"),
+                        ", ".join(spread(f"G_{p}_coulomb_MPa") for p in ("yz", "xz", "xy")),
+                        spread("affine_shear_ratio", ".3f")])
+    return table
+
+
 SIZE_COLUMNS = ("density", "measurement", "clumps N", "n", "e0", "CN-particle", "CN-sphere",
                 "G0 (MPa)", "nu0")
 SIZE_QUANTITIES = (("e0", ".4f"), ("cn_particle", ".3f"), ("cn_sphere", ".3f"),
@@ -568,6 +602,7 @@ def sections(results, figure_list):
     rows = with_probe_linear_gaps(results.get("rows", []))
     fits = fit_rows(results.get("fits") or {})
     size, wall_layer = size_rows(results), wall_layer_rows(results)  # sections only if any
+    tensor = tensor_rows(results)
     return [
         ("claims", "Claims of the reference study", CLAIMS_NOTE,
          (CLAIM_COLUMNS, claim_rows(results))),
@@ -575,6 +610,8 @@ def sections(results, figure_list):
          "No figures: run plots/study_figures.py on this folder first."),
         ("summary", "Summary over seeds", SUMMARY_NOTE,
          (SUMMARY_COLUMNS, summary_rows(results))),
+        *([("tensor", "Cell stiffness tensor", TENSOR_NOTE, (TENSOR_COLUMNS, tensor))]
+          if tensor else []),
         *([("size", "Specimen size", SIZE_NOTE, (SIZE_COLUMNS, size))] if size else []),
         *([("wall-layer", "Wall layer", WALL_LAYER_NOTE, (WALL_LAYER_COLUMNS, wall_layer))]
           if wall_layer else []),

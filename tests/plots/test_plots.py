@@ -506,6 +506,31 @@ class CellTensorFigure(unittest.TestCase):
             figures.plot_tensor_vs_deposition_angle(figures.Study({"rows": rows}))
 
 
+class CellTensorTable(unittest.TestCase):
+    """The report's table of the periodic cells' tensors: a row per linear condition with a
+    tensor, none without."""
+
+    def test_a_row_per_linear_condition_with_a_tensor(self):
+        report = load("study_report")
+        stats = {f"{q}_MPa": {"n": 2, "mean": 670.0, "std": 5.0, "sem": 3.5}
+                 for q in ("E_x", "E_y", "E_z", "G_yz", "G_xz", "G_xy", "G_yz_coulomb",
+                           "G_xz_coulomb", "G_xy_coulomb")}
+        stats["zener_ratio"] = {"n": 2, "mean": 0.997, "std": 0.001, "sem": 0.0007}
+        stats["affine_shear_ratio"] = {"n": 2, "mean": 1.12, "std": 0.01, "sem": 0.007}
+        results = {"summary": [
+            {"series": "dep", "density": "dense", "measurement": "linear", "label": "30",
+             "statistics": stats},
+            {"series": "dep", "density": "dense", "measurement": "probe", "label": "30",
+             "statistics": stats},
+            {"series": "walls", "density": "dense", "measurement": "linear", "label": "all",
+             "statistics": {"G0_MPa": {"n": 3, "mean": 600.0}}}]}
+        table = report.tensor_rows(results)
+        self.assertEqual(len(table), 1)
+        self.assertEqual(table[0][:5], ["dep", "dense", "30", 2, "670.0 ± 5.0"])
+        self.assertEqual(table[0][10], "0.997 ± 0.001")
+        self.assertEqual(report.tensor_rows({"summary": results["summary"][2:]}), [])
+
+
 @unittest.skipUnless(HAVE_MATPLOTLIB, f"{sys.executable} has no matplotlib")
 class SpecimenSize(unittest.TestCase):
     """A particles sweep split over two series: one figure of every quantity against N with the

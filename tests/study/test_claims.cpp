@@ -141,6 +141,32 @@ TEST(Summary, OneRealizationHasNoScatterAndFailuresAreCounted) {
   EXPECT_NE(csv.find(",0,,,"), std::string::npos);
 }
 
+// The cell tensor's columns are summarised where a row has them (a periodic specimen's linear
+// rows), and the summary of a walled study has none of them.
+TEST(Summary, TheCellTensorIsSummarisedWhereRowsHaveIt) {
+  const std::vector<io::ResultRow> walled = io::result_rows_from_json(Synthetic{{1}}.rows());
+  EXPECT_FALSE(summarise(walled).front().statistics.contains("G_xz_MPa"));
+  EXPECT_EQ(summary_csv(summarise(walled)).find("G_xz_MPa"), std::string::npos);
+  std::vector<io::ResultRow> rows;
+  for (const double g : {670.0, 680.0}) {
+    io::ResultRow r;
+    r.series = "size";
+    r.sweep = "particles";
+    r.measurement = "linear";
+    r.particles = 500;
+    r.g0_mpa = 600.0;
+    r.solve = io::SolveColumns{};
+    r.solve->tensor = io::TensorColumns{};
+    r.solve->tensor->shear = {g, g, g};
+    rows.push_back(r);
+  }
+  const std::vector<Condition> conditions = summarise(rows);
+  const Condition& c = conditions.front();
+  EXPECT_EQ(c.statistics.at("G_xz_MPa").n, 2);
+  EXPECT_DOUBLE_EQ(c.statistics.at("G_xz_MPa").mean, 675.0);
+  EXPECT_NE(summary_csv(summarise(rows)).find(",G_xz_MPa_n,G_xz_MPa_mean,"), std::string::npos);
+}
+
 TEST(Verdicts, IntervalRulesAtTwoStandardErrors) {
   EXPECT_EQ(exceeds({1.0, 0.4}, 0), Verdict::supported);
   EXPECT_EQ(exceeds({1.0, 0.6}, 0), Verdict::inconclusive);

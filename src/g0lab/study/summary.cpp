@@ -2,6 +2,7 @@
 
 #include "g0lab/io/results.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -74,7 +75,30 @@ const std::vector<std::string>& summary_quantities() {
   return names;
 }
 
+const std::vector<std::string>& tensor_quantities() {
+  static const std::vector<std::string> names = {
+      "E_x_MPa",          "E_y_MPa",           "E_z_MPa",          "G_yz_MPa",
+      "G_xz_MPa",         "G_xy_MPa",          "zener_ratio",      "E_x_coulomb_MPa",
+      "E_y_coulomb_MPa",  "E_z_coulomb_MPa",   "G_yz_coulomb_MPa", "G_xz_coulomb_MPa",
+      "G_xy_coulomb_MPa", "affine_shear_ratio"};
+  return names;
+}
+
+namespace {
+
+// The quantities of a summary: the tensor's too where a condition has them.
+std::vector<std::string> quantities_of(bool tensor) {
+  std::vector<std::string> out = summary_quantities();
+  if (tensor)
+    out.insert(out.end(), tensor_quantities().begin(), tensor_quantities().end());
+  return out;
+}
+
+} // namespace
+
 std::vector<Condition> summarise(const std::vector<io::ResultRow>& rows) {
+  const std::vector<std::string> quantities = quantities_of(std::any_of(
+      rows.begin(), rows.end(), [](const io::ResultRow& r) { return r.solve && r.solve->tensor; }));
   std::vector<Condition> conditions;
   std::vector<std::map<std::string, std::vector<double>>> values;
   for (const io::ResultRow& row : rows) {
@@ -98,12 +122,12 @@ std::vector<Condition> summarise(const std::vector<io::ResultRow>& rows) {
     ++c.realizations;
     c.failed += row.error.has_value();
     c.seeds.push_back(static_cast<double>(row.seed));
-    for (const auto& q : summary_quantities())
+    for (const auto& q : quantities)
       if (const double v = io::number(row, q); !std::isnan(v))
         values[i][q].push_back(v);
   }
   for (std::size_t i = 0; i < conditions.size(); ++i)
-    for (const auto& q : summary_quantities())
+    for (const auto& q : quantities)
       conditions[i].statistics[q] = statistic_of(values[i][q]);
   return conditions;
 }
@@ -141,15 +165,19 @@ json summary_json(const std::vector<Condition>& conditions) {
 }
 
 std::string summary_csv(const std::vector<Condition>& conditions) {
+  const std::vector<std::string> quantities =
+      quantities_of(std::any_of(conditions.begin(), conditions.end(), [](const Condition& c) {
+        return c.statistics.contains(tensor_quantities().front());
+      }));
   std::string out = "series,sweep,density,measurement,value,realizations,failed";
-  for (const auto& q : summary_quantities())
+  for (const auto& q : quantities)
     out += fmt::format(",{0}_n,{0}_mean,{0}_std,{0}_sem", q);
   out += "\n";
   for (const auto& c : conditions) {
     out += fmt::format("{},{},{},{},{},{},{}", io::csv_field(c.series), io::csv_field(c.sweep),
                        io::csv_field(c.density), io::csv_field(c.measurement),
                        io::csv_field(c.label), c.realizations, c.failed);
-    for (const auto& q : summary_quantities()) {
+    for (const auto& q : quantities) {
       const Statistic& s = c.statistics.at(q);
       out += fmt::format(",{},{},{},{}", s.n, csv_number(s.mean), csv_number(s.std),
                          csv_number(s.sem));

@@ -25,6 +25,8 @@ Statistic statistic_of(const std::vector<double>& values);
 
 // The quantities summarised for every condition, by their column names (io::number).
 const std::vector<std::string>& summary_quantities();
+// And the cell tensor's columns, summarised too where a row has them (periodic specimens).
+const std::vector<std::string>& tensor_quantities();
 
 struct Condition {
   std::string series, sweep, density, measurement;
