@@ -146,33 +146,15 @@ struct FaceCentredCubic {
 };
 
 FaceCentredCubic face_centred_cubic_geometry(double radius, double p0, const Material& m) {
-  const double e_star = m.shear_modulus / (1.0 - m.poisson_ratio);
-  const double g_star = m.shear_modulus / (2.0 * (2.0 - m.poisson_ratio));
-  FaceCentredCubic g;
-  g.spacing = 2.0 * radius;
-  double overlap = 0.0;
-  for (int iteration = 0; iteration < 100; ++iteration) {
-    const double force = p0 * g.spacing * g.spacing / (2.0 * std::sqrt(2.0));
-    overlap = std::pow(3.0 * force / (4.0 * e_star * std::sqrt(0.5 * radius)), 2.0 / 3.0);
-    const double next = 2.0 * radius - overlap;
-    const bool same = next == g.spacing;
-    g.spacing = next;
-    if (same)
-      break;
-  }
-  g.kn = 2.0 * e_star * std::sqrt(0.5 * radius * overlap);
-  g.kt = 8.0 * g_star * std::sqrt(0.5 * radius * overlap);
-  return g;
+  const test::LatticeContacts c =
+      test::lattice_contacts(radius, p0, 1.0 / (2.0 * std::sqrt(2.0)), m);
+  return {c.spacing, c.stiffness, c.shear_stiffness};
 }
 
 Specimen face_centred_cubic_lattice(int n, double radius, double p0, const Material& material) {
-  Specimen s;
-  s.material = material;
-  s.templates.push_back(shape::collinear_template(1.0, 1, radius));
-  const double r = s.templates[0].sphere_radii[0];
-  const FaceCentredCubic g = face_centred_cubic_geometry(r, p0, material);
-  for (Wall& wall : s.box.walls)
-    wall.active = false;
+  Specimen s = test::periodic_sphere_specimen(radius, material);
+  const FaceCentredCubic g =
+      face_centred_cubic_geometry(s.templates[0].sphere_radii[0], p0, material);
   const double a = std::sqrt(2.0) * g.spacing;
   PeriodicCell cell;
   cell.h = (n * a) * Mat3::Identity();

@@ -266,6 +266,15 @@ void place_touching(Specimen& s, int c, const Vec3& origin, const Vec3& directio
 
 // Three AR 1.5 clumps at odd orientations, touching each other and two walls, with shear below
 // the Coulomb limit on every pair contact: a generic state, not in equilibrium.
+// A shear of 0.4 mu Fn in a random direction of the tangent plane of the contact geometry g.
+Vec3 random_shear(const Material& m, const contact::ContactGeometry& g, std::mt19937& rng,
+                  std::normal_distribution<double>& gauss) {
+  const double fn = contact::hertz_normal(m.effective_young(), g.radius, g.overlap).force;
+  Vec3 t(gauss(rng), gauss(rng), gauss(rng));
+  t = (t - t.dot(g.normal) * g.normal).normalized();
+  return 0.4 * m.friction * fn * t;
+}
+
 Specimen frictional_cluster() {
   Specimen s;
   s.templates.push_back(shape::protocol_template(1.5, 1e-3));
@@ -292,12 +301,8 @@ Specimen frictional_cluster() {
       const auto g = contact::sphere_pair_geometry(s.spheres, i, list.partner[e]);
       if (!g.touching())
         continue;
-      const double fn =
-          contact::hertz_normal(s.material.effective_young(), g.radius, g.overlap).force;
-      Vec3 t(gauss(rng), gauss(rng), gauss(rng));
-      t = (t - t.dot(g.normal) * g.normal).normalized();
       s.pair_history.pair.push_back({i, list.partner[e]});
-      s.pair_history.shear.push_back(0.4 * s.material.friction * fn * t);
+      s.pair_history.shear.push_back(random_shear(s.material, g, rng, gauss));
     }
   return s;
 }
@@ -334,6 +339,17 @@ TEST(StiffnessSolver, CrossingStepLawAndItsDerivative) {
   // Central differences are exact for the linear parts and O(h^2) for the rest; the law with its
   // fraction and direction frozen misses them by 5-60 % of its norm on the specimens of the tests.
   EXPECT_LT((numeric - law.derivative).norm(), 1e-6 * law.derivative.norm());
+}
+
+// Moves clump c by u and turns it by theta over one step dt, as the time stepper would.
+void move_clump(Specimen& p, int c, const Vec3& u, const Vec3& theta, double dt) {
+  p.clumps.position[c] += u;
+  p.clumps.velocity[c] = u / dt;
+  if (theta.norm() > 0)
+    p.clumps.orientation[c] =
+        (Quat(Eigen::AngleAxisd(theta.norm(), theta.normalized())) * p.clumps.orientation[c])
+            .normalized();
+  p.clumps.angular_velocity[c] = theta / dt;
 }
 
 // Central differences of the stepper's generalised forces g(dq) (dq on the unscaled DOFs of
@@ -380,16 +396,8 @@ TEST(StiffnessSolver, TangentMatchesFiniteDifferencesOfTheForceKernel) {
   // Generalised contact forces after moving by dq over one step, as the time stepper sees them.
   const auto generalised = [&](const Eigen::VectorXd& dq) {
     Specimen p = s;
-    for (int c = 0; c < n; ++c) {
-      const Vec3 u = dq.segment<3>(6 * c), theta = dq.segment<3>(6 * c + 3);
-      p.clumps.position[c] += u;
-      p.clumps.velocity[c] = u / dt;
-      if (theta.norm() > 0)
-        p.clumps.orientation[c] =
-            (Quat(Eigen::AngleAxisd(theta.norm(), theta.normalized())) * p.clumps.orientation[c])
-                .normalized();
-      p.clumps.angular_velocity[c] = theta / dt;
-    }
+    for (int c = 0; c < n; ++c)
+      move_clump(p, c, dq.segment<3>(6 * c), dq.segment<3>(6 * c + 3), dt);
     for (int w = 0; w < 6; ++w) {
       p.box.walls[w].position += dq[6 * n + w];
       p.box.walls[w].velocity = dq[6 * n + w] / dt;
@@ -451,11 +459,7 @@ TEST(StiffnessSolver, PeriodicTangentMatchesFiniteDifferencesOfTheForceKernel) {
                                                    s.cell->shift(list.image[e]));
       if (!g.touching())
         continue;
-      const double fn =
-          contact::hertz_normal(s.material.effective_young(), g.radius, g.overlap).force;
-      Vec3 t(gauss(rng), gauss(rng), gauss(rng));
-      t = (t - t.dot(g.normal) * g.normal).normalized();
-      list.shear[e] = 0.4 * s.material.friction * fn * t;
+      list.shear[e] = random_shear(s.material, g, rng, gauss);
       ++(list.image[e] == PeriodicCell::no_image ? inside : across);
     }
   ASSERT_GE(inside, 3);
@@ -473,17 +477,9 @@ TEST(StiffnessSolver, PeriodicTangentMatchesFiniteDifferencesOfTheForceKernel) {
     Specimen p = s;
     const Mat3 strain = voigt(Eigen::Matrix<double, 6, 1>(dq.tail<6>()));
     PeriodicCell& cell = *p.cell;
-    for (int c = 0; c < n; ++c) {
-      const Vec3 u = dq.segment<3>(6 * c) + strain * (p.clumps.position[c] - cell.origin);
-      const Vec3 theta = dq.segment<3>(6 * c + 3);
-      p.clumps.position[c] += u;
-      p.clumps.velocity[c] = u / dt;
-      if (theta.norm() > 0)
-        p.clumps.orientation[c] =
-            (Quat(Eigen::AngleAxisd(theta.norm(), theta.normalized())) * p.clumps.orientation[c])
-                .normalized();
-      p.clumps.angular_velocity[c] = theta / dt;
-    }
+    for (int c = 0; c < n; ++c)
+      move_clump(p, c, dq.segment<3>(6 * c) + strain * (p.clumps.position[c] - cell.origin),
+                 dq.segment<3>(6 * c + 3), dt);
     cell.h_rate = strain * cell.h / dt;
     cell.h += strain * cell.h;
     p.update_sphere_positions();

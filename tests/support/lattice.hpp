@@ -129,14 +129,21 @@ struct PeriodicSimpleCubic {
   double simple_shear_g() const { return 0.5 * shear_stiffness / spacing - pressure; }
 };
 
-inline PeriodicSimpleCubic periodic_simple_cubic_geometry(double radius, double p0,
-                                                          const Material& material) {
+// Touching equal spheres of radius r whose every contact carries F = share p0 s^2 (1 for a simple
+// cubic lattice): the centre spacing s = 2 r - delta with Hertz's delta(F) (R* = r / 2), found
+// with F by fixed-point iteration, and each contact's Hertz kn = 2 E* sqrt(R* delta) and Mindlin
+// kt = 8 G* sqrt(R* delta).
+struct LatticeContacts {
+  double spacing = 0.0, force = 0.0, stiffness = 0.0, shear_stiffness = 0.0; // m, N, N/m, N/m
+};
+inline LatticeContacts lattice_contacts(double radius, double p0, double share,
+                                        const Material& material) {
   const double e_star = material.shear_modulus / (1.0 - material.poisson_ratio);
-  PeriodicSimpleCubic g;
+  LatticeContacts g;
   g.spacing = 2.0 * radius;
   double overlap = 0.0;
   for (int iteration = 0; iteration < 100; ++iteration) {
-    g.force = p0 * g.spacing * g.spacing;
+    g.force = p0 * g.spacing * g.spacing * share;
     overlap = std::pow(3.0 * g.force / (4.0 * e_star * std::sqrt(0.5 * radius)), 2.0 / 3.0);
     const double next = 2.0 * radius - overlap;
     const bool same = next == g.spacing;
@@ -144,23 +151,41 @@ inline PeriodicSimpleCubic periodic_simple_cubic_geometry(double radius, double 
     if (same)
       break;
   }
-  g.force = p0 * g.spacing * g.spacing;
+  g.force = p0 * g.spacing * g.spacing * share;
   g.stiffness = 2.0 * e_star * std::sqrt(0.5 * radius * overlap);
   const double g_star = material.shear_modulus / (2.0 * (2.0 - material.poisson_ratio));
   g.shear_stiffness = 8.0 * g_star * std::sqrt(0.5 * radius * overlap);
+  return g;
+}
+
+inline PeriodicSimpleCubic periodic_simple_cubic_geometry(double radius, double p0,
+                                                          const Material& material) {
+  const LatticeContacts c = lattice_contacts(radius, p0, 1.0, material);
+  PeriodicSimpleCubic g;
+  g.spacing = c.spacing;
+  g.force = c.force;
+  g.stiffness = c.stiffness;
+  g.shear_stiffness = c.shear_stiffness;
   g.pressure = p0;
   return g;
 }
 
-inline Specimen periodic_simple_cubic_lattice(int nx, int ny, int nz, double radius, double p0,
-                                              const Material& material) {
+// A specimen of single-sphere clumps of `radius` (collinear_template(1.0, 1, radius)) with no
+// walls and no clumps yet, for a periodic lattice.
+inline Specimen periodic_sphere_specimen(double radius, const Material& material) {
   Specimen s;
   s.material = material;
   s.templates.push_back(shape::collinear_template(1.0, 1, radius));
-  const double r = s.templates[0].sphere_radii[0];
-  const PeriodicSimpleCubic g = periodic_simple_cubic_geometry(r, p0, material);
   for (Wall& wall : s.box.walls)
     wall.active = false;
+  return s;
+}
+
+inline Specimen periodic_simple_cubic_lattice(int nx, int ny, int nz, double radius, double p0,
+                                              const Material& material) {
+  Specimen s = periodic_sphere_specimen(radius, material);
+  const double r = s.templates[0].sphere_radii[0];
+  const PeriodicSimpleCubic g = periodic_simple_cubic_geometry(r, p0, material);
   PeriodicCell cell;
   cell.h = Vec3(nx, ny, nz).asDiagonal();
   cell.h *= g.spacing;

@@ -114,50 +114,55 @@ void sliding_change(const Contact& c, double slide, const Vec3& t, double mu, Ma
   nonsym = -slide * mu * c.kn * t * c.normal.transpose();
 }
 
-// Geometric stiffness of a pair contact on the unscaled (u1, theta1, u2, theta2): the force
-// kernel linearised at constant contact law, i.e. the rotation of the normal (Fn and the shear
-// turn with it), the twist of the shear and the motion of the lever arms.
+// The geometric response of a pair's generalised forces (rows u1, theta1, u2, theta2, unscaled;
+// the force kernel linearised at constant contact law, stiffness-signed) to motions given per
+// column by the increment of subsphere centre 2 minus centre 1 (`centres`, which turns the normal:
+// Fn and the shear turn with it, and the lever arms move), the bodies' mean spin about the normal
+// (`twist`, which turns the shear) and the turning of each body's own subsphere centre (`turn1`,
+// `turn2`, which moves its lever arm).
+template <int cols>
+Eigen::Matrix<double, 12, cols> geometric_response(const Contact& c,
+                                                   const Eigen::Matrix<double, 3, cols>& centres,
+                                                   const Eigen::Matrix<double, 1, cols>& twist,
+                                                   const Eigen::Matrix<double, 3, cols>& turn1,
+                                                   const Eigen::Matrix<double, 3, cols>& turn2) {
+  using Block = Eigen::Matrix<double, 3, cols>;
+  const Vec3& n = c.normal;
+  const Block dn = (Mat3::Identity() - n * n.transpose()) * centres / c.distance;
+  const Block dforce = -c.fn * dn - n * (c.shear.transpose() * dn) + n.cross(c.shear) * twist;
+  // arm = centre + reach n with reach = r - overlap / 2 and d(overlap) = -n . centres
+  const Block darm1 = 0.5 * n * n.transpose() * centres + c.reach1 * dn + turn1;
+  const Block darm2 = -0.5 * n * n.transpose() * centres - c.reach2 * dn + turn2;
+  const Vec3 f1 = c.shear - c.fn * n;
+  Eigen::Matrix<double, 12, cols> dgen;
+  dgen.template middleRows<3>(0) = dforce;
+  dgen.template middleRows<3>(3) = -cross_matrix(f1) * darm1 + cross_matrix(c.arm1) * dforce;
+  dgen.template middleRows<3>(6) = -dforce;
+  dgen.template middleRows<3>(9) = cross_matrix(f1) * darm2 - cross_matrix(c.arm2) * dforce;
+  return -dgen;
+}
+
+// Geometric stiffness of a pair contact on the unscaled (u1, theta1, u2, theta2): the rotations
+// turn the shear about the normal and the subsphere centres about the centroids.
 Mat12 pair_geometric(const Contact& c) {
   const Vec3& n = c.normal;
   Mat3x12 centres; // increment of subsphere centre 2 minus centre 1
   centres << -Mat3::Identity(), cross_matrix(c.centre1), Mat3::Identity(), -cross_matrix(c.centre2);
-  const Mat3x12 dn = (Mat3::Identity() - n * n.transpose()) * centres / c.distance;
   Row12 twist = Row12::Zero();
   twist.segment<3>(3) = 0.5 * n.transpose();
   twist.segment<3>(9) = 0.5 * n.transpose();
-  const Mat3x12 dforce = -c.fn * dn - n * (c.shear.transpose() * dn) + n.cross(c.shear) * twist;
-  // arm = centre + reach n with reach = r - overlap / 2 and d(overlap) = -n . centres
-  Mat3x12 darm1 = 0.5 * n * n.transpose() * centres + c.reach1 * dn;
-  darm1.block<3, 3>(0, 3) -= cross_matrix(c.centre1);
-  Mat3x12 darm2 = -0.5 * n * n.transpose() * centres - c.reach2 * dn;
-  darm2.block<3, 3>(0, 9) -= cross_matrix(c.centre2);
-  const Vec3 f1 = c.shear - c.fn * n;
-  Mat12 dgen;
-  dgen.middleRows<3>(0) = dforce;
-  dgen.middleRows<3>(3) = -cross_matrix(f1) * darm1 + cross_matrix(c.arm1) * dforce;
-  dgen.middleRows<3>(6) = -dforce;
-  dgen.middleRows<3>(9) = cross_matrix(f1) * darm2 - cross_matrix(c.arm2) * dforce;
-  return -dgen;
+  Mat3x12 turn1 = Mat3x12::Zero(), turn2 = Mat3x12::Zero();
+  turn1.block<3, 3>(0, 3) = -cross_matrix(c.centre1);
+  turn2.block<3, 3>(0, 9) = -cross_matrix(c.centre2);
+  return geometric_response<12>(c, centres, twist, turn1, turn2);
 }
 
 // In a periodic cell, the geometric response of a pair to the cell's strain (Voigt columns): the
 // strain moves the centre of subsphere 2's image relative to subsphere 1's by E l (l = arm1 - arm2,
-// the branch between the centroids; the bodies do not turn), which turns the normal as a relative
-// translation does. Particle rows (u1, theta1, u2, theta2, unscaled) as pair_geometric's.
+// the branch between the centroids; the bodies do not turn). Rows as pair_geometric's.
 Eigen::Matrix<double, 12, 6> pair_geometric_strain(const Contact& c) {
-  const Vec3& n = c.normal;
-  const Mat36 centres = -strain_map(c); // increment of subsphere centre 2 minus centre 1
-  const Mat36 dn = (Mat3::Identity() - n * n.transpose()) * centres / c.distance;
-  const Mat36 dforce = -c.fn * dn - n * (c.shear.transpose() * dn);
-  const Mat36 darm1 = 0.5 * n * n.transpose() * centres + c.reach1 * dn;
-  const Mat36 darm2 = -0.5 * n * n.transpose() * centres - c.reach2 * dn;
-  const Vec3 f1 = c.shear - c.fn * n;
-  Eigen::Matrix<double, 12, 6> dgen;
-  dgen.middleRows<3>(0) = dforce;
-  dgen.middleRows<3>(3) = -cross_matrix(f1) * darm1 + cross_matrix(c.arm1) * dforce;
-  dgen.middleRows<3>(6) = -dforce;
-  dgen.middleRows<3>(9) = cross_matrix(f1) * darm2 - cross_matrix(c.arm2) * dforce;
-  return -dgen;
+  return geometric_response<6>(c, Mat36(-strain_map(c)), Eigen::Matrix<double, 1, 6>::Zero(),
+                               Mat36::Zero(), Mat36::Zero());
 }
 
 // The strain's generalised force of a pair, M(l)^T F1 (the virial of the force on body 1 along

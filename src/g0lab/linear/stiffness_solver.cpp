@@ -309,17 +309,25 @@ StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOption
   solver.no_slip();
   // The tangents share the solver; the followed paths (jobs) are independent and run after.
   TangentAnswers answers = probe_tangents(solver, net, box, specimen, options);
+  StiffnessReport report;
+  report.options = options;
   std::optional<CellTensor> tensor;
-  if (box.periodic)
+  if (box.periodic) {
     tensor = solve_tensor(solver, net, box, specimen, options, answers.jobs);
+    // The cell's uniaxial strains are its tensor's normal columns, before any is followed.
+    for (int j = 0; j < 3; ++j) {
+      report.normal[j] = tensor->coulomb.col(j).head<3>();
+      report.normal_no_slip[j] = tensor->relaxed.col(j).head<3>();
+      report.normal_sliding[j] = tensor->sliding_contacts[j];
+    }
+  }
   follow_paths(answers.jobs, net, box, specimen, options);
   add_paths(answers.axes, answers.jobs, options);
   if (tensor)
     add_column_paths(*tensor, answers.jobs, box);
-  StiffnessReport report;
-  report.options = options;
   report.axes = std::move(answers.axes);
-  add_normal_stiffness(report, solver, net, box, specimen, options);
+  if (!box.periodic || options.prestress)
+    add_normal_stiffness(report, solver, net, box, specimen, options);
   report.tensor = std::move(tensor);
   report.rotation_locked = specimen.rotation_locked;
   report.contacts = net.pair_contacts;
@@ -352,9 +360,9 @@ std::vector<std::string> stiffness_warnings(const StiffnessReport& report) {
           a.answer().g0 / 1e6));
   }
   if (report.tensor && !report.tensor->slip_converged)
-    out.push_back(fmt::format("the sliding set of a column of the cell's sliding tensor "
-                              "alternates between two sets without settling; that column is the "
-                              "last set's"));
+    out.push_back(fmt::format("the sliding set of a column of the cell's Coulomb tensor did not "
+                              "settle (it alternates, or a followed increment kept changing); that "
+                              "column is the last set's"));
   return out;
 }
 
