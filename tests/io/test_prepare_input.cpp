@@ -52,6 +52,22 @@ TEST(PrepareInput, BoundaryIsWallsOrAPeriodicCell) {
             "preparation.method");
 }
 
+// A cell's shears are held at zero strain by default, or servo-controlled to zero stress;
+// recorded only when not the default, and refused between walls, which take no shear.
+TEST(PrepareInput, ACellsShearsAreStrainOrStressControlled) {
+  EXPECT_FALSE(
+      parse("[specimen]\nboundary = \"periodic\"\n").specimen.generation.shear_stress_control);
+  const auto stress = parse("[specimen]\nboundary = \"periodic\"\nshear_control = \"stress\"\n");
+  EXPECT_TRUE(stress.specimen.generation.shear_stress_control);
+  EXPECT_EQ(to_json(stress).at("specimen").at("shear_control"), "stress");
+  EXPECT_FALSE(to_json(parse("[specimen]\nboundary = \"periodic\"\nshear_control = \"strain\"\n"))
+                   .at("specimen")
+                   .contains("shear_control"));
+  EXPECT_EQ(rejected_key("[specimen]\nshear_control = \"stress\"\n"), "specimen.shear_control");
+  EXPECT_EQ(rejected_key("[specimen]\nboundary = \"periodic\"\nshear_control = \"free\"\n"),
+            "specimen.shear_control");
+}
+
 TEST(PrepareInput, BadValuesNameTheirKey) {
   EXPECT_EQ(rejected_key("[specimen]\nparticle = 10\n"), "specimen.particle"); // typo
   EXPECT_EQ(rejected_key("[preparation]\nconfining_pressure_kPa = \"500 kPa\"\n"),

@@ -130,8 +130,22 @@ TEST(SpecimenFile, APeriodicCellReadsBackBitForBit) {
   EXPECT_EQ(loaded.cell->dynamic_stress, s.cell->dynamic_stress);
   EXPECT_EQ(loaded.cell->stiffness, s.cell->stiffness);
   EXPECT_EQ(loaded.clumps.position, s.clumps.position);
+  EXPECT_FALSE(loaded.cell->shear_stress_control);
   save_specimen(loaded, file);
   EXPECT_EQ(bytes_of(file), bytes);
+
+  // A cell whose shears are stress-controlled is version 5: version 4 and one byte more.
+  s.cell->shear_stress_control = true;
+  save_specimen(s, file);
+  const std::string with_control = bytes_of(file);
+  EXPECT_EQ(with_control.substr(0, 8), "G0LABSP5");
+  EXPECT_EQ(with_control.size(), bytes.size() + 1);
+  const Specimen controlled = load_specimen(file);
+  EXPECT_TRUE(controlled.cell->shear_stress_control);
+  EXPECT_EQ(controlled.cell->h, s.cell->h);
+  EXPECT_EQ(controlled.clumps.position, s.clumps.position);
+  save_specimen(controlled, file);
+  EXPECT_EQ(bytes_of(file), with_control);
   fs::remove(file);
 }
 

@@ -151,13 +151,15 @@ FaceCentredCubic face_centred_cubic_geometry(double radius, double p0, const Mat
   return {c.spacing, c.stiffness, c.shear_stiffness};
 }
 
-Specimen face_centred_cubic_lattice(int n, double radius, double p0, const Material& material) {
+// `rotation` turns the lattice and its cell (whose edges then have every component).
+Specimen face_centred_cubic_lattice(int n, double radius, double p0, const Material& material,
+                                    const Mat3& rotation = Mat3::Identity()) {
   Specimen s = test::periodic_sphere_specimen(radius, material);
   const FaceCentredCubic g =
       face_centred_cubic_geometry(s.templates[0].sphere_radii[0], p0, material);
   const double a = std::sqrt(2.0) * g.spacing;
   PeriodicCell cell;
-  cell.h = (n * a) * Mat3::Identity();
+  cell.h = (n * a) * rotation;
   s.cell = cell;
   const std::array<Vec3, 4> basis{Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5),
                                   Vec3(0, 0.5, 0.5)};
@@ -165,7 +167,8 @@ Specimen face_centred_cubic_lattice(int n, double radius, double p0, const Mater
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
         for (const Vec3& b : basis) // a quarter cell in from the faces: none sits on one
-          s.add_clump(0, a * (Vec3(i, j, k) + b + Vec3::Constant(0.25)), Quat::Identity());
+          s.add_clump(0, a * rotation * (Vec3(i, j, k) + b + Vec3::Constant(0.25)),
+                      Quat::Identity());
   return s;
 }
 
@@ -191,6 +194,69 @@ TEST(CellTensor, FaceCentredCubicLatticeGivesItsAnalyticHertzMindlinModuli) {
   EXPECT_LT((t.coulomb - expected).norm(), 1e-9 * expected.norm()) << t.coulomb;
   EXPECT_NEAR(engineering_constants(t.relaxed).zener, 2.0 * (g.kn + g.kt) / (g.kn + 3.0 * g.kt),
               1e-9);
+}
+
+// A Voigt stiffness (engineering shear strains) in axes turned by `rotation`: C'_ijkl =
+// R_ip R_jq R_kr R_ls C_pqrs, where C_ijkl is the Voigt entry of the pairs (ij), (kl).
+Mat6 rotated(const Mat6& c, const Mat3& rotation) {
+  const auto voigt = [](int i, int j) { return i == j ? i : 6 - i - j; };
+  Mat6 out = Mat6::Zero();
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        for (int l = k; l < 3; ++l) {
+          double sum = 0.0;
+          for (int p = 0; p < 3; ++p)
+            for (int q = 0; q < 3; ++q)
+              for (int r = 0; r < 3; ++r)
+                for (int t = 0; t < 3; ++t)
+                  sum += rotation(i, p) * rotation(j, q) * rotation(k, r) * rotation(l, t) *
+                         c(voigt(p, q), voigt(r, t));
+          out(voigt(i, j), voigt(k, l)) = sum;
+        }
+  return out;
+}
+
+// The face-centred cubic lattice turned out of its cubic axes, so that its tensor in the cell's
+// axes couples normal and shear strains: relaxed = affine = the analytic tensor turned. Its drained
+// triaxial probe along z (every contact sticking) then depends on what the cell's shears do: held
+// at zero strain, the probe's compliance is that of the normal block alone, (C_nn)^-1; with the
+// shear stresses held (shear_stress_control), it is the normal block of the whole compliance
+// C^-1. Each against its own analytic answer: G0 with the shear stresses held is 9.7 % below the
+// one with the strains held, nu0 0.305 against 0.287. Frictionless, so that the lattice is as
+// anisotropic as it gets (Zener ratio 2; with friction 0.5 it is 1.03 and the two G0 differ by
+// 1e-4).
+TEST(CellTensor, TheTriaxialProbeHoldsTheCellsShearStrainsOrItsShearStresses) {
+  Material material;
+  material.friction = 0.0; // kt = 0
+  const double radius = 1e-3, p0 = 500e3;
+  const Mat3 rotation = Eigen::AngleAxisd(0.6, Vec3(1.0, 2.0, 3.0).normalized()).matrix();
+  Specimen s = face_centred_cubic_lattice(3, radius, p0, material, rotation);
+  FaceCentredCubic g = face_centred_cubic_geometry(s.templates[0].sphere_radii[0], p0, material);
+  g.kt = 0.0;
+  const Mat6 expected = rotated(g.tensor(), rotation);
+  StiffnessOptions options;
+  options.skin = 1e-5;
+  options.axes = {2};
+  const CellTensor t = cell_tensor(s, options);
+  EXPECT_EQ(t.contacts, 108u * 12 / 2);
+  EXPECT_LT((t.relaxed - expected).norm(), 1e-9 * expected.norm()) << t.relaxed;
+  const auto probe = [](const Mat3& compliance) {
+    const double lateral = 0.5 * (compliance(0, 2) + compliance(1, 2));
+    return std::pair{1.0 / (2.0 * (compliance(2, 2) - lateral)), -lateral / compliance(2, 2)};
+  };
+  const auto held_strains = probe(expected.topLeftCorner<3, 3>().inverse());
+  const auto held_stresses = probe(expected.inverse().topLeftCorner<3, 3>());
+  ASSERT_GT(std::abs(held_stresses.first / held_strains.first - 1.0), 0.01);
+  for (const bool control : {false, true}) {
+    s.cell->shear_stress_control = control;
+    const StiffnessReport r = stiffness_report(s, options);
+    EXPECT_EQ(r.free_shears, control);
+    const auto [g0, nu0] = control ? held_stresses : held_strains;
+    // Rounding, as for the tensor.
+    EXPECT_NEAR(r.axes[0].no_slip.g0 / g0, 1.0, 1e-9) << control;
+    EXPECT_NEAR(r.axes[0].no_slip.nu0, nu0, 1e-9) << control;
+  }
 }
 
 TEST(CellTensor, AWalledSpecimenIsRefused) {

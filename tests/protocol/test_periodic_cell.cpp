@@ -194,6 +194,47 @@ TEST(PeriodicCell, PreparationReachesTheCriteriaByTheCellServo) {
   EXPECT_NEAR(shear.levels.back().g0 / e.shear[1], 1.0, 0.01);
 }
 
+// The same preparation with the cell's shears stress-controlled: it ends with every shear stress
+// within the stress tolerance of zero (measured: below 0.3 Pa; with the shear strains held, the
+// test above ends at up to 9.5 kPa, 4.8 % of p0), the analysis's static stress agreeing, and the
+// drained probe from it (lateral normal and shear stresses held) agrees with the linear solve of
+// the same held state, which holds the same stresses (measured: G0 0.12 % below, nu0 6e-4
+// above).
+TEST(PeriodicCell, AShearStressControlledPreparationEndsWithoutShearStress) {
+  PreparationSettings p;
+  p.friction = 0.3;
+  p.confining_pressure = 200e3;
+  Specimen s = test::generated_specimen(250, 1.5, 5, std::nullopt, true);
+  s.cell->shear_stress_control = true;
+  const auto result = prepare_specimen(s, p, nullptr);
+  EXPECT_LT(result.stages.back().unbalanced_ratio, p.equilibrium_ratio);
+  const double tolerance = p.stress_tolerance * p.confining_pressure;
+  const auto m = measure_specimen(s, p.skin);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(s.boundary_stress(a), p.confining_pressure, tolerance);
+    const int b = (a + 1) % 3;
+    EXPECT_LE(std::abs(s.cell->stress(a, b)), tolerance) << a << b;
+    // As for the normal stresses above, within 1e-3 p0 of the stepper's.
+    EXPECT_NEAR(m.love_weber(a, b), s.cell->stress(a, b), 1e-3 * p.confining_pressure);
+  }
+
+  ProbeSettings settings;
+  settings.confining_pressure = p.confining_pressure;
+  settings.time_step = 0.5 * rayleigh_time_step(s);
+  settings.skin = p.skin;
+  std::optional<Specimen> held;
+  const ProbeResult axial =
+      run_probe(s, settings, nullptr, [&](const Specimen& state) { held = state; });
+  linear::StiffnessOptions options;
+  options.skin = p.skin;
+  options.axes = {2};
+  const linear::StiffnessReport r = linear::stiffness_report(*held, options);
+  EXPECT_TRUE(r.free_shears);
+  // 1 %, as for the tensor above: the probe's geometric stiffness and its few sliding contacts.
+  EXPECT_NEAR(axial.levels.back().g0 / r.axes[0].answer().g0, 1.0, 0.01);
+  EXPECT_NEAR(axial.levels.back().nu0, r.axes[0].answer().nu0, 0.01);
+}
+
 // The drained probe in the cell: the axial strain imposed, the lateral stresses held by the
 // servo; in a simple cubic lattice the chains along the axis are all that responds.
 TEST(PeriodicCell, ProbeOfASimpleCubicLatticeGivesItsChainsG0AndZeroPoisson) {
@@ -233,6 +274,56 @@ TEST(PeriodicCell, SimpleShearOfASimpleCubicLatticeGivesItsAnalyticShearModulus)
         << "plane " << plane[0] << plane[1] << ": " << r.levels.back().g0 / 1e6 << " MPa";
     EXPECT_TRUE(std::isnan(r.levels.back().nu0));
     EXPECT_EQ(r.max_sliding_fraction, 0.0);
+  }
+}
+
+// A cell whose shears are stress-controlled sheds a shear stress. The lattice is sheared in xz at
+// a constant rate to gamma = 1e-6, where its stress is the analytic -G gamma (compression
+// positive); then the drive stops. Held at that strain, the stress stays; with the shear servo
+// the cell springs back to no shear strain and no shear stress (the contacts stick, so the
+// stress-free state is the unsheared one), the normal stresses at p0 all the way and the other
+// two shears untouched.
+TEST(PeriodicCell, ShearStressControlReleasesAShearedLattice) {
+  Material material;
+  material.friction = 0.5; // sticking: kt gamma s / 2 << mu Fn
+  const auto g = test::periodic_simple_cubic_geometry(
+      shape::collinear_template(1.0, 1, lattice_radius).sphere_radii[0], lattice_p0, material);
+  const double gamma = 1e-6, rate = 2e-3; // the simple-shear lattice test's rate: quasi-static
+  for (const bool control : {false, true}) {
+    Specimen s = test::periodic_simple_cubic_lattice(4, 5, 6, lattice_radius, lattice_p0, material);
+    s.cell->shear_stress_control = control;
+    const double dt = 0.25 * rayleigh_time_step(s);
+    Simulation sim(s, 1e-5, dt);
+    sim.drives = servo_all(lattice_p0);
+    sim.cell_drive.shear(0, 2) = rate;
+    const auto shear_strain = [&] { return s.cell->h(0, 2) / s.cell->h(2, 2); };
+    while (shear_strain() < gamma)
+      sim.step(true);
+    const double loaded = shear_strain();
+    // 1e-3: the lattice's shear test holds G to 1e-4 over a fit; here one point, with the lag of
+    // the last step's rate.
+    EXPECT_NEAR(-s.cell->stress(0, 2) / (g.simple_shear_g() * loaded), 1.0, 1e-3) << control;
+    // The rate set at the last step carries the cell one step further.
+    sim.cell_drive.shear.setZero();
+    sim.step(true);
+    const double stopped = shear_strain();
+    for (int k = 0; k < 20000; ++k) {
+      sim.step(k % ContactForces::full_cell_interval == 0);
+      for (int a = 0; a < 3; ++a)
+        ASSERT_NEAR(s.boundary_stress(a), lattice_p0, 1e-3 * lattice_p0) << k;
+    }
+    const double tau = -s.cell->stress(0, 2), held = g.simple_shear_g() * stopped;
+    if (control) {
+      // The servo's error falls by a factor (1 - gain C / C_estimate) per 10 steps: to 1.4e-11
+      // of the strain in the 2000 updates (measured). 1e-3 fails a servo that stops short.
+      EXPECT_LT(std::abs(shear_strain()), 1e-3 * stopped);
+      EXPECT_LT(std::abs(tau), 1e-3 * held);
+    } else {
+      // The servo's normal rates (~1e-12 1/s) scale the sheared edge with the others.
+      EXPECT_NEAR(shear_strain() / stopped, 1.0, 1e-9);
+      EXPECT_NEAR(tau / held, 1.0, 1e-3);
+    }
+    EXPECT_LT(std::abs(s.cell->stress(1, 2)) + std::abs(s.cell->stress(0, 1)), 1e-6 * lattice_p0);
   }
 }
 

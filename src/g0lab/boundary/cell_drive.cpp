@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 namespace g0lab {
 
@@ -30,13 +31,36 @@ double cell_strain_rate(const PeriodicCell& cell, const WallDrives& drives,
   return std::clamp(rate, -cap, cap);
 }
 
+double cell_shear_rate(const PeriodicCell& cell, double poisson_ratio, const ServoSettings& servo,
+                       int a, int b, double dt, int interval) {
+  const double kt_over_kn = 2.0 * (1.0 - poisson_ratio) / (2.0 - poisson_ratio);
+  const double stiffness =
+      0.5 * (cell.stiffness[a] + cell.stiffness[b]) * (1.0 / 3.0 + 0.5 * kt_over_kn);
+  if (!(stiffness > 0.0))
+    return 0.0;
+  // Compression positive: L_ab > 0 lowers sigma_ab.
+  const double rate = servo.gain * cell.stress(a, b) / (stiffness * interval * dt);
+  return std::clamp(rate, -servo.max_strain_rate, servo.max_strain_rate);
+}
+
 void drive_cell(Specimen& specimen, const WallDrives& drives, const CellDrive& cell_drive,
-                const ServoSettings& servo, double dt) {
+                const ServoSettings& servo, double dt, int shear_interval) {
   PeriodicCell& cell = *specimen.cell;
+  // The shear servo's rates of the last step that measured the shear stresses.
+  const Mat3 previous =
+      cell.shear_stress_control ? Mat3(cell.h_rate * cell.h.inverse()) : Mat3::Zero();
   cell.h += cell.h_rate * dt;
   Mat3 gradient = cell_drive.shear;
   for (int a = 0; a < 3; ++a)
     gradient(a, a) = cell_strain_rate(cell, drives, servo, a, dt);
+  if (cell.shear_stress_control) {
+    const bool measured = specimen.step % shear_interval == 0;
+    for (auto [a, b] : {std::pair{1, 2}, {0, 2}, {0, 1}})
+      if (cell_drive.shear(a, b) == 0.0 && cell_drive.shear(b, a) == 0.0)
+        gradient(a, b) = measured ? cell_shear_rate(cell, specimen.material.poisson_ratio, servo, a,
+                                                    b, dt, shear_interval)
+                                  : previous(a, b);
+  }
   const Mat3 h_rate = gradient * cell.h;
   // The affine velocity of a clump at reduced coordinates s is h_rate s.
   const Mat3 change = (h_rate - cell.h_rate) * cell.h.inverse();

@@ -43,6 +43,9 @@ public:
   // The terms of a periodic cell's stress and stiffness (contact::PairBatch::cell).
   static constexpr int cell_terms = 9;
   using CellSums = std::array<double, cell_terms>;
+  // A periodic cell's whole stress (its shears too) is summed on the steps that are multiples
+  // of this, and on measuring steps (full_cell_step).
+  static constexpr int full_cell_interval = 10;
 
 private:
   // A force (and torque) to add to a clump after the loops, in the order it was found.
@@ -122,7 +125,6 @@ private:
   static bool full_cell_step(const Specimen& specimen, bool measure) {
     return measure || specimen.step % full_cell_interval == 0;
   }
-  static constexpr int full_cell_interval = 10;
 
   static constexpr int rebalance_interval = 100;     // steps between splits of the rows
   std::vector<std::vector<DeferredShare>> deferred_; // per thread, kept (no allocation per step)

@@ -78,6 +78,12 @@ PrepareInput read_prepare_input(const toml::table& root) {
         static_cast<int>(r.integer("placement_attempts", 20000, 1, 100'000'000));
     s.equivalent_radius = 1e-3 * r.number("equivalent_radius_mm", 1.0, 1e-3, 1e3, "mm");
     s.generation.periodic = r.choice("boundary", "walls", {"walls", "periodic"}) == "periodic";
+    s.generation.shear_stress_control =
+        r.choice("shear_control", "strain", {"strain", "stress"}) == "stress";
+    if (s.generation.shear_stress_control && !s.generation.periodic)
+      throw InputError("specimen.shear_control",
+                       "\"stress\" drives the shears of a periodic cell; walls take no shear "
+                       "(set boundary = \"periodic\" or remove shear_control)");
     r.finish();
     make_template(s); // shape errors surface now, before anything runs
     check_memory_fits(s);
@@ -173,6 +179,8 @@ nlohmann::json to_json(const PrepareInput& in) {
   // name, a hash of it) stays what it was before the key existed.
   if (s.generation.periodic)
     spec["boundary"] = "periodic";
+  if (s.generation.shear_stress_control)
+    spec["shear_control"] = "stress";
   return {{"specimen", spec},
           {"material",
            {{"density_kg_m3", m.density},

@@ -23,13 +23,16 @@ namespace {
 // coordinate would otherwise load as a valid, wrong specimen) is found. Version 4 is version 3
 // with the periodic cell after the walls (its geometry and its measured stress and stiffness); only
 // a periodic specimen is written as version 4, so that a walled one's file stays version 3's, byte
-// for byte, and loads in a release that knows no cells. Versions 1 (no checksum) and 2 (a checksum
+// for byte, and loads in a release that knows no cells. Version 5 is version 4 with one byte
+// after the cell, whether its shears are stress-controlled; only such a cell is written as
+// version 5, for the same reason. Versions 1 (no checksum) and 2 (a checksum
 // of an earlier release's own hash, 8 bytes) still load, unverified.
 constexpr std::size_t magic_size = 8;
 constexpr char magic_v1[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
 constexpr char magic_v2[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
 constexpr char magic_v3[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '3'};
 constexpr char magic_v4[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '4'};
+constexpr char magic_v5[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '5'};
 
 std::uint32_t checksum(std::string_view bytes) {
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -138,7 +141,8 @@ public:
 
 void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   Writer w;
-  w.out.append(s.cell ? magic_v4 : magic_v3, magic_size);
+  const bool shear_control = s.cell && s.cell->shear_stress_control;
+  w.out.append(shear_control ? magic_v5 : s.cell ? magic_v4 : magic_v3, magic_size);
   w.pod(s.material);
   w.pod<std::uint64_t>(s.templates.size());
   for (const auto& t : s.templates) {
@@ -169,6 +173,8 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
     w.item(s.cell->stress);
     w.item(s.cell->dynamic_stress);
     w.item(s.cell->stiffness);
+    if (shear_control)
+      w.pod<std::uint8_t>(1);
   }
   w.item(s.gravity);
   w.pod(s.rotation_locked);
@@ -184,7 +190,7 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
 
 namespace {
 
-// The file's bytes after its magic and its version, the checksum verified (versions 3 and 4) or
+// The file's bytes after its magic and its version, the checksum verified (versions 3 to 5) or
 // dropped (version 2).
 Reader open_specimen_file(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
@@ -194,7 +200,7 @@ Reader open_specimen_file(const std::filesystem::path& path) {
   const auto starts_with = [&](const char* m) {
     return r.in.size() >= magic_size && std::memcmp(r.in.data(), m, magic_size) == 0;
   };
-  if (starts_with(magic_v3) || starts_with(magic_v4)) {
+  if (starts_with(magic_v3) || starts_with(magic_v4) || starts_with(magic_v5)) {
     std::uint32_t stored = 0;
     if (r.in.size() >= magic_size + sizeof(stored))
       std::memcpy(&stored, r.in.data() + r.in.size() - sizeof(stored), sizeof(stored));
@@ -262,7 +268,7 @@ void read_clumps(Reader& r, Specimen& s) {
   s.clumps.torque = saved.torque;
 }
 
-// The periodic cell of a version 4 file: finite, and a right-handed parallelepiped of positive
+// The periodic cell of a version 4 or 5 file: finite, and a right-handed parallelepiped of positive
 // volume (the neighbour list's reduced coordinates invert h).
 PeriodicCell read_cell(Reader& r) {
   PeriodicCell cell;
@@ -311,8 +317,12 @@ Specimen load_specimen(const std::filesystem::path& path) {
   read_clumps(r, s);
   for (Wall& wall : s.box.walls)
     wall = r.pod<Wall>();
-  if (r.version == 4)
+  if (r.version >= 4) {
     s.cell = read_cell(r);
+    if (r.version == 5 && r.pod<std::uint8_t>() != 1)
+      throw FileError(fmt::format("{}: corrupt specimen file (cell shear control)", r.file));
+    s.cell->shear_stress_control = r.version == 5;
+  }
   r.item(s.gravity);
   s.rotation_locked = r.pod<bool>();
   s.time = r.pod<double>();

@@ -116,8 +116,10 @@ nlohmann::json to_json(const linear::StiffnessReport& r) {
   report["path_followed"] = r.path_followed();
   report["prestress"] = r.options.prestress;
   report["path_prestress"] = true; // files without it come from a version whose path lacked it
-  if (r.tensor) // files of a periodic specimen without it have the all-sticking tensor's answers
+  if (r.tensor) { // files of a periodic specimen without it have the all-sticking tensor's answers
     report["boundary"] = "periodic";
+    report["cell_shears"] = r.free_shears ? "stress" : "strain"; // what the triaxial probes held
+  }
   report["path_slip_within_step"] = true; // without: contacts slid from the next increment only
   report["rotation_locked"] = r.rotation_locked;
   report["contacts"] = r.contacts;

@@ -13,8 +13,12 @@ namespace {
 // tension positive, whose generalised forces are the volume times the stress increments).
 struct Boundary {
   bool periodic = false;
+  // Periodic: the cell's shears stress-controlled (PeriodicCell::shear_stress_control), so that
+  // a triaxial probe holds their stresses rather than their strains.
+  bool free_shears = false;
   double volume = 0.0; // of the cell
   std::array<double, 3> length{}, area{}, stress{};
+  std::array<double, 3> shear_stress{}; // periodic: yz, xz, xy, of the contacts as `stress`
   std::array<double, 6> inward{};
 };
 
@@ -23,11 +27,15 @@ Boundary boundary(const Specimen& s, const Network& net) {
   if (s.cell) {
     // The contacts' own (static Love-Weber) stress, compression positive: sum of F1 l per axis.
     b.periodic = true;
+    b.free_shears = s.cell->shear_stress_control;
     b.volume = s.cell->volume();
     for (const Contact& c : net.contacts) {
       const Vec3 f1 = c.shear - c.fn * c.normal, l = c.arm1 - c.arm2;
-      for (int a = 0; a < 3; ++a)
+      for (int a = 0; a < 3; ++a) {
+        const int p = (a + 1) % 3, q = (a + 2) % 3; // Voigt 3 + a: the shear of axes p and q
         b.stress[a] -= f1[a] * l[a] / b.volume;
+        b.shear_stress[a] -= 0.5 * (f1[p] * l[q] + f1[q] * l[p]) / b.volume;
+      }
     }
     b.inward.fill(1.0);
     return b;
@@ -46,7 +54,9 @@ Boundary boundary(const Specimen& s, const Network& net) {
 // (lower wall fixed: the assembly may translate freely between two force-controlled walls).
 // Uniaxial: the axial walls move, the other four stay. In a periodic cell the strain component
 // `axis` (0-5, Voigt) is -strain (compression positive, as the walls'), the others held at zero
-// but, in the triaxial case, the two lateral normal strains, which keep their stresses.
+// but, in the triaxial case, the two lateral normal strains, which keep their stresses, and, in
+// a cell whose shears are stress-controlled (Boundary::free_shears), the three shear strains,
+// which keep theirs.
 struct LoadCase {
   int axis;
   bool triaxial;
@@ -80,18 +90,22 @@ WallConditions wall_conditions(const Mat6& wall_stiffness, const LoadCase& load,
     // A free strain keeps its Cauchy stress: the virial's increment F less sigma dV, i.e.
     // F + sigma_compressive V (e_xx + e_yy + e_zz) = 0 with the geometric stiffness.
     c.prescribed[load.axis] = -strain;
-    if (load.triaxial)
-      for (int a : {(load.axis + 1) % 3, (load.axis + 2) % 3}) {
-        if (wall_stiffness(a, a) <= 0.0)
-          throw RunError(fmt::format("stiffness: no load-bearing contact resists the cell's {} "
-                                     "strain, so the {} probe's lateral stress is undetermined",
-                                     axis_name(a), axis_name(load.axis)));
-        Vec6 row = Vec6::Zero();
-        if (prestress)
-          row.head<3>().setConstant(b.stress[a] * b.volume);
-        c.free.push_back(a);
-        c.prestress_row.push_back(row);
-      }
+    if (!load.triaxial)
+      return c;
+    std::vector<int> free = {(load.axis + 1) % 3, (load.axis + 2) % 3};
+    if (b.free_shears)
+      free.insert(free.end(), {3, 4, 5});
+    for (int j : free) {
+      if (wall_stiffness(j, j) <= 0.0)
+        throw RunError(fmt::format("stiffness: no load-bearing contact resists the cell's {} "
+                                   "strain, so the {} probe's stress there is undetermined",
+                                   voigt_name(j), axis_name(load.axis)));
+      Vec6 row = Vec6::Zero();
+      if (prestress)
+        row.head<3>().setConstant((j < 3 ? b.stress[j] : b.shear_stress[j - 3]) * b.volume);
+      c.free.push_back(j);
+      c.prestress_row.push_back(row);
+    }
     return c;
   }
   const double h = 0.5 * strain * b.length[load.axis];

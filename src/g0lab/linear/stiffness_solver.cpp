@@ -330,6 +330,7 @@ StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOption
     add_normal_stiffness(report, solver, net, box, specimen, options);
   report.tensor = std::move(tensor);
   report.rotation_locked = specimen.rotation_locked;
+  report.free_shears = box.free_shears;
   report.contacts = net.pair_contacts;
   report.wall_contacts = net.contacts.size() - net.pair_contacts;
   report.contacts_at_limit = net.at_limit.size();

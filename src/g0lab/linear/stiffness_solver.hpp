@@ -145,6 +145,7 @@ struct StiffnessReport {
   std::array<Vec3, 3> normal_no_slip = normal, normal_prestress = normal;
   std::array<std::size_t, 3> normal_sliding{}; // sliding contacts of each column
   bool rotation_locked = false;
+  bool free_shears = false; // periodic: the triaxial probes held the cell's shear stresses
   std::size_t contacts = 0, wall_contacts = 0, contacts_at_limit = 0;
   int rattlers_removed = 0, floppy_modes = 0, dofs = 0, factorizations = 0;
   std::int64_t nonzeros = 0;
@@ -167,10 +168,10 @@ struct StiffnessReport {
 // prestress they are added to the tangents too, and the answer with them is compared with the
 // path followed without them or the plain tangent. Clumps stay rotation-free if the specimen has
 // rotation_locked. A periodic specimen's probes are the cell's (the axial strain imposed, the
-// lateral normal stresses held, the shear strains zero), without the geometric stiffness (the
-// dynamic probe's differs by about p0 / G0, PeriodicCell tests), and its report carries the
-// cell's tensor. Throws InputError for bad options (prestress in a periodic cell among them),
-// RunError for a specimen it cannot solve. io/stiffness_file writes it as stiffness.json.
+// lateral normal stresses held, the shear strains zero or, where the cell controls its shear
+// stresses, those stresses held), and its report carries the cell's tensor. Throws InputError
+// for bad options, RunError for a specimen it cannot solve. io/stiffness_file writes it as
+// stiffness.json.
 StiffnessReport stiffness_report(const Specimen& specimen, const StiffnessOptions& options);
 
 // Engineering constants of a 6x6 stiffness: Young's moduli E_i = 1/S_ii, shear moduli G_yz, G_xz,

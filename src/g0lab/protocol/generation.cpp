@@ -200,6 +200,7 @@ void generate_specimen(Specimen& specimen, const GenerationSettings& settings) {
     wall.active = false;
   PeriodicCell cell;
   cell.h = side * Mat3::Identity();
+  cell.shear_stress_control = settings.shear_stress_control;
   specimen.cell = cell;
   add_random_clumps(specimen, settings, Vec3::Zero(), Vec3::Constant(side), side);
 }

@@ -16,6 +16,7 @@ struct GenerationSettings {
   double initial_solid_fraction = 0.25; // of the cube, sets its size
   int attempts_per_clump = 20000;       // random sequential addition gives up after this
   bool periodic = false;                // a periodic cell instead of six walls
+  bool shear_stress_control = false;    // its shears servo-controlled to zero shear stress
 };
 
 // Fills `specimen` (whose material and templates[0] are set) with clumps of template 0 in a

@@ -54,7 +54,7 @@ void Simulation::step(bool measure) {
       advance_clump_range(specimen_, dt_, first, end);
     });
     if (specimen_.cell)
-      drive_cell(specimen_, drives, cell_drive, servo, dt_);
+      drive_cell(specimen_, drives, cell_drive, servo, dt_, ContactForces::full_cell_interval);
     else
       drive_walls(specimen_.box, drives, servo, dt_);
     specimen_.time += dt_;

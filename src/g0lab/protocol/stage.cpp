@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -22,6 +23,11 @@ bool criteria_met(const Simulation& sim, const EquilibriumCriteria& criteria, do
     for (int a = 0; a < 3; ++a)
       if (!within(s.boundary_stress(a)))
         return false;
+    // Its shear stresses, where the cell controls them, within the same tolerance of zero.
+    if (s.cell->shear_stress_control)
+      for (auto [a, b] : {std::pair{1, 2}, {0, 2}, {0, 1}})
+        if (std::abs(s.cell->stress(a, b)) > criteria.stress_tolerance * criteria.target_stress)
+          return false;
     return true;
   }
   for (const Wall& wall : s.box.walls)

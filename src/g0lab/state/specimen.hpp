@@ -90,6 +90,10 @@ struct PeriodicCell {
   Mat3 h = Mat3::Identity();
   Vec3 origin = Vec3::Zero();
   Mat3 h_rate = Mat3::Zero();
+  // How the cell's three shears are driven where a stage does not prescribe them: held at zero
+  // strain rate (false), or servo-controlled to zero shear stress (true; boundary/cell_drive.hpp),
+  // which lets a packing shed the shear stress that its fabric builds.
+  bool shear_stress_control = false;
 
   // The image codes of the neighbour list: n in {-1, 0, 1}^3 as (n0 + 1) + 3 (n1 + 1) + 9 (n2 + 1),
   // so that one byte names the image and no_image (13) is n = 0.
