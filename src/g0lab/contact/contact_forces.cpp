@@ -11,8 +11,6 @@
 
 namespace g0lab {
 
-static_assert(contact::PairBatch::cell_terms == ContactForces::cell_terms);
-
 ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double dt, bool measure,
                                   const OwnClumpPass& then_own_clumps) {
   auto& clumps = specimen.clumps;
@@ -67,7 +65,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
         &deferred_[t],
         measure ? clump_force_sum_.data() : nullptr,
         specimen.cell ? cell_sum_arrays_.data() : nullptr,
-        full_cell_step(specimen, measure) ? contact::PairBatch::cell_terms : 3};
+        full_cell_step(specimen, measure)};
 
     contact::PairBatch batch;
     const contact::PairLaw law{e_star, g_star, mu, dt};
@@ -97,8 +95,19 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       constexpr bool images = decltype(periodic)::value;
       constexpr bool equal_radii = decltype(equal)::value;
       const auto flush = [&] {
-        contact::resolve<images, decltype(spheres)::value>(batch, law, sources);
-        const BatchCounts counts = add_batch_forces<images>(specimen, list, batch, law, shares);
+        constexpr bool sphere_packing = decltype(spheres)::value;
+        // A periodic pair's share of the cell's stiffness only on a full cell step.
+        const auto resolve_and_add = [&](auto full) {
+          constexpr bool stiffness = decltype(full)::value;
+          contact::resolve<images, sphere_packing, stiffness>(batch, law, sources);
+          return add_batch_forces<images, stiffness>(specimen, list, batch, law, shares);
+        };
+        BatchCounts counts;
+        if constexpr (images)
+          counts = shares.full_cell ? resolve_and_add(std::true_type{})
+                                    : resolve_and_add(std::false_type{});
+        else
+          counts = resolve_and_add(std::false_type{});
         contacts += counts.touching;
         sliding += counts.sliding;
         batch.size = 0;
@@ -170,6 +179,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
           force[share.clump] += share.force;
           torque[share.clump] += share.torque;
         }
+    if (specimen.cell)
+      subtract_positions_times_forces(specimen, first_clump, end_clump, shares.full_cell);
     if (then_own_clumps) { // this thread's clumps are complete; no other thread writes them
       const double resumed = wall_clock_seconds();
       then_own_clumps(first_clump, end_clump);
@@ -180,7 +191,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
   return finish_step(specimen, list, contacts, sliding, measure);
 }
 
-template <bool periodic>
+template <bool periodic, bool full_cell>
 ContactForces::BatchCounts
 ContactForces::add_batch_forces(const Specimen& specimen, NeighborList& list,
                                 const contact::PairBatch& batch, const contact::PairLaw& law,
@@ -204,11 +215,32 @@ ContactForces::add_batch_forces(const Specimen& specimen, NeighborList& list,
     shares.add(b, -f, -Vec3(batch.torque_b[0][k], batch.torque_b[1][k], batch.torque_b[2][k]));
     counts.sliding += batch.sliding[k] != 0.0;
     shares.add_magnitude(a, f);
-    if constexpr (periodic)
-      for (int t = 0; t < shares.cell_terms; ++t)
-        shares.cell_sums[t][a] += batch.cell[t][k];
+    if constexpr (periodic) {
+      if (batch.image[k] != PeriodicCell::no_image)
+        shares.add_crossing(a, image_shift_[batch.image[k]], f);
+      if constexpr (full_cell)
+        shares.add_cell_stiffness(a, Vec3(batch.cell_stiffness[0][k], batch.cell_stiffness[1][k],
+                                          batch.cell_stiffness[2][k]));
+    }
   }
   return counts;
+}
+
+void ContactForces::subtract_positions_times_forces(const Specimen& specimen, int first_clump,
+                                                    int end_clump, bool full) {
+  const auto& c = specimen.clumps;
+  const Vec3 origin = specimen.cell->origin;
+  for (int k = first_clump; k < end_clump; ++k) {
+    // In a cell a clump's force is its pairs' and gravity's.
+    const Vec3 x = c.position[k] - origin, f = c.force[k] - c.mass[k] * specimen.gravity;
+    for (int t = 0; t < 3; ++t)
+      cell_sums_[t][k] -= x[t] * f[t];
+    if (!full)
+      continue;
+    cell_sums_[3][k] -= 0.5 * (x[0] * f[1] + x[1] * f[0]);
+    cell_sums_[4][k] -= 0.5 * (x[1] * f[2] + x[2] * f[1]);
+    cell_sums_[5][k] -= 0.5 * (x[2] * f[0] + x[0] * f[2]);
+  }
 }
 
 bool ContactForces::add_scalar_pair(const Specimen& specimen, NeighborList& list, int i, int j,
@@ -239,13 +271,13 @@ bool ContactForces::add_scalar_pair(const Specimen& specimen, NeighborList& list
   shares.add(a, f, g.arm1.cross(f));
   shares.add(b, -f, -g.arm2.cross(f));
   shares.add_magnitude(a, f);
-  if (periodic) { // as PairBatch::cell
-    const Vec3 l = g.arm1 - g.arm2;
-    const Vec3 stiffness = normal.stiffness * g.normal.cwiseProduct(l).cwiseAbs2();
-    shares.add_cell_terms(a,
-                          {l[0] * f[0], l[1] * f[1], l[2] * f[2], 0.5 * (l[0] * f[1] + l[1] * f[0]),
-                           0.5 * (l[1] * f[2] + l[2] * f[1]), 0.5 * (l[2] * f[0] + l[0] * f[2]),
-                           stiffness[0], stiffness[1], stiffness[2]});
+  if (periodic) { // as add_batch_forces
+    if (code != PeriodicCell::no_image)
+      shares.add_crossing(a, image_shift_[code], f);
+    if (shares.full_cell) {
+      const Vec3 l = g.arm1 - g.arm2;
+      shares.add_cell_stiffness(a, normal.stiffness * g.normal.cwiseProduct(l).cwiseAbs2());
+    }
   }
   return shear.sliding;
 }
@@ -345,7 +377,7 @@ ForceStats ContactForces::finish_step(Specimen& specimen, NeighborList& list, in
 void ContactForces::measure_cell(Specimen& specimen, bool full) const {
   PeriodicCell& cell = *specimen.cell;
   const auto& c = specimen.clumps;
-  const int terms = full ? contact::PairBatch::cell_terms : 3;
+  const int terms = full ? cell_terms : 3;
   // In an order fixed by the clump numbers alone (each term in SIMD lanes over the clumps), so
   // that the servo sees the same bits on any thread count and split.
   CellSums sum{};

@@ -40,7 +40,9 @@ public:
   ForceStats compute(Specimen& specimen, NeighborList& list, double dt, bool measure = true,
                      const OwnClumpPass& then_own_clumps = {});
 
-  // The terms of a periodic cell's stress and stiffness (contact::PairBatch::cell).
+  // The terms of a periodic cell's stress and stiffness: the contacts' moments sum l_k F_k
+  // (k = x, y, z), their symmetric shear parts (xy, yz, zx), and the servo stiffness sum
+  // kn (n_k l_k)^2 (contact::PairBatch::cell_stiffness).
   static constexpr int cell_terms = 9;
   using CellSums = std::array<double, cell_terms>;
   // A periodic cell's whole stress (its shears too) is summed on the steps that are multiples
@@ -65,12 +67,16 @@ private:
     int direct_from, end_clump;
     std::vector<DeferredShare>* deferred;
     double* magnitude; // null: not measuring
-    // Periodic only (else null): per term t an array over the clumps of the sums over each one's
-    // rows' contacts of PairBatch::cell[t]: only the owner of a row's clump writes them, and
-    // finish_step adds each array up. The first `cell_terms` of them: 3 (the normal stresses,
-    // which the servo reads at every step) or all 9 (see full_cell_step).
+    // Periodic only (else null): per term t (cell_terms) an array over the clumps of each one's
+    // share, which only the owner of the clump's rows writes and finish_step adds up. The
+    // moments of the pairs come by the virial's decomposition: with l = x_b + s - x_a for a pair
+    // of clump a and the image of b shifted by s, sum l F = sum over the pairs across the faces
+    // of s F (add_crossing, with the pairs) - sum over the clumps of x F_pairs (their force from
+    // the pairs, subtract_positions_times_forces, once a clump's force is complete), so that a
+    // pair inside the cell adds nothing. `full_cell` (full_cell_step): all 9 terms, else the 3
+    // normal moments that the servo reads at every step.
     double* const* cell_sums;
-    int cell_terms;
+    bool full_cell;
     void add(int c, const Vec3& f, const Vec3& moment) const {
       if (c >= direct_from && c < end_clump) {
         force[c] += f;
@@ -83,17 +89,28 @@ private:
       if (magnitude)
         magnitude[a] += f.norm();
     }
-    void add_cell_terms(int a, const CellSums& terms) const {
-      for (int t = 0; t < cell_terms; ++t)
-        cell_sums[t][a] += terms[t];
+    // A pair of clump a across the cell's faces: its image's shift s times its force F on a.
+    void add_crossing(int a, const Vec3& s, const Vec3& f) const {
+      for (int k = 0; k < 3; ++k)
+        cell_sums[k][a] += s[k] * f[k];
+      if (!full_cell)
+        return;
+      cell_sums[3][a] += 0.5 * (s[0] * f[1] + s[1] * f[0]);
+      cell_sums[4][a] += 0.5 * (s[1] * f[2] + s[2] * f[1]);
+      cell_sums[5][a] += 0.5 * (s[2] * f[0] + s[0] * f[2]);
+    }
+    void add_cell_stiffness(int a, const Vec3& stiffness) const {
+      for (int k = 0; k < 3; ++k)
+        cell_sums[6 + k][a] += stiffness[k];
     }
   };
   struct BatchCounts {
     int touching = 0, sliding = 0;
   };
   // The forces of a resolved batch to the clumps (and each entry's new shear), the rare pair
-  // with a large twist by the scalar law.
-  template <bool periodic>
+  // with a large twist by the scalar law; periodic, their shares of the cell's sums
+  // (ThreadShares::cell_sums; `full_cell`: the stiffness too, which resolve computed).
+  template <bool periodic, bool full_cell>
   BatchCounts add_batch_forces(const Specimen& specimen, NeighborList& list,
                                const contact::PairBatch& batch, const contact::PairLaw& law,
                                const ThreadShares& shares);
@@ -105,6 +122,10 @@ private:
   // with the wall friction, each wall entry's force and stiffness for finish_step.
   void add_wall_forces(const Specimen& specimen, NeighborList& list, int first_row, int last_row,
                        const contact::PairLaw& law, const ThreadShares& shares);
+  // Periodic: the clumps' part of the cell's moments, -(x - origin) F_pairs of the clumps
+  // [first_clump, end_clump), whose forces are complete (ThreadShares::cell_sums).
+  void subtract_positions_times_forces(const Specimen& specimen, int first_clump, int end_clump,
+                                       bool full);
   // Gravity and no torque on the clumps [first_clump, end_clump) a thread owns (and no measured
   // sum); returns the first of them that no row before first_row touches.
   int reset_owned_clumps(Specimen& specimen, const NeighborList& list, int first_row,

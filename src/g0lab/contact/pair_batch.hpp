@@ -31,11 +31,11 @@ struct PairBatch {
   alignas(64) double sliding[capacity];     // 1 at the Coulomb cap
   alignas(64) double large_twist[capacity]; // 1 where the series below is not exact
   alignas(64) double touching[capacity];    // 0 where sqrt(dist2) rounded up to the reach
-  // Periodic only: what the pair adds to the cell's sums (CellSums), with l = arm1 - arm2 the
-  // branch from clump a's centroid to the centroid of b's image and F the force on a: the
-  // symmetric part of l F^T (xx, yy, zz, xy, yz, zx) and kn (n_k l_k)^2 (k = x, y, z).
-  static constexpr int cell_terms = 9;
-  alignas(64) double cell[cell_terms][capacity];
+  // Periodic, on a full cell step only (ContactForces::full_cell_step): the pair's share of the
+  // cell's servo stiffness, kn (n_k l_k)^2 (k = x, y, z), with l = arm1 - arm2 the branch from
+  // clump a's centroid to the centroid of b's image. (The cell's stress comes from the clumps'
+  // forces and the pairs across its faces: ContactForces::ThreadShares::add_crossing.)
+  alignas(64) double cell_stiffness[3][capacity];
 };
 
 // The state resolve() reads for a batch's pairs, straight from the specimen and the list (no
@@ -53,8 +53,9 @@ struct PairSources {
 // `periodic`: the pairs' clump b is the image of batch.image, moving at v_b + h_rate n;
 // `sphere_packing`: every subsphere is a clump's only, centred sphere and all have one radius,
 // so that the arms are zero and the radii one number: 8 of a pair's 23 gathered loads fewer, the
-// same bits. Template parameters, so that each law is the same instructions as without them.
-template <bool periodic, bool sphere_packing = false>
+// same bits; `cell_stiffness` (periodic): the pairs' cell_stiffness too. Template parameters, so
+// that each law is the same instructions as without them.
+template <bool periodic, bool sphere_packing = false, bool cell_stiffness = false>
 inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
   const int n = p.size;
   const double r0 = sphere_packing && n > 0 ? from.radius[p.i[0]] : 0.0; // the one radius
@@ -144,18 +145,12 @@ inline void resolve(PairBatch& p, const PairLaw& law, const PairSources& from) {
     p.torque_b[0][k] = a2y * Fz - a2z * Fy;
     p.torque_b[1][k] = a2z * Fx - a2x * Fz;
     p.torque_b[2][k] = a2x * Fy - a2y * Fx;
-    if constexpr (periodic) {
+    if constexpr (periodic && cell_stiffness) {
       const double lx = a1x - a2x, ly = a1y - a2y, lz = a1z - a2z;
       const double kn = 2.0 * law.effective_young * contact_radius;
-      p.cell[0][k] = lx * Fx;
-      p.cell[1][k] = ly * Fy;
-      p.cell[2][k] = lz * Fz;
-      p.cell[3][k] = 0.5 * (lx * Fy + ly * Fx);
-      p.cell[4][k] = 0.5 * (ly * Fz + lz * Fy);
-      p.cell[5][k] = 0.5 * (lz * Fx + lx * Fz);
-      p.cell[6][k] = kn * (nx * lx) * (nx * lx);
-      p.cell[7][k] = kn * (ny * ly) * (ny * ly);
-      p.cell[8][k] = kn * (nz * lz) * (nz * lz);
+      p.cell_stiffness[0][k] = kn * (nx * lx) * (nx * lx);
+      p.cell_stiffness[1][k] = kn * (ny * ly) * (ny * ly);
+      p.cell_stiffness[2][k] = kn * (nz * lz) * (nz * lz);
     }
   }
 }
