@@ -8,6 +8,7 @@
 #include "g0lab/neighbor/pair_traversal.hpp"
 
 #include <type_traits>
+#include <utility>
 
 namespace g0lab {
 
@@ -228,18 +229,31 @@ ContactForces::add_batch_forces(const Specimen& specimen, NeighborList& list,
 
 void ContactForces::subtract_positions_times_forces(const Specimen& specimen, int first_clump,
                                                     int end_clump, bool full) {
-  const auto& c = specimen.clumps;
-  const Vec3 origin = specimen.cell->origin;
+  const Vec3* __restrict position = specimen.clumps.position.data();
+  const Vec3* __restrict force = specimen.clumps.force.data();
+  const double* __restrict mass = specimen.clumps.mass.data();
+  const Vec3 origin = specimen.cell->origin, gravity = specimen.gravity;
+  // In a cell a clump's force is its pairs' and gravity's.
+  const auto arm_and_force = [&](int k) {
+    return std::pair<Vec3, Vec3>{position[k] - origin, force[k] - mass[k] * gravity};
+  };
+  double *__restrict xx = cell_sums_[0].data(), *__restrict yy = cell_sums_[1].data(),
+                     *__restrict zz = cell_sums_[2].data();
   for (int k = first_clump; k < end_clump; ++k) {
-    // In a cell a clump's force is its pairs' and gravity's.
-    const Vec3 x = c.position[k] - origin, f = c.force[k] - c.mass[k] * specimen.gravity;
-    for (int t = 0; t < 3; ++t)
-      cell_sums_[t][k] -= x[t] * f[t];
-    if (!full)
-      continue;
-    cell_sums_[3][k] -= 0.5 * (x[0] * f[1] + x[1] * f[0]);
-    cell_sums_[4][k] -= 0.5 * (x[1] * f[2] + x[2] * f[1]);
-    cell_sums_[5][k] -= 0.5 * (x[2] * f[0] + x[0] * f[2]);
+    const auto [x, f] = arm_and_force(k);
+    xx[k] -= x[0] * f[0];
+    yy[k] -= x[1] * f[1];
+    zz[k] -= x[2] * f[2];
+  }
+  if (!full)
+    return;
+  double *__restrict xy = cell_sums_[3].data(), *__restrict yz = cell_sums_[4].data(),
+                     *__restrict zx = cell_sums_[5].data();
+  for (int k = first_clump; k < end_clump; ++k) {
+    const auto [x, f] = arm_and_force(k);
+    xy[k] -= 0.5 * (x[0] * f[1] + x[1] * f[0]);
+    yz[k] -= 0.5 * (x[1] * f[2] + x[2] * f[1]);
+    zx[k] -= 0.5 * (x[2] * f[0] + x[0] * f[2]);
   }
 }
 
