@@ -87,6 +87,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     const int* row_start = list.row_start.data();
     const int* partner = list.partner.data();
     const std::uint8_t* image = list.image.data();
+    const std::uint8_t* crosses = list.row_crosses_faces.data();
     const Vec3* shift = image_shift_.data();
     Vec3* shear = list.shear.data();
     std::uint8_t* may_hold_shear = list.may_hold_shear.data();
@@ -95,6 +96,7 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     const auto pair_pass = [&](auto periodic, auto equal, auto spheres) {
       constexpr bool images = decltype(periodic)::value;
       constexpr bool equal_radii = decltype(equal)::value;
+      bool batch_crosses_faces = false; // some row of the batch has entries across the faces
       const auto flush = [&] {
         constexpr bool sphere_packing = decltype(spheres)::value;
         // A periodic pair's share of the cell's stiffness only on a full cell step.
@@ -104,27 +106,35 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
           return add_batch_forces<images, stiffness>(specimen, list, batch, law, shares);
         };
         BatchCounts counts;
-        if constexpr (images)
-          counts = shares.full_cell ? resolve_and_add(std::true_type{})
-                                    : resolve_and_add(std::false_type{});
-        else
+        if constexpr (images) {
+          if (shares.full_cell)
+            counts = resolve_and_add(std::true_type{});
+          else if (batch_crosses_faces)
+            counts = resolve_and_add(std::false_type{});
+          else // no image to move: the walled law (an image velocity of zero), the same bits
+            counts = (contact::resolve<false, sphere_packing>(batch, law, sources),
+                      add_batch_forces<true, false>(specimen, list, batch, law, shares));
+        } else {
           counts = resolve_and_add(std::false_type{});
+        }
+        batch_crosses_faces = false;
         contacts += counts.touching;
         sliding += counts.sliding;
         batch.size = 0;
       };
-      for (int i = first_row; i < last_row; ++i) {
+      // `shifted`: the row has entries across the faces (a periodic row without any takes the
+      // walled arithmetic; its image codes are all no_image, whose shift is zero).
+      const auto row_pass = [&](int i, auto shifted) {
+        constexpr bool with_images = decltype(shifted)::value;
         const Vec3 xi = position[i];
         const double ri = radius[i];
         const int clump_of_row = clump[i];
         for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
           const int j = partner[e];
-          const Vec3 d = [&]() -> Vec3 {
-            if constexpr (images)
-              return position[j] + shift[image[e]] - xi;
-            else
-              return position[j] - xi;
-          }();
+          Vec3 xj = position[j];
+          if constexpr (with_images)
+            xj += shift[image[e]];
+          const Vec3 d = xj - xi;
           const double reach = equal_radii ? ri + ri : ri + radius[j];
           const double dist2 = d.squaredNorm();
           if (dist2 >= reach * reach) {
@@ -135,6 +145,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
             continue;
           }
           may_hold_shear[e] = 1; // its shear is written below
+          if constexpr (with_images)
+            batch_crosses_faces = true;
           const int k = batch.size++;
           batch.entry[k] = e;
           batch.i[k] = i;
@@ -142,12 +154,22 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
           batch.a[k] = clump_of_row;
           batch.b[k] = clump[j];
           if constexpr (images)
-            batch.image[k] = image[e];
+            batch.image[k] = with_images ? image[e] : PeriodicCell::no_image;
           batch.dist2[k] = dist2;
           for (int c = 0; c < 3; ++c)
             batch.d[c][k] = d[c];
           if (batch.size == contact::PairBatch::capacity)
             flush();
+        }
+      };
+      for (int i = first_row; i < last_row; ++i) {
+        if constexpr (images) {
+          if (crosses[i])
+            row_pass(i, std::true_type{});
+          else
+            row_pass(i, std::false_type{});
+        } else {
+          row_pass(i, std::false_type{});
         }
       }
       flush();

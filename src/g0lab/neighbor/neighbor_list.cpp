@@ -443,6 +443,10 @@ void NeighborList::build(const Specimen& specimen) {
   listed_beyond_touching_ = static_cast<int>(rows.start[n] - touching);
   carry_pair_history(n, std::move(rows.start), std::move(rows.partner));
   image = std::move(rows.image);
+  row_crosses_faces.assign(specimen.cell ? n : 0, 0);
+  for (int i = 0; i < static_cast<int>(row_crosses_faces.size()); ++i)
+    for (int e = row_start[i]; e < row_start[i + 1]; ++e)
+      row_crosses_faces[i] |= image[e] != PeriodicCell::no_image;
   build_wall_list(specimen);
   index_rows(specimen);
   position_at_build_ = sph.position;

@@ -71,6 +71,9 @@ public:
   // Periodic specimens: the image x_j + h n of partner j that the entry pairs with i, as
   // PeriodicCell::image_code(n), recomputed by each build; empty for a walled specimen.
   std::vector<std::uint8_t> image;
+  // Periodic specimens: 1 where row i has an entry with an image other than no_image, so that the
+  // force pass walks the other rows as between walls; empty for a walled specimen.
+  std::vector<std::uint8_t> row_crosses_faces;
   std::vector<Vec3> shear; // tangential force on i, one per entry
   // 0 where shear is known to be zero: the force loop then tests a pair that does not touch
   // without reading its shear (a byte instead of 24 per entry, most of a clump packing's list).
