@@ -1,6 +1,7 @@
 // Contact forces in a periodic cell: against the same clumps replicated 3 x 3 x 3 between no
 // walls, the same bits on any thread count, and a contact's tangential history kept through a
 // rebuild that wraps one of its clumps into the cell.
+#include "g0lab/analysis/state_measures.hpp"
 #include "g0lab/contact/contact_forces.hpp"
 #include "g0lab/contact/hertz_mindlin.hpp"
 
@@ -63,8 +64,11 @@ TEST(PeriodicContactForces, EqualThoseOnTheCentralCopyOfTheReplicatedClumps) {
   copies_list.build(copies);
   ContactForces forces, copies_forces;
   ForceStats stats;
-  for (int k = 0; k < 3; ++k) { // the shear history builds up from the relative velocities
-    stats = forces.compute(s, list, dt);
+  // The shear history builds up from the relative velocities; the steps that are not full cell
+  // steps take the walled law for the batches without rows across the faces.
+  for (int k = 0; k < 3; ++k) {
+    s.step = k + 1;
+    stats = forces.compute(s, list, dt, k == 1);
     copies_forces.compute(copies, copies_list, dt);
   }
   int across = 0;
@@ -106,6 +110,34 @@ TEST(PeriodicContactForces, AnyThreadCountAndSplitGiveTheSameBits) {
       EXPECT_EQ(a.torque[c], b.torque[c]) << "run " << r << ", clump " << c;
     }
     EXPECT_EQ(runs[0].list.shear, runs[r].list.shear) << "run " << r;
+    EXPECT_EQ(runs[0].specimen.cell->stress, runs[r].specimen.cell->stress) << "run " << r;
+  }
+}
+
+// The stepper sums the cell's stress by the virial's decomposition (the pairs across the faces'
+// shift times force, less the clumps' positions times their forces: ContactForces::ThreadShares)
+// rather than pair by pair; for any forces, balanced or not, it is the Love-Weber sum of l F over
+// the contacts that the analysis takes: on the moving packing (pairs across the faces, some
+// taken by the scalar law), on a full cell step the whole tensor, on another the normal ones.
+TEST(PeriodicContactForces, TheCellStressIsTheLoveWeberSumOverTheContacts) {
+  Specimen s = moving_periodic_packing();
+  NeighborList list(1e-4);
+  list.build(s);
+  ContactForces forces;
+  for (const bool full : {true, false}) {
+    s.step = full ? 0 : 1;
+    forces.compute(s, list, 1e-7, full);
+    const Mat3 love_weber = measure_state(s, list).love_weber;
+    const Mat3 contacts = 0.5 * (love_weber + love_weber.transpose());
+    const Mat3 stepper = s.cell->stress - s.cell->dynamic_stress;
+    // Rounding: x F of positions across the cell against branches a clump long.
+    const double tolerance = 1e-12 * contacts.norm();
+    if (full) {
+      EXPECT_GT(std::abs(contacts(0, 1)), 1e-3 * contacts.norm()); // shears to compare
+      EXPECT_LT((stepper - contacts).norm(), tolerance) << stepper << "\n" << contacts;
+    } else {
+      EXPECT_LT((stepper - contacts).diagonal().norm(), tolerance) << stepper << "\n" << contacts;
+    }
   }
 }
 

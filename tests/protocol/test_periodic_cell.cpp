@@ -3,7 +3,6 @@
 // generation, the protocol's compression to p0 by the cell's servo, and the drained probe in
 // the cell against the lattice's chains.
 #include "../support/lattice.hpp"
-#include "../support/periodic_specimens.hpp"
 #include "../support/specimens.hpp"
 
 #include "g0lab/analysis/state_measures.hpp"
@@ -16,7 +15,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 namespace g0lab {
 namespace {
@@ -48,45 +46,6 @@ TEST(PeriodicCell, SimpleCubicLatticeStressIsItsPressureAndStiffnessItsChains) {
   for (double sigma : m.wall_stress)
     EXPECT_NEAR(sigma / lattice_p0, 1.0, 1e-12);
   EXPECT_DOUBLE_EQ(m.cn_sphere.raw, 6.0);
-}
-
-// The stepper sums the cell's stress by the virial's decomposition (the pairs across the faces'
-// shift times force, less the clumps' positions times their forces: ContactForces::ThreadShares)
-// rather than pair by pair; for any forces, balanced or not, it is the Love-Weber sum of l F over
-// the contacts that the analysis takes. 40 clumps squeezed into a triclinic cell, with pairs
-// inside it and across its faces, moving at random so that their contacts carry shear: on a full
-// cell step the whole tensor, on another the normal stresses.
-TEST(PeriodicCell, TheStepperCellStressIsTheLoveWeberSumOverItsContacts) {
-  Specimen s = test::periodic_specimen(40, 1.5, 4, 0.8, 0.1);
-  std::mt19937 rng(5);
-  std::normal_distribution<double> gauss;
-  for (std::size_t k = 0; k < s.clumps.size(); ++k) {
-    s.clumps.velocity[k] = 1e-2 * Vec3(gauss(rng), gauss(rng), gauss(rng));
-    s.clumps.angular_velocity[k] = 10.0 * Vec3(gauss(rng), gauss(rng), gauss(rng));
-  }
-  NeighborList list(1e-4);
-  list.wrap_into_cell(s);
-  list.build(s);
-  int across = 0;
-  for (std::uint8_t code : list.image)
-    across += code != PeriodicCell::no_image;
-  ASSERT_GT(across, 10);
-  ContactForces forces;
-  for (const bool full : {true, false}) {
-    s.step = full ? 0 : 1;
-    forces.compute(s, list, 1e-7, full);
-    const Mat3 love_weber = measure_state(s, list).love_weber;
-    const Mat3 contacts = 0.5 * (love_weber + love_weber.transpose());
-    const Mat3 stepper = s.cell->stress - s.cell->dynamic_stress;
-    // Rounding: x F of positions across the cell against branches a clump long.
-    const double tolerance = 1e-12 * contacts.norm();
-    if (full) {
-      EXPECT_GT(std::abs(contacts(0, 1)), 1e-3 * contacts.norm()); // shears to compare
-      EXPECT_LT((stepper - contacts).norm(), tolerance) << stepper << "\n" << contacts;
-    } else {
-      EXPECT_LT((stepper - contacts).diagonal().norm(), tolerance) << stepper << "\n" << contacts;
-    }
-  }
 }
 
 // A cloud too dilute to touch, every clump moving with a sheared cell whose y edge shortens at a

@@ -21,7 +21,9 @@ struct ThreadRunResult {
 };
 
 // `evaluations` force evaluations (the shear history builds up) of a copy of `s` per run, with
-// a fresh list of skin 1e-4 m and step 1e-7 s; the thread count is restored afterwards.
+// a fresh list of skin 1e-4 m and step 1e-7 s, at steps 1, 2, ... of which only the second
+// measures (a periodic cell's other steps sum its normal stresses alone); the thread count is
+// restored afterwards.
 inline std::vector<ThreadRunResult>
 forces_on_threads(const Specimen& s, const std::vector<ThreadRun>& runs, int evaluations = 3) {
   const int threads_before = thread_count();
@@ -33,8 +35,10 @@ forces_on_threads(const Specimen& s, const std::vector<ThreadRun>& runs, int eva
     if (!r.busy.empty())
       result.list.rebalance(r.busy);
     ContactForces forces;
-    for (int k = 0; k < evaluations; ++k)
-      result.stats.push_back(forces.compute(result.specimen, result.list, 1e-7));
+    for (int k = 0; k < evaluations; ++k) {
+      result.specimen.step = k + 1;
+      result.stats.push_back(forces.compute(result.specimen, result.list, 1e-7, k == 1));
+    }
     results.push_back(std::move(result));
   }
   set_openmp_thread_count(threads_before);

@@ -46,21 +46,15 @@ double cell_shear_rate(const PeriodicCell& cell, double poisson_ratio, const Ser
 void drive_cell(Specimen& specimen, const WallDrives& drives, const CellDrive& cell_drive,
                 const ServoSettings& servo, double dt, int shear_interval) {
   PeriodicCell& cell = *specimen.cell;
-  // The shear servo's rates of the last step that measured the shear stresses.
-  const Mat3 previous =
-      cell.shear_stress_control ? Mat3(cell.h_rate * cell.h.inverse()) : Mat3::Zero();
   cell.h += cell.h_rate * dt;
   Mat3 gradient = cell_drive.shear;
   for (int a = 0; a < 3; ++a)
     gradient(a, a) = cell_strain_rate(cell, drives, servo, a, dt);
-  if (cell.shear_stress_control) {
-    const bool measured = specimen.step % shear_interval == 0;
+  if (cell.shear_stress_control)
     for (auto [a, b] : {std::pair{1, 2}, {0, 2}, {0, 1}})
       if (cell_drive.shear(a, b) == 0.0 && cell_drive.shear(b, a) == 0.0)
-        gradient(a, b) = measured ? cell_shear_rate(cell, specimen.material.poisson_ratio, servo, a,
-                                                    b, dt, shear_interval)
-                                  : previous(a, b);
-  }
+        gradient(a, b) =
+            cell_shear_rate(cell, specimen.material.poisson_ratio, servo, a, b, dt, shear_interval);
   const Mat3 h_rate = gradient * cell.h;
   // The affine velocity of a clump at reduced coordinates s is h_rate s.
   const Mat3 change = (h_rate - cell.h_rate) * cell.h.inverse();

@@ -26,14 +26,15 @@ struct CellDrive {
 // dt at its present rate, sets the velocity gradient of the next step from the stress measured at
 // this one, and gives every clump the change of its affine velocity, (h_rate' - h_rate) s, so
 // that the packing follows its cell's flow rather than waiting for the faces to push it.
-// `shear_interval`: the shear stresses are measured on the steps that are multiples of it
-// (ContactForces::full_cell_interval), and the shear servo acts on those steps only, its rates
-// held in between.
+// `shear_interval`: the shear stresses are summed every so many steps
+// (ContactForces::full_cell_interval) and hold in between, so that the shear servo's rate, set
+// at every step from the last sum, holds over the interval too.
 void drive_cell(Specimen& specimen, const WallDrives& drives, const CellDrive& cell_drive,
                 const ServoSettings& servo, double dt, int shear_interval);
 
-// The servo's rate L_ab (a < b, 1/s) that brings the cell's shear stress sigma_ab to zero over
-// `interval` steps: gain sigma_ab / (C_ab interval dt), capped at max_strain_rate. C_ab is the
+// The servo's rate L_ab (a < b, 1/s) that over `interval` steps moves the cell's shear stress
+// sigma_ab by gain of the way to zero: gain sigma_ab / (C_ab interval dt), capped at
+// max_strain_rate. C_ab is the
 // affine shear stiffness of an isotropic fabric with the cell's normal stiffnesses,
 // (C_a + C_b) / 2 (1/3 + kt / (2 kn)), kt / kn = 2 (1 - nu) / (2 - nu) of Hertz-Mindlin: over
 // random contact directions, a shear gamma_ab moves sigma_ab by (1/V) sum |l|^2 (kn / 15 +

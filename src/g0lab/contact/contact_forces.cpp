@@ -81,7 +81,8 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
     // Untouched entries cost one distance test; a touching pair goes to the batch's next
     // lane, and a broken contact forgets its history (one that touched since the last build).
     // A periodic specimen's pairs reach the image of j that the entry names: one pass or the
-    // other for the whole call, so that the walled pass has no image to look up.
+    // other for the whole call, so that the walled pass has no image to look up (and within the
+    // periodic pass, rows without entries across the faces take the walled arithmetic).
     const Vec3* position = sph.position.data();
     const double* radius = sph.radius.data();
     const int* row_start = list.row_start.data();
