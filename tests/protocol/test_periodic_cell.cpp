@@ -195,11 +195,11 @@ TEST(PeriodicCell, PreparationReachesTheCriteriaByTheCellServo) {
 }
 
 // The same preparation with the cell's shears stress-controlled: it ends with every shear stress
-// within the stress tolerance of zero (measured: below 0.3 Pa; with the shear strains held, the
-// test above ends at up to 9.5 kPa, 4.8 % of p0), the analysis's static stress agreeing, and the
-// drained probe from it (lateral normal and shear stresses held) agrees with the linear solve of
-// the same held state, which holds the same stresses (measured: G0 0.12 % below, nu0 6e-4
-// above).
+// within the stress tolerance of zero (measured: below 1 Pa after the probe; with the shear
+// strains held, the test above ends at up to 9.5 kPa, 4.8 % of p0), the analysis's static stress
+// agreeing, and the drained probe from it (lateral normal and shear stresses held) agrees with
+// the linear solve of the same held state, which holds the same stresses (measured: G0 0.013 %
+// below, nu0 3.5e-5 above).
 TEST(PeriodicCell, AShearStressControlledPreparationEndsWithoutShearStress) {
   PreparationSettings p;
   p.friction = 0.3;
@@ -314,7 +314,7 @@ TEST(PeriodicCell, ShearStressControlReleasesAShearedLattice) {
     }
     const double tau = -s.cell->stress(0, 2), held = g.simple_shear_g() * stopped;
     if (control) {
-      // The servo's error falls by a factor (1 - gain C / C_estimate) per 10 steps: to 1.4e-11
+      // The servo's error falls by a factor (1 - gain C / C_estimate) per 10 steps: to 5e-12
       // of the strain in the 2000 updates (measured). 1e-3 fails a servo that stops short.
       EXPECT_LT(std::abs(shear_strain()), 1e-3 * stopped);
       EXPECT_LT(std::abs(tau), 1e-3 * held);
