@@ -34,11 +34,11 @@ void drive_cell(Specimen& specimen, const WallDrives& drives, const CellDrive& c
 
 // The servo's rate L_ab (a < b, 1/s) that over `interval` steps moves the cell's shear stress
 // sigma_ab by gain of the way to zero: gain sigma_ab / (C_ab interval dt), capped at
-// max_strain_rate. C_ab is the
-// affine shear stiffness of an isotropic fabric with the cell's normal stiffnesses,
-// (C_a + C_b) / 2 (1/3 + kt / (2 kn)), kt / kn = 2 (1 - nu) / (2 - nu) of Hertz-Mindlin: over
-// random contact directions, a shear gamma_ab moves sigma_ab by (1/V) sum |l|^2 (kn / 15 +
-// kt / 10) gamma where C_a is (1/V) sum kn |l|^2 / 5. No contact stiffness, no rate.
+// max_strain_rate. C_ab is the affine shear stiffness of an isotropic fabric with the cell's
+// normal stiffnesses, (C_a + C_b) / 2 (1/3 + kt / (2 kn)), kt / kn = 2 (1 - nu) / (2 - nu) of
+// Hertz-Mindlin: over random contact directions, a shear gamma_ab moves sigma_ab by
+// (1/V) sum |l|^2 (kn / 15 + kt / 10) gamma where C_a is (1/V) sum kn |l|^2 / 5. No contact
+// stiffness, no rate.
 double cell_shear_rate(const PeriodicCell& cell, double poisson_ratio, const ServoSettings& servo,
                        int a, int b, double dt, int interval);
 

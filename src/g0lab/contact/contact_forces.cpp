@@ -100,24 +100,23 @@ ForceStats ContactForces::compute(Specimen& specimen, NeighborList& list, double
       bool batch_crosses_faces = false; // some row of the batch has entries across the faces
       const auto flush = [&] {
         constexpr bool sphere_packing = decltype(spheres)::value;
-        // A periodic pair's share of the cell's stiffness only on a full cell step.
-        const auto resolve_and_add = [&](auto full) {
+        // `shifted`: the pairs' images move (a batch of rows inside the cell takes the walled
+        // law: their image velocities are zero, the same bits); `full`: the pairs' shares of
+        // the cell's stiffness too, only on a full cell step.
+        const auto resolve_and_add = [&](auto shifted, auto full) {
+          constexpr bool with_images = decltype(shifted)::value;
           constexpr bool stiffness = decltype(full)::value;
-          contact::resolve<images, sphere_packing, stiffness>(batch, law, sources);
+          contact::resolve<with_images, sphere_packing, stiffness>(batch, law, sources);
           return add_batch_forces<images, stiffness>(specimen, list, batch, law, shares);
         };
+        constexpr std::false_type no_images, not_full;
         BatchCounts counts;
-        if constexpr (images) {
-          if (shares.full_cell)
-            counts = resolve_and_add(std::true_type{});
-          else if (batch_crosses_faces)
-            counts = resolve_and_add(std::false_type{});
-          else // no image to move: the walled law (an image velocity of zero), the same bits
-            counts = (contact::resolve<false, sphere_packing>(batch, law, sources),
-                      add_batch_forces<true, false>(specimen, list, batch, law, shares));
-        } else {
-          counts = resolve_and_add(std::false_type{});
-        }
+        if (images && shares.full_cell)
+          counts = resolve_and_add(periodic, std::true_type{});
+        else if (images && batch_crosses_faces)
+          counts = resolve_and_add(periodic, not_full);
+        else
+          counts = resolve_and_add(no_images, not_full);
         batch_crosses_faces = false;
         contacts += counts.touching;
         sliding += counts.sliding;
