@@ -127,6 +127,10 @@ TEST(PeriodicContactForces, TheCellStressIsTheLoveWeberSumOverTheContacts) {
   for (const bool full : {true, false}) {
     s.step = full ? 0 : 1;
     forces.compute(s, list, 1e-7, full);
+    int touching_across = 0; // the pairs whose shift times force the stepper adds
+    for (std::size_t e = 0; e < list.image.size(); ++e)
+      touching_across += list.image[e] != PeriodicCell::no_image && list.shear[e] != Vec3::Zero();
+    ASSERT_GT(touching_across, 10);
     const Mat3 love_weber = measure_state(s, list).love_weber;
     const Mat3 contacts = 0.5 * (love_weber + love_weber.transpose());
     const Mat3 stepper = s.cell->stress - s.cell->dynamic_stress;
