@@ -1,10 +1,10 @@
 #include "g0lab/protocol/generation.hpp"
 
 #include "g0lab/core/error.hpp"
+#include "g0lab/state/cell_order.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <random>
 #include <unordered_map>
 
@@ -155,17 +155,8 @@ void add_random_clumps(Specimen& specimen, const GenerationSettings& settings, c
           k + 1, settings.particles, settings.attempts_per_clump,
           k * t.volume / (upper - lower).prod()));
   }
-  // Store clumps in cell order so neighbours sit close in memory.
-  const double cell = 2.0 * t.bounding_radius;
-  const auto cell_key = [&](const Vec3& p) {
-    const Vec3 c = ((p - lower) / cell).array().floor();
-    return std::array<double, 3>{c[2], c[1], c[0]};
-  };
-  std::vector<int> order(positions.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return cell_key(positions[a]) < cell_key(positions[b]); });
-  for (int k : order)
+  // Stored in cell order, so that neighbours sit close in memory.
+  for (int k : cell_order(positions, lower, 2.0 * t.bounding_radius))
     specimen.add_clump(0, positions[k], orientations[k]);
 }
 
