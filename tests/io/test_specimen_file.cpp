@@ -227,5 +227,35 @@ TEST(SpecimenFile, AWalledSpecimenKeepsVersionThreesBytes) {
   fs::remove(file);
 }
 
+// Renumbered clumps (Specimen::reorder_clumps) keep their ids through a file: the ids block after
+// the histories, which a specimen never renumbered does without (its bytes stay version 3's).
+TEST(SpecimenFile, RenumberedClumpsKeepTheirIds) {
+  const fs::path file = fs::temp_directory_path() / "g0lab_test_ids";
+  Specimen s = test::generated_specimen(40, 1.5, 3);
+  save_specimen(s, file);
+  const std::string in_order = bytes_of(file);
+  std::vector<int> order(s.clumps.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    order[k] = static_cast<int>((7 * k + 3) % order.size()); // 7 and 40 are coprime
+  s.reorder_clumps(order);
+  save_specimen(s, file);
+  const std::string renumbered = bytes_of(file);
+  EXPECT_EQ(renumbered.size(), in_order.size() + 1 + 8 + 4 * order.size());
+  const Specimen back = load_specimen(file);
+  EXPECT_EQ(back.clumps.id, order);
+  EXPECT_EQ(back.clumps.position, s.clumps.position);
+  // An id twice (the checksum made to match) is refused.
+  std::string twice = renumbered.substr(0, renumbered.size() - 4);
+  const std::size_t last_id = twice.size() - 4;
+  std::memcpy(twice.data() + last_id, twice.data() + last_id - 4, 4);
+  const std::uint32_t crc =
+      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(twice.data()),
+            static_cast<uInt>(twice.size()));
+  twice.append(reinterpret_cast<const char*>(&crc), 4);
+  write_bytes(file, twice);
+  EXPECT_NE(load_error(file).find("corrupt specimen file (clump ids)"), std::string::npos);
+  fs::remove(file);
+}
+
 } // namespace
 } // namespace g0lab::io

@@ -49,7 +49,7 @@ void write_vtu(const Specimen& s, const std::filesystem::path& path) {
     out += fmt::format("{:.9g}\n", r);
   out += "</DataArray>\n<DataArray type=\"Int32\" Name=\"clump_id\" format=\"ascii\">\n";
   for (int c : sph.clump)
-    out += fmt::format("{}\n", c);
+    out += fmt::format("{}\n", s.clumps.id[c]);
   out += "</DataArray>\n<DataArray type=\"Float64\" Name=\"long_axis\" NumberOfComponents=\"3\" "
          "format=\"ascii\">\n";
   for (int c : sph.clump) {

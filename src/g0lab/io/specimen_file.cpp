@@ -26,7 +26,11 @@ namespace {
 // for byte, and loads in a release that knows no cells. Version 5 is version 4 with one byte
 // after the cell, whether its shears are stress-controlled; only such a cell is written as
 // version 5, for the same reason. Versions 1 (no checksum) and 2 (a checksum
-// of an earlier release's own hash, 8 bytes) still load, unverified.
+// of an earlier release's own hash, 8 bytes) still load, unverified. From version 3 on, the
+// histories may be followed by the clumps' ids (a byte 1, then the ids; ClumpArrays::id), written
+// only where they are not 0, 1, 2, ... in order (the clumps were renumbered), so that a specimen
+// that never was keeps its bytes, and a release that reads no ids loads the rest.
+constexpr std::uint8_t clump_ids_block = 1;
 constexpr std::size_t magic_size = 8;
 constexpr char magic_v1[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '1'};
 constexpr char magic_v2[magic_size] = {'G', '0', 'L', 'A', 'B', 'S', 'P', '2'};
@@ -184,6 +188,10 @@ void save_specimen(const Specimen& s, const std::filesystem::path& path) {
   w.vec(s.pair_history.shear);
   w.vec(s.wall_history.pair);
   w.vec(s.wall_history.shear);
+  if (!std::is_sorted(c.id.begin(), c.id.end())) { // ids are 0 .. n-1: sorted is in order
+    w.pod(clump_ids_block);
+    w.vec(c.id);
+  }
   w.pod(checksum(w.out));
   write_atomically(path, w.out);
 }
@@ -307,6 +315,23 @@ void read_histories(Reader& r, Specimen& s) {
     throw FileError(fmt::format("{}: corrupt specimen file (history counts)", r.file));
 }
 
+// The clump ids block after the histories: its tag, then a permutation of 0 .. n-1, the file's end.
+void read_clump_ids(Reader& r, Specimen& s) {
+  if (r.pod<std::uint8_t>() != clump_ids_block)
+    throw FileError(fmt::format("{}: corrupt specimen file (bytes after the histories)", r.file));
+  std::vector<int> ids;
+  r.vec(ids);
+  std::vector<std::uint8_t> seen(s.clumps.size(), 0);
+  if (ids.size() != s.clumps.size() || r.at != r.in.size())
+    throw FileError(fmt::format("{}: corrupt specimen file (clump ids)", r.file));
+  for (int id : ids) {
+    if (id < 0 || id >= static_cast<int>(ids.size()) || seen[id])
+      throw FileError(fmt::format("{}: corrupt specimen file (clump ids)", r.file));
+    seen[id] = 1;
+  }
+  s.clumps.id = std::move(ids);
+}
+
 } // namespace
 
 Specimen load_specimen(const std::filesystem::path& path) {
@@ -328,6 +353,8 @@ Specimen load_specimen(const std::filesystem::path& path) {
   s.time = r.pod<double>();
   s.step = r.pod<std::int64_t>();
   read_histories(r, s);
+  if (r.at < r.in.size())
+    read_clump_ids(r, s);
   s.update_sphere_positions();
   return s;
 }

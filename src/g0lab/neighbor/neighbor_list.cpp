@@ -199,7 +199,7 @@ double NeighborList::cheapest_skin(double closing_per_step, int spheres) const {
 }
 
 bool NeighborList::needs_rebuild(const Specimen& specimen) const {
-  return force_rebuild_ || position_at_build_.size() != specimen.spheres.size() ||
+  return force_rebuild_ || renumbered_ || position_at_build_.size() != specimen.spheres.size() ||
          closing(specimen) > skin_;
 }
 
@@ -455,7 +455,7 @@ void NeighborList::build(const Specimen& specimen) {
     wall_at_build_[w] = specimen.box.walls[w].position;
   if (specimen.cell)
     cell_at_build_ = specimen.cell->h;
-  force_rebuild_ = false;
+  force_rebuild_ = renumbered_ = false;
   ++builds_;
 }
 
@@ -520,7 +520,23 @@ void NeighborList::index_rows(const Specimen& specimen) {
 }
 
 void NeighborList::seed_history(const PairHistory& pairs, const WallHistory& walls) {
-  // Lay the stored records out as an "old" list; build() then matches them like any history.
+  lay_out_history(pairs, walls);
+  force_rebuild_ = true;
+}
+
+void NeighborList::follow_renumbering(const PairHistory& pairs, const WallHistory& walls,
+                                      const std::vector<int>& new_sphere) {
+  lay_out_history(pairs, walls);
+  if (position_at_build_.size() == new_sphere.size()) {
+    std::vector<Vec3> renumbered(position_at_build_.size());
+    for (std::size_t i = 0; i < new_sphere.size(); ++i)
+      renumbered[new_sphere[i]] = position_at_build_[i];
+    position_at_build_ = std::move(renumbered);
+  }
+  renumbered_ = true;
+}
+
+void NeighborList::lay_out_history(const PairHistory& pairs, const WallHistory& walls) {
   int n = 0;
   for (const auto& p : pairs.pair)
     n = std::max(n, p[0] + 1);
@@ -551,7 +567,6 @@ void NeighborList::seed_history(const PairHistory& pairs, const WallHistory& wal
     wall_index.push_back(walls.pair[k][1]);
     wall_shear.push_back(walls.shear[k]);
   }
-  force_rebuild_ = true;
 }
 
 void NeighborList::export_history(PairHistory& pairs, WallHistory& walls) const {

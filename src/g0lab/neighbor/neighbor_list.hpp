@@ -43,6 +43,12 @@ public:
   void build(const Specimen& specimen);
   // Starts the history from a stored copy; the next build() picks it up.
   void seed_history(const PairHistory& pairs, const WallHistory& walls);
+  // After Specimen::reorder_clumps: the history in the new numbering (the specimen's copy, which
+  // the reorder renumbered) for the next build(), which needs_rebuild() asks for, and each
+  // subsphere's place at the last build under its new index (`new_sphere`, the reorder's
+  // result), so that the skin goes on adapting to the motion.
+  void follow_renumbering(const PairHistory& pairs, const WallHistory& walls,
+                          const std::vector<int>& new_sphere);
   // Flat copy of every entry with a non-zero tangential force (what specimen files store).
   void export_history(PairHistory& pairs, WallHistory& walls) const;
 
@@ -97,6 +103,8 @@ private:
   void build_wall_list(const Specimen& specimen);
   // Each row's clump and each clump's first row touching it, for the threads' row blocks.
   void index_rows(const Specimen& specimen);
+  // The stored records laid out as an old list, which build() matches like any history.
+  void lay_out_history(const PairHistory& pairs, const WallHistory& walls);
 
   double skin_;
   double max_skin_;
@@ -105,6 +113,7 @@ private:
   int listed_beyond_touching_ = 0; // at the last build
   int builds_ = 0;
   bool force_rebuild_ = true;
+  bool renumbered_ = false; // the rows name the subspheres as before follow_renumbering
   bool equal_radii_ = false, sphere_packing_ = false;
   std::vector<std::int64_t> cost_prefix_; // work of rows [0, i), see build()
   std::vector<int> row_clump_;            // clump of row i's subsphere

@@ -1,5 +1,7 @@
 #include "g0lab/state/specimen.hpp"
 
+#include <utility>
+
 namespace g0lab {
 
 WallBox WallBox::cube(const Vec3& lower, const Vec3& upper) {
@@ -30,6 +32,7 @@ void Specimen::add_clump(int template_id, const Vec3& position, const Quat& orie
   clumps.is_sphere.push_back(t.sphere_radii.size() == 1 && t.sphere_centres[0].isZero(0.0));
   clumps.line_axis.push_back(static_cast<std::int8_t>(t.line_axis()));
   const int c = static_cast<int>(clumps.size()) - 1;
+  clumps.id.push_back(c);
   const Mat3 rotation = orientation.normalized().toRotationMatrix();
   for (std::size_t k = 0; k < t.sphere_radii.size(); ++k) {
     spheres.clump.push_back(c);
@@ -47,6 +50,71 @@ void Specimen::update_sphere_positions() {
 #pragma omp parallel for schedule(static)
   for (int c = 0; c < n; ++c)
     place_spheres(c);
+}
+
+namespace {
+
+template <class T> void permute(std::vector<T>& values, const std::vector<int>& order) {
+  std::vector<T> old = std::move(values);
+  values.clear();
+  values.reserve(old.size());
+  for (int k : order)
+    values.push_back(old[k]);
+}
+
+} // namespace
+
+std::vector<int> Specimen::reorder_clumps(const std::vector<int>& order) {
+  auto& c = clumps;
+  auto& s = spheres;
+  const int n = static_cast<int>(c.size());
+  // The subspheres in the clumps' new order, each clump's in its own order.
+  std::vector<int> sphere_order;
+  sphere_order.reserve(s.size());
+  std::vector<int> first_sphere{0};
+  for (int k : order) {
+    for (int i = c.first_sphere[k]; i < c.first_sphere[k + 1]; ++i)
+      sphere_order.push_back(i);
+    first_sphere.push_back(static_cast<int>(sphere_order.size()));
+  }
+  // Every array of ClumpArrays and SphereArrays is per clump or per subsphere.
+  permute(c.position, order);
+  permute(c.orientation, order);
+  permute(c.velocity, order);
+  permute(c.angular_velocity, order);
+  permute(c.force, order);
+  permute(c.torque, order);
+  permute(c.mass, order);
+  permute(c.inertia, order);
+  permute(c.inverse_mass, order);
+  permute(c.inverse_inertia, order);
+  permute(c.template_id, order);
+  permute(c.is_sphere, order);
+  permute(c.line_axis, order);
+  permute(c.id, order);
+  c.first_sphere = std::move(first_sphere);
+  permute(s.body_offset, sphere_order);
+  permute(s.radius, sphere_order);
+  permute(s.position, sphere_order);
+  permute(s.arm, sphere_order);
+  for (int k = 0; k < n; ++k)
+    for (int i = c.first_sphere[k]; i < c.first_sphere[k + 1]; ++i)
+      s.clump[i] = k;
+  std::vector<int> new_sphere(sphere_order.size());
+  for (std::size_t i = 0; i < sphere_order.size(); ++i)
+    new_sphere[sphere_order[i]] = static_cast<int>(i);
+  for (std::size_t k = 0; k < pair_history.pair.size(); ++k) {
+    auto& [i, j] = pair_history.pair[k];
+    i = new_sphere[i];
+    j = new_sphere[j];
+    if (i > j) {
+      std::swap(i, j);
+      pair_history.shear[k] = -pair_history.shear[k];
+    }
+  }
+  for (auto& pair : wall_history.pair)
+    pair[0] = new_sphere[pair[0]];
+  return new_sphere;
 }
 
 void Specimen::update_mass_properties() {

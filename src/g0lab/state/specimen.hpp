@@ -34,6 +34,10 @@ struct ClumpArrays {
   // -1: such a clump's subspheres are placed along one column of its rotation.
   std::vector<std::int8_t> line_axis;
   std::vector<int> first_sphere; // subspheres of clump c are first_sphere[c] .. first_sphere[c+1]-1
+  // The clump's number when it was added (generated): it stays with the clump when the stepper
+  // renumbers the clumps in cell order (Specimen::reorder_clumps), so that a clump can be followed
+  // from one stored state to another (specimen files, the clump_id of specimen.vtu).
+  std::vector<int> id;
 
   std::size_t size() const { return position.size(); }
 };
@@ -150,6 +154,12 @@ struct Specimen {
   void add_clump(int template_id, const Vec3& position, const Quat& orientation);
   // World positions and arms of all subspheres from the clump poses.
   void update_sphere_positions();
+  // Renumbers the clumps: clump k becomes old clump order[k] (a permutation), its subspheres with
+  // it in their order, and the stored contact history follows (a pair whose subspheres change
+  // places is stored the other way round, its shear, the force on the first, negated). Returns
+  // each old subsphere's new index. The physics is the same; sums over contacts take another
+  // order, so the bits of a run that renumbers are not those of one that does not.
+  std::vector<int> reorder_clumps(const std::vector<int>& order);
   // The same for the subspheres of clump c (a single centred sphere needs no rotation).
   void place_spheres(int c) {
     const int first = clumps.first_sphere[c], last = clumps.first_sphere[c + 1];
