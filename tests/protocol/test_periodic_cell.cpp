@@ -85,8 +85,8 @@ TEST(PeriodicCell, ClumpsMovingWithTheCellKeepTheirReducedCoordinates) {
   }
   const Mat3 reduced = s.cell->h.inverse();
   double worst = 0.0;
-  for (std::size_t k = 0; k < s.clumps.size(); ++k) {
-    Vec3 ds = reduced * (s.clumps.position[k] - s.cell->origin) - s0[k];
+  for (std::size_t k = 0; k < s.clumps.size(); ++k) { // the stepper renumbers; ids stay
+    Vec3 ds = reduced * (s.clumps.position[k] - s.cell->origin) - s0[s.clumps.id[k]];
     ds -= ds.array().round().matrix(); // a wrap moves a clump by whole edges
     worst = std::max(worst, ds.cwiseAbs().maxCoeff());
   }

@@ -3,6 +3,7 @@
 #include "g0lab/core/error.hpp"
 #include "g0lab/core/parallel.hpp"
 #include "g0lab/integrate/leapfrog.hpp"
+#include "g0lab/state/cell_order.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,8 +30,12 @@ void Simulation::step(bool measure) {
   // first, and then those of the skin it adapts anew) fall on other steps than the uninterrupted
   // run's.
   const bool wrap = specimen_.cell && specimen_.step % wrap_interval_steps == 0;
+  if (wrap)
+    list_.wrap_into_cell(specimen_);
+  if (specimen_.step % sort_interval_steps == 0)
+    keep_in_cell_order(); // after the wrap: the bins of the clumps inside the cell
   if (wrap || list_.needs_rebuild(specimen_))
-    rebuild_list(wrap);
+    list_.build(specimen_);
   if (step_rule_ && !relaxer && specimen_.step % StepRule::interval == 0)
     follow_present_contacts(); // the list was just brought up to date
   // The integrator takes the clumps of each thread's force rows (see TeamShares).
@@ -67,10 +72,17 @@ void Simulation::step(bool measure) {
     check_state();
 }
 
-void Simulation::rebuild_list(bool wrap) {
-  if (wrap)
-    list_.wrap_into_cell(specimen_);
-  list_.build(specimen_);
+void Simulation::keep_in_cell_order() {
+  const auto& walls = specimen_.box;
+  const Vec3 origin = specimen_.cell ? specimen_.cell->origin
+                                     : Vec3(walls.lower(0).position, walls.lower(1).position,
+                                            walls.lower(2).position);
+  const auto order = cell_order(specimen_.clumps.position, origin, 2.0 * largest_size_);
+  if (std::is_sorted(order.begin(), order.end())) // in order: no renumbering, no build
+    return;
+  store_history();
+  const auto new_sphere = specimen_.reorder_clumps(order);
+  list_.follow_renumbering(specimen_.pair_history, specimen_.wall_history, new_sphere);
 }
 
 void Simulation::follow_modes(const StepRule& rule, double start_step) {
@@ -81,7 +93,7 @@ void Simulation::follow_modes(const StepRule& rule, double start_step) {
 void Simulation::update_time_step() {
   // The build the next step would make from this same state.
   if (list_.needs_rebuild(specimen_))
-    rebuild_list(false);
+    list_.build(specimen_);
   follow_present_contacts();
 }
 

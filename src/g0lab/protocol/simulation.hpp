@@ -66,6 +66,13 @@ public:
   // A periodic specimen's clumps are wrapped into the cell (with a build) on the steps that are
   // multiples of this; between wraps the list lists the images of clumps that left the cell.
   static constexpr std::int64_t wrap_interval_steps = 1000;
+  // On the steps that are multiples of this the clumps are renumbered in cell order
+  // (state/cell_order.hpp) where they have moved out of it, as LAMMPS sorts its atoms every 1000
+  // steps: a pour's clumps fall out of the order they were generated in, and then each thread's
+  // rows reach into the other's clumps (whose shares it must defer) and a large packing's
+  // neighbours into other cache lines. On a schedule of the specimen's steps, so that a run
+  // resumed from a checkpoint renumbers on the same steps as the uninterrupted run.
+  static constexpr std::int64_t sort_interval_steps = 1000;
 
   // The walls' drives; a periodic specimen's cell follows the same drives (drive_cell), its
   // shear rates from cell_drive.
@@ -78,8 +85,8 @@ public:
 private:
   // update_time_step() once the list is up to date.
   void follow_present_contacts();
-  // The list built, a periodic specimen's clumps first wrapped into the cell if `wrap`.
-  void rebuild_list(bool wrap);
+  // Renumbers the clumps in cell order unless they are in it (see sort_interval_steps).
+  void keep_in_cell_order();
   Specimen& specimen_;
   NeighborList list_;
   ContactForces forces_;
