@@ -86,6 +86,30 @@ void BM_NeighborBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_NeighborBuild)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+// The rebuild test of every step (NeighborList::needs_rebuild) after the particles moved a
+// little, each rotated and shifted (less than the skin: the test must look at all of them).
+void BM_NeedsRebuild(benchmark::State& state) {
+  auto s = packed_clumps(state);
+  g0lab::NeighborList list(0.1e-3);
+  list.build(s);
+  for (std::size_t c = 0; c < s.clumps.size(); ++c) {
+    s.clumps.position[c] += g0lab::Vec3(1e-6, -2e-6, 1e-6) * double(c % 7);
+    s.clumps.orientation[c] =
+        (s.clumps.orientation[c] * g0lab::Quat(Eigen::AngleAxisd(1e-4, g0lab::Vec3::UnitY())))
+            .normalized();
+  }
+  s.update_sphere_positions();
+  bool rebuild = false;
+  for (auto _ : state) {
+    rebuild = list.needs_rebuild(s);
+    benchmark::DoNotOptimize(rebuild);
+  }
+  if (rebuild)
+    state.SkipWithError("the moves were meant to stay within the skin");
+  state.SetItemsProcessed(state.iterations() * s.spheres.size());
+}
+BENCHMARK(BM_NeedsRebuild)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
 // A build of the same particles between walls or in a periodic cell (as BM_StepPeriodic).
 void BM_NeighborBuildPeriodic(benchmark::State& state) {
   auto s = walled_or_periodic(state);

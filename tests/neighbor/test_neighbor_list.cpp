@@ -139,6 +139,31 @@ TEST(NeighborList, StaysCompleteUntilItAsksForARebuild) {
   EXPECT_EQ(skins.size(), 1u);
 }
 
+// The test follows only the end subspheres of a clump whose centres lie on its axis (the others
+// move less): a clump turned about its centre, which its middle subspheres barely leave, asks
+// for a rebuild once its end ones have moved half the skin (two subspheres may close by twice
+// their moves), and not before.
+TEST(NeighborList, AClumpTurningAboutItsCentreAsksForARebuildByItsEndSubspheres) {
+  Specimen s = random_clumps();
+  const double skin = 0.1e-3;
+  NeighborList list(skin);
+  list.build(s);
+  const auto& c = s.clumps;
+  ASSERT_GE(c.first_sphere[1] - c.first_sphere[0], 3);
+  ASSERT_EQ(c.line_axis[0], 0);
+  double end_arm = 0.0;
+  for (int i = c.first_sphere[0]; i < c.first_sphere[1]; ++i)
+    end_arm = std::max(end_arm, s.spheres.body_offset[i].norm());
+  const Quat start = c.orientation[0];
+  for (const double fraction : {0.49, 0.51}) {
+    // An end subsphere moves by 2 r sin(angle / 2) = fraction * skin.
+    const double angle = 2.0 * std::asin(fraction * skin / (2.0 * end_arm));
+    s.clumps.orientation[0] = (start * Quat(Eigen::AngleAxisd(angle, Vec3::UnitY()))).normalized();
+    s.update_sphere_positions();
+    EXPECT_EQ(list.needs_rebuild(s), fraction > 0.5) << fraction;
+  }
+}
+
 TEST(NeighborList, AnAdaptedSkinStaysComplete) {
   Specimen s = random_clumps();
   const double skin = 0.5e-3; // thick, so that the cheapest skin lies well inside the range

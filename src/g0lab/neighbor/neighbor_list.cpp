@@ -204,15 +204,23 @@ bool NeighborList::needs_rebuild(const Specimen& specimen) const {
 }
 
 double NeighborList::closing(const Specimen& specimen) const {
-  const auto& pos = specimen.spheres.position;
-  const int n = static_cast<int>(pos.size());
+  const Vec3* now = specimen.spheres.position.data();
+  const Vec3* then = position_at_build_.data();
+  const int* bounding = bounding_spheres_.data();
+  const int checked = static_cast<int>(bounding_spheres_.size());
+  // Every subsphere bounds itself only (spheres): no index to load.
+  const bool all = checked == static_cast<int>(specimen.spheres.size());
   double max_move2 = 0.0;
 #pragma omp parallel reduction(max : max_move2)
   {
-    // The rows of the force loop: these positions are in this core's cache.
-    const auto [first, last] = thread_rows(thread_id(), team_size());
-    for (int i = first; i < std::min(last, n); ++i)
-      max_move2 = std::max(max_move2, (pos[i] - position_at_build_[i]).squaredNorm());
+    // Equal blocks of the list in index order, near the rows whose positions this core holds.
+    const int t = thread_id(), team = team_size();
+    const int first = static_cast<int>(static_cast<std::int64_t>(checked) * t / team);
+    const int last = static_cast<int>(static_cast<std::int64_t>(checked) * (t + 1) / team);
+    for (int k = first; k < last; ++k) {
+      const int i = all ? k : bounding[k];
+      max_move2 = std::max(max_move2, (now[i] - then[i]).squaredNorm());
+    }
   }
   const double max_move = std::sqrt(max_move2);
   if (specimen.cell) {
@@ -517,6 +525,29 @@ void NeighborList::index_rows(const Specimen& specimen) {
       first = std::min(first, i);
     }
   ++split_version_;
+  // A clump whose subsphere centres lie on its axis moves each of them by an average of its two
+  // end ones' moves, weighted by where it lies between them (a rigid body's motion is affine in
+  // the body frame), which is no longer than the longer of the two: those two bound the rest.
+  bounding_spheres_.clear();
+  const auto& c = specimen.clumps;
+  for (int k = 0; k < clumps_; ++k) {
+    const int first = c.first_sphere[k], last = c.first_sphere[k + 1];
+    const int axis = c.line_axis[k];
+    if (axis < 0 || last - first <= 2) {
+      for (int i = first; i < last; ++i)
+        bounding_spheres_.push_back(i);
+      continue;
+    }
+    const auto along = [&](int i) { return sph.body_offset[i][axis]; };
+    int low = first, high = first;
+    for (int i = first; i < last; ++i) {
+      low = along(i) < along(low) ? i : low;
+      high = along(i) > along(high) ? i : high;
+    }
+    bounding_spheres_.push_back(std::min(low, high));
+    if (high != low)
+      bounding_spheres_.push_back(std::max(low, high));
+  }
 }
 
 void NeighborList::seed_history(const PairHistory& pairs, const WallHistory& walls) {
@@ -533,6 +564,9 @@ void NeighborList::follow_renumbering(const PairHistory& pairs, const WallHistor
       renumbered[new_sphere[i]] = position_at_build_[i];
     position_at_build_ = std::move(renumbered);
   }
+  for (int& i : bounding_spheres_)
+    i = new_sphere[i];
+  std::sort(bounding_spheres_.begin(), bounding_spheres_.end());
   renumbered_ = true;
 }
 

@@ -101,7 +101,8 @@ private:
   void carry_pair_history(int spheres, std::vector<int> new_start, std::vector<int> new_partner);
   // Subspheres within radius + skin of an active wall, with the history of those kept.
   void build_wall_list(const Specimen& specimen);
-  // Each row's clump and each clump's first row touching it, for the threads' row blocks.
+  // Each row's clump and each clump's first row touching it, for the threads' row blocks; the
+  // subspheres that closing() follows.
   void index_rows(const Specimen& specimen);
   // The stored records laid out as an old list, which build() matches like any history.
   void lay_out_history(const PairHistory& pairs, const WallHistory& walls);
@@ -122,6 +123,9 @@ private:
   std::vector<double> split_;           // thread t's rows start at work fraction split_[t]
   int split_version_ = 0;
   std::vector<Vec3> position_at_build_;
+  // The subspheres whose moves since the last build bound every other's (see index_rows): of a
+  // clump with its centres on one axis its two end ones, of any other all; in index order.
+  std::vector<int> bounding_spheres_;
   std::array<double, 6> wall_at_build_{};
   Mat3 cell_at_build_ = Mat3::Zero(); // periodic: h at the last build
 };
