@@ -244,16 +244,26 @@ TEST(SpecimenFile, RenumberedClumpsKeepTheirIds) {
   const Specimen back = load_specimen(file);
   EXPECT_EQ(back.clumps.id, order);
   EXPECT_EQ(back.clumps.position, s.clumps.position);
-  // An id twice (the checksum made to match) is refused.
-  std::string twice = renumbered.substr(0, renumbered.size() - 4);
-  const std::size_t last_id = twice.size() - 4;
+  // An id twice, an id out of range, or bytes after the ids (the checksum made to match) are
+  // refused.
+  const std::string payload = renumbered.substr(0, renumbered.size() - 4);
+  const std::size_t last_id = payload.size() - 4;
+  const auto refused = [&](std::string bytes) {
+    const std::uint32_t crc =
+        crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
+              static_cast<uInt>(bytes.size()));
+    bytes.append(reinterpret_cast<const char*>(&crc), 4);
+    write_bytes(file, bytes);
+    return load_error(file).find("corrupt specimen file (clump ids)") != std::string::npos;
+  };
+  std::string twice = payload;
   std::memcpy(twice.data() + last_id, twice.data() + last_id - 4, 4);
-  const std::uint32_t crc =
-      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(twice.data()),
-            static_cast<uInt>(twice.size()));
-  twice.append(reinterpret_cast<const char*>(&crc), 4);
-  write_bytes(file, twice);
-  EXPECT_NE(load_error(file).find("corrupt specimen file (clump ids)"), std::string::npos);
+  EXPECT_TRUE(refused(twice));
+  std::string beyond = payload;
+  const int too_large = static_cast<int>(order.size());
+  std::memcpy(beyond.data() + last_id, &too_large, 4);
+  EXPECT_TRUE(refused(beyond));
+  EXPECT_TRUE(refused(payload + "x"));
   fs::remove(file);
 }
 

@@ -107,6 +107,66 @@ TEST(CellOrder, ReorderedClumpsTakeTheirSubspheresHistoryAndForcesAlong) {
   }
 }
 
+// Every per-clump and per-subsphere array moves with its clump, each given values of its own
+// (one template's clumps share most of them, so that a forgotten array would go unseen), and
+// the walls' history follows its subspheres.
+TEST(CellOrder, EveryArrayAndTheWallHistoryFollowTheirClump) {
+  Specimen s = test::generated_specimen(50, 1.5, 4);
+  auto& c = s.clumps;
+  auto& sph = s.spheres;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double x = static_cast<double>(k);
+    c.velocity[k] = Vec3(x, 0.0, 0.0);
+    c.angular_velocity[k] = Vec3(0.0, x, 0.0);
+    c.force[k] = Vec3(0.0, 0.0, x);
+    c.torque[k] = Vec3(x, x, 0.0);
+    c.mass[k] = 1.0 + x;
+    c.inertia[k] = Vec3(2.0 + x, 0.0, 0.0);
+    c.inverse_mass[k] = 3.0 + x;
+    c.inverse_inertia[k] = Vec3(4.0 + x, 0.0, 0.0);
+    c.template_id[k] = static_cast<int>(k % 2);
+    c.is_sphere[k] = static_cast<std::uint8_t>(k % 3 == 0);
+    c.line_axis[k] = static_cast<std::int8_t>(k % 2 - 1);
+  }
+  for (std::size_t i = 0; i < sph.size(); ++i) {
+    sph.radius[i] = 1.0 + static_cast<double>(i);
+    sph.body_offset[i] = Vec3(static_cast<double>(i), 0.0, 0.0);
+    sph.arm[i] = Vec3(0.0, static_cast<double>(i), 0.0);
+  }
+  s.wall_history.pair = {{3, 0}, {100, 5}, {200, 2}};
+  s.wall_history.shear = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  Specimen r = s;
+  const auto order = shuffled(c.size(), 5);
+  const auto new_sphere = r.reorder_clumps(order);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const int old = order[k];
+    EXPECT_EQ(r.clumps.velocity[k], c.velocity[old]);
+    EXPECT_EQ(r.clumps.angular_velocity[k], c.angular_velocity[old]);
+    EXPECT_EQ(r.clumps.force[k], c.force[old]);
+    EXPECT_EQ(r.clumps.torque[k], c.torque[old]);
+    EXPECT_EQ(r.clumps.mass[k], c.mass[old]);
+    EXPECT_EQ(r.clumps.inertia[k], c.inertia[old]);
+    EXPECT_EQ(r.clumps.inverse_mass[k], c.inverse_mass[old]);
+    EXPECT_EQ(r.clumps.inverse_inertia[k], c.inverse_inertia[old]);
+    EXPECT_EQ(r.clumps.template_id[k], c.template_id[old]);
+    EXPECT_EQ(r.clumps.is_sphere[k], c.is_sphere[old]);
+    EXPECT_EQ(r.clumps.line_axis[k], c.line_axis[old]);
+    EXPECT_EQ(r.clumps.id[k], c.id[old]);
+  }
+  for (std::size_t i = 0; i < sph.size(); ++i) {
+    const int j = new_sphere[i];
+    EXPECT_EQ(r.spheres.radius[j], sph.radius[i]);
+    EXPECT_EQ(r.spheres.body_offset[j], sph.body_offset[i]);
+    EXPECT_EQ(r.spheres.arm[j], sph.arm[i]);
+    EXPECT_EQ(r.spheres.position[j], sph.position[i]);
+  }
+  for (std::size_t k = 0; k < s.wall_history.pair.size(); ++k) {
+    const auto [i, w] = s.wall_history.pair[k];
+    EXPECT_EQ(r.wall_history.pair[k], (std::array<int, 2>{new_sphere[i], w}));
+    EXPECT_EQ(r.wall_history.shear[k], s.wall_history.shear[k]);
+  }
+}
+
 // Where the stepper renumbers, what it renumbers into: cell order, each clump its id.
 TEST(CellOrder, TheStepperStoresAShuffledPackingInCellOrder) {
   Specimen s = pressed_with_history();

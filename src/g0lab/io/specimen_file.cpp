@@ -353,7 +353,7 @@ Specimen load_specimen(const std::filesystem::path& path) {
   s.time = r.pod<double>();
   s.step = r.pod<std::int64_t>();
   read_histories(r, s);
-  if (r.at < r.in.size())
+  if (r.version >= 3 && r.at < r.in.size())
     read_clump_ids(r, s);
   s.update_sphere_positions();
   return s;

@@ -558,15 +558,18 @@ void NeighborList::seed_history(const PairHistory& pairs, const WallHistory& wal
 void NeighborList::follow_renumbering(const PairHistory& pairs, const WallHistory& walls,
                                       const std::vector<int>& new_sphere) {
   lay_out_history(pairs, walls);
-  if (position_at_build_.size() == new_sphere.size()) {
+  if (position_at_build_.size() != new_sphere.size()) { // no build of these subspheres
+    position_at_build_.clear();
+    bounding_spheres_.clear();
+  } else {
     std::vector<Vec3> renumbered(position_at_build_.size());
     for (std::size_t i = 0; i < new_sphere.size(); ++i)
       renumbered[new_sphere[i]] = position_at_build_[i];
     position_at_build_ = std::move(renumbered);
+    for (int& i : bounding_spheres_)
+      i = new_sphere[i];
+    std::sort(bounding_spheres_.begin(), bounding_spheres_.end());
   }
-  for (int& i : bounding_spheres_)
-    i = new_sphere[i];
-  std::sort(bounding_spheres_.begin(), bounding_spheres_.end());
   renumbered_ = true;
 }
 

@@ -130,8 +130,8 @@ std::string blow_up(const Specimen& s) {
   for (std::size_t k = 0; k < c.size(); ++k)
     for (const auto& [name, values] : vectors)
       if (!(*values)[k].allFinite())
-        return fmt::format("clump {} has a non-finite {} ({}, {}, {})", k, name, (*values)[k][0],
-                           (*values)[k][1], (*values)[k][2]);
+        return fmt::format("clump {} has a non-finite {} ({}, {}, {})", c.id[k], name,
+                           (*values)[k][0], (*values)[k][1], (*values)[k][2]);
   if (s.cell) {
     const PeriodicCell& cell = *s.cell;
     if (!cell.h.allFinite() || !cell.h_rate.allFinite() || !(cell.h.determinant() > 0.0))
@@ -151,8 +151,8 @@ std::string blow_up(const Specimen& s) {
         beyond > 1.0)
       return fmt::format("clump {} at ({:.4g}, {:.4g}, {:.4g}) mm lies {:.3g} times its size "
                          "beyond the walls",
-                         k, 1e3 * c.position[k][0], 1e3 * c.position[k][1], 1e3 * c.position[k][2],
-                         beyond);
+                         c.id[k], 1e3 * c.position[k][0], 1e3 * c.position[k][1],
+                         1e3 * c.position[k][2], beyond);
   return {}; // nothing has: the sum overflowed, or a clump is within its own size of the walls
 }
 

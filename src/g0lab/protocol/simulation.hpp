@@ -71,7 +71,9 @@ public:
   // steps: a pour's clumps fall out of the order they were generated in, and then each thread's
   // rows reach into the other's clumps (whose shares it must defer) and a large packing's
   // neighbours into other cache lines. On a schedule of the specimen's steps, so that a run
-  // resumed from a checkpoint renumbers on the same steps as the uninterrupted run.
+  // resumed from a checkpoint renumbers on the same steps as the uninterrupted run. A step may
+  // thus renumber the specimen's clumps (its first step too): follow a clump by its id
+  // (ClumpArrays::id), which messages and specimen.vtu name, not by its index.
   static constexpr std::int64_t sort_interval_steps = 1000;
 
   // The walls' drives; a periodic specimen's cell follows the same drives (drive_cell), its
