@@ -51,26 +51,6 @@ TEST(CellOrder, ReorderedClumpsTakeTheirSubspheresHistoryAndForcesAlong) {
   const auto order = shuffled(s.clumps.size(), 11);
   Specimen r = s;
   const auto new_sphere = r.reorder_clumps(order);
-  const auto& c = s.clumps;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const int old = order[k];
-    EXPECT_EQ(r.clumps.id[k], c.id[old]);
-    EXPECT_EQ(r.clumps.position[k], c.position[old]);
-    EXPECT_EQ(r.clumps.orientation[k].coeffs(), c.orientation[old].coeffs());
-    EXPECT_EQ(r.clumps.velocity[k], c.velocity[old]);
-    EXPECT_EQ(r.clumps.angular_velocity[k], c.angular_velocity[old]);
-    EXPECT_EQ(r.clumps.mass[k], c.mass[old]);
-    EXPECT_EQ(r.clumps.inverse_inertia[k], c.inverse_inertia[old]);
-    ASSERT_EQ(r.clumps.first_sphere[k + 1] - r.clumps.first_sphere[k],
-              c.first_sphere[old + 1] - c.first_sphere[old]);
-    for (int i = c.first_sphere[old]; i < c.first_sphere[old + 1]; ++i) {
-      const int j = new_sphere[i];
-      EXPECT_EQ(j - r.clumps.first_sphere[k], i - c.first_sphere[old]); // in their order
-      EXPECT_EQ(r.spheres.clump[j], static_cast<int>(k));
-      EXPECT_EQ(r.spheres.position[j], s.spheres.position[i]);
-      EXPECT_EQ(r.spheres.body_offset[j], s.spheres.body_offset[i]);
-    }
-  }
   // Each stored pair under its new numbers, first below second, its shear (the force on the
   // first) negated where the two changed places.
   ASSERT_EQ(r.pair_history.pair.size(), s.pair_history.pair.size());
@@ -152,6 +132,15 @@ TEST(CellOrder, EveryArrayAndTheWallHistoryFollowTheirClump) {
     EXPECT_EQ(r.clumps.is_sphere[k], c.is_sphere[old]);
     EXPECT_EQ(r.clumps.line_axis[k], c.line_axis[old]);
     EXPECT_EQ(r.clumps.id[k], c.id[old]);
+    EXPECT_EQ(r.clumps.position[k], c.position[old]);
+    EXPECT_EQ(r.clumps.orientation[k].coeffs(), c.orientation[old].coeffs());
+    // Its subspheres, in their order, name it.
+    ASSERT_EQ(r.clumps.first_sphere[k + 1] - r.clumps.first_sphere[k],
+              c.first_sphere[old + 1] - c.first_sphere[old]);
+    for (int i = c.first_sphere[old]; i < c.first_sphere[old + 1]; ++i) {
+      EXPECT_EQ(new_sphere[i] - r.clumps.first_sphere[k], i - c.first_sphere[old]);
+      EXPECT_EQ(r.spheres.clump[new_sphere[i]], static_cast<int>(k));
+    }
   }
   for (std::size_t i = 0; i < sph.size(); ++i) {
     const int j = new_sphere[i];

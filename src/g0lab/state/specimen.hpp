@@ -154,12 +154,6 @@ struct Specimen {
   void add_clump(int template_id, const Vec3& position, const Quat& orientation);
   // World positions and arms of all subspheres from the clump poses.
   void update_sphere_positions();
-  // Renumbers the clumps: clump k becomes old clump order[k] (a permutation), its subspheres with
-  // it in their order, and the stored contact history follows (a pair whose subspheres change
-  // places is stored the other way round, its shear, the force on the first, negated). Returns
-  // each old subsphere's new index. The physics is the same; sums over contacts take another
-  // order, so the bits of a run that renumbers are not those of one that does not.
-  std::vector<int> reorder_clumps(const std::vector<int>& order);
   // The same for the subspheres of clump c (a single centred sphere needs no rotation).
   void place_spheres(int c) {
     const int first = clumps.first_sphere[c], last = clumps.first_sphere[c + 1];
@@ -187,6 +181,12 @@ struct Specimen {
       spheres.position[s] = centre + arm;
     }
   }
+  // Renumbers the clumps: clump k becomes old clump order[k] (a permutation), its subspheres with
+  // it in their order, and the stored contact history follows (a pair whose subspheres change
+  // places is stored the other way round, its shear, the force on the first, negated). Returns
+  // each old subsphere's new index. The physics is the same; sums over contacts take another
+  // order, so the bits of a run that renumbers are not those of one that does not.
+  std::vector<int> reorder_clumps(const std::vector<int>& order);
   // Recomputes mass and inertia of every clump from its template, density and density scaling.
   void update_mass_properties();
   // Total solid volume of the clumps (union volumes), m^3.
